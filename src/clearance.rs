@@ -1,0 +1,1 @@
+//! Wall clearance (stage 6); placeholder until the clearance work lands.

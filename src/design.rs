@@ -1,0 +1,364 @@
+//! Design parameters of the PRBM (seed Table 1) and of its flexure hinges, read from TOML.
+//!
+//! Layering: [`DesignFile`] mirrors the file and only parses; [`Design`] is validated, in the
+//! analytic core's units (µm, rad, mN·µm/rad). Files speak µm, deg, N·m/rad, MPa.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{InputError, Location};
+use crate::units;
+
+/// The seed's Table 1 design, as shipped in `scenes/paper-design.toml`.
+pub const PAPER_DESIGN_TOML: &str = include_str!("../scenes/paper-design.toml");
+
+/// Which root of a closed-form quadratic (eq. 18 or 21) is taken at the neutral pose u0.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum RootSign {
+    /// The `+` sign in front of the square root.
+    #[serde(rename = "+")]
+    Plus,
+    /// The `-` sign.
+    #[serde(rename = "-")]
+    Minus,
+}
+
+impl RootSign {
+    /// +1 or -1.
+    pub fn value(self) -> f64 {
+        match self {
+            RootSign::Plus => 1.0,
+            RootSign::Minus => -1.0,
+        }
+    }
+}
+
+/// `[geometry]` table of a design file: the PRBM dimensions (seed eqs. 11-12, Table 1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeometryFile {
+    /// M0M, µm.
+    pub a_um: f64,
+    /// MF, µm.
+    pub b_um: f64,
+    /// FB, µm.
+    pub c_um: f64,
+    /// BA, µm.
+    pub d_um: f64,
+    /// FA, µm.
+    pub e_um: f64,
+    /// AA0, µm.
+    pub g_um: f64,
+    /// x of A0 = (h_a, 0), µm.
+    pub h_a_um: f64,
+    /// M0 = (-h_b, 0), µm.
+    pub h_b_um: f64,
+    /// Neutral slider coordinate, B = (0, u0), µm.
+    pub u0_um: f64,
+    /// The angle FBA as printed in the seed (57.9 deg), kept only to report how far it is from
+    /// the value the sides c, d, e imply; the model uses the latter.
+    #[serde(default)]
+    pub zeta_listed_deg: Option<f64>,
+    /// FN, µm. Absent: synthesised so that P31N is parallel to x at u0 (seed section 2.8).
+    #[serde(default)]
+    pub p_um: Option<f64>,
+    /// Root of eq. (18) at u0.
+    pub assembly_loop_i: RootSign,
+    /// Root of eq. (21) at u0.
+    pub assembly_loop_ii: RootSign,
+}
+
+/// `[hinges]` table: flexure hinge stiffness, either given or from beam geometry (eq. 1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HingesFile {
+    /// Torsional stiffness, N·m/rad. Takes precedence over the beam length when both are given.
+    #[serde(default, rename = "k_Nm_per_rad")]
+    pub k_nm_per_rad: Option<f64>,
+    /// In-plane beam width w, µm (the bending dimension).
+    pub width_um: f64,
+    /// Beam length L, µm; used for k = E I / L when `k_Nm_per_rad` is absent.
+    #[serde(default)]
+    pub length_um: Option<f64>,
+    /// Out-of-plane thickness t, µm.
+    pub thickness_um: f64,
+    /// Young's modulus, MPa.
+    #[serde(rename = "youngs_modulus_MPa")]
+    pub youngs_modulus_mpa: f64,
+}
+
+/// A design file: `[geometry]` and `[hinges]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DesignFile {
+    /// PRBM dimensions.
+    pub geometry: GeometryFile,
+    /// Hinge stiffness.
+    pub hinges: HingesFile,
+}
+
+/// Where the hinge stiffness came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StiffnessSource {
+    /// Given directly in the file or on the command line.
+    Given,
+    /// From the beam geometry, k = E t w³ / (12 L) (eq. 1).
+    Beam,
+}
+
+/// Flexure hinges, validated, in core units.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Hinges {
+    /// Torsional stiffness of every hinge, mN·µm/rad.
+    pub k_mn_um_per_rad: f64,
+    /// Where k came from.
+    pub source: StiffnessSource,
+    /// Beam width w, µm.
+    pub width_um: f64,
+    /// Beam length L, µm: given, or implied by k = E I / L when k is given.
+    pub length_um: f64,
+    /// Beam thickness t, µm.
+    pub thickness_um: f64,
+    /// Young's modulus, MPa.
+    pub youngs_modulus_mpa: f64,
+}
+
+impl Hinges {
+    /// Second area moment I = t w³ / 12 of the hinge cross-section, µm⁴ (below eq. 1).
+    pub fn second_moment_um4(&self) -> f64 {
+        self.thickness_um * self.width_um.powi(3) / 12.0
+    }
+
+    /// Stiffness of a straight beam k = E I / L (eq. 1), mN·µm/rad.
+    pub fn beam_stiffness_mn_um(youngs_modulus_mpa: f64, thickness_um: f64, width_um: f64, length_um: f64) -> f64 {
+        let e_mn_per_um2 = units::mpa_to_mn_per_um2(youngs_modulus_mpa);
+        e_mn_per_um2 * thickness_um * width_um.powi(3) / (12.0 * length_um)
+    }
+
+    /// This hinge set with another stiffness (e.g. `--k` on the command line), mN·µm/rad.
+    #[must_use]
+    pub fn with_stiffness(mut self, k_mn_um_per_rad: f64) -> Self {
+        let e = units::mpa_to_mn_per_um2(self.youngs_modulus_mpa);
+        self.k_mn_um_per_rad = k_mn_um_per_rad;
+        self.source = StiffnessSource::Given;
+        self.length_um = e * self.second_moment_um4() / k_mn_um_per_rad;
+        self
+    }
+}
+
+/// A validated design: PRBM geometry in µm and rad, hinges in mN·µm/rad.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Design {
+    /// M0M, µm.
+    pub a_um: f64,
+    /// MF, µm.
+    pub b_um: f64,
+    /// FB, µm.
+    pub c_um: f64,
+    /// BA, µm.
+    pub d_um: f64,
+    /// FA, µm.
+    pub e_um: f64,
+    /// AA0, µm.
+    pub g_um: f64,
+    /// A0 = (h_a, 0), µm.
+    pub h_a_um: f64,
+    /// M0 = (-h_b, 0), µm.
+    pub h_b_um: f64,
+    /// Neutral slider coordinate, µm.
+    pub u0_um: f64,
+    /// Angle FBA from the sides c, d, e by the law of cosines, rad.
+    pub zeta_rad: f64,
+    /// The printed ζ, rad, if the file gave one.
+    pub zeta_listed_rad: Option<f64>,
+    /// FN, µm, if given; `None` means "synthesise".
+    pub p_um: Option<f64>,
+    /// Root of eq. (18) at u0.
+    pub assembly_loop_i: RootSign,
+    /// Root of eq. (21) at u0.
+    pub assembly_loop_ii: RootSign,
+    /// Flexure hinges.
+    pub hinges: Hinges,
+}
+
+/// Angle opposite side `opposite` in a triangle with sides `s1`, `s2` adjacent to it (law of
+/// cosines), rad; `None` when the three sides cannot close a triangle.
+pub fn triangle_angle(s1: f64, s2: f64, opposite: f64) -> Option<f64> {
+    let closes = s1 + s2 > opposite && s1 + opposite > s2 && s2 + opposite > s1;
+    closes.then(|| ((s1 * s1 + s2 * s2 - opposite * opposite) / (2.0 * s1 * s2)).acos())
+}
+
+/// 1-based line of `key = ...` inside `[table]` of a TOML text, if found.
+pub fn locate_key(text: &str, table: &str, key: &str) -> Option<usize> {
+    let mut current = String::new();
+    for (i, raw) in text.lines().enumerate() {
+        let line = raw.trim();
+        if line.starts_with('[') {
+            current = line.trim_matches(|c| c == '[' || c == ']').trim().to_string();
+            continue;
+        }
+        let name = line.split('=').next().unwrap_or("").trim();
+        if (table.is_empty() || current == table) && name == key && line.contains('=') {
+            return Some(i + 1);
+        }
+    }
+    None
+}
+
+/// 1-based line of a byte offset.
+pub fn line_of_offset(text: &str, offset: usize) -> usize {
+    text[..offset.min(text.len())].matches('\n').count() + 1
+}
+
+/// Converts a `toml` deserialisation error to a one-line [`InputError::Parse`].
+pub fn parse_error(path: &Path, text: &str, err: &toml::de::Error) -> InputError {
+    let line = err.span().map(|s| line_of_offset(text, s.start)).unwrap_or(1);
+    let message = err.message().lines().next().unwrap_or("invalid TOML").to_string();
+    InputError::Parse { path: path.to_path_buf(), line, message }
+}
+
+struct Checker<'a> {
+    path: &'a Path,
+    text: &'a str,
+    table: &'a str,
+}
+
+impl Checker<'_> {
+    fn invalid(&self, key: &str, problem: String, hint: &str) -> InputError {
+        InputError::Invalid {
+            at: Location {
+                file: self.path.to_path_buf(),
+                line: locate_key(self.text, self.table, key),
+                key: format!("{}.{}", self.table, key),
+            },
+            problem,
+            hint: hint.to_string(),
+        }
+    }
+
+    fn positive(&self, key: &str, value: f64, unit: &str) -> Result<f64, InputError> {
+        if value.is_finite() && value > 0.0 {
+            Ok(value)
+        } else {
+            Err(self.invalid(key, format!("must be a positive length/value, got {value} {unit}"), "give a finite value greater than zero"))
+        }
+    }
+}
+
+impl Design {
+    /// The seed's Table 1 design with k from Table 4 (eq. 1 row).
+    pub fn paper() -> Self {
+        // The bundled file is part of the crate and covered by a test; failing here is a build defect.
+        Self::from_toml_str(PAPER_DESIGN_TOML, Path::new("<built-in paper-design.toml>")).expect("bundled design is valid")
+    }
+
+    /// Reads and validates a design file.
+    ///
+    /// # Errors
+    /// [`InputError`] naming file, line and key for unreadable files, syntax errors, unknown
+    /// keys, non-positive sizes and a triangle ABF that does not close. Whether the design
+    /// assembles at u0 is checked by [`crate::kinematics::Linkage::new`].
+    pub fn from_path(path: &Path) -> Result<Self, InputError> {
+        let text = std::fs::read_to_string(path).map_err(|source| InputError::Io { path: PathBuf::from(path), source })?;
+        Self::from_toml_str(&text, path)
+    }
+
+    /// Parses and validates a design from TOML text; `path` is used in messages only.
+    ///
+    /// # Errors
+    /// See [`Design::from_path`].
+    pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, InputError> {
+        let file: DesignFile = toml::from_str(text).map_err(|e| parse_error(path, text, &e))?;
+        Self::from_file(&file, text, path)
+    }
+
+    /// Validates a parsed [`DesignFile`]; `text` and `path` locate keys in messages.
+    ///
+    /// # Errors
+    /// See [`Design::from_path`].
+    pub fn from_file(file: &DesignFile, text: &str, path: &Path) -> Result<Self, InputError> {
+        let g = &file.geometry;
+        let geo = Checker { path, text, table: "geometry" };
+        let a = geo.positive("a_um", g.a_um, "µm")?;
+        let b = geo.positive("b_um", g.b_um, "µm")?;
+        let c = geo.positive("c_um", g.c_um, "µm")?;
+        let d = geo.positive("d_um", g.d_um, "µm")?;
+        let e = geo.positive("e_um", g.e_um, "µm")?;
+        let gg = geo.positive("g_um", g.g_um, "µm")?;
+        let h_a = geo.positive("h_a_um", g.h_a_um, "µm")?;
+        let h_b = geo.positive("h_b_um", g.h_b_um, "µm")?;
+        if !g.u0_um.is_finite() {
+            return Err(geo.invalid("u0_um", format!("must be finite, got {}", g.u0_um), "give the neutral slider coordinate in µm"));
+        }
+        let zeta = triangle_angle(c, d, e).ok_or_else(|| {
+            geo.invalid(
+                "e_um",
+                format!("triangle ABF with FB = {c} µm, BA = {d} µm, FA = {e} µm cannot close"),
+                "each side of link 4 must be shorter than the sum of the other two",
+            )
+        })?;
+        let zeta_listed = match g.zeta_listed_deg {
+            Some(z) if !(z.is_finite() && z > 0.0 && z < 180.0) => {
+                return Err(geo.invalid("zeta_listed_deg", format!("must lie in (0, 180) deg, got {z}"), "give the printed angle FBA in degrees, or remove the key"));
+            }
+            Some(z) => Some(z.to_radians()),
+            None => None,
+        };
+        let p = match g.p_um {
+            Some(p) => Some(geo.positive("p_um", p, "µm")?),
+            None => None,
+        };
+        let h = &file.hinges;
+        let hin = Checker { path, text, table: "hinges" };
+        let width = hin.positive("width_um", h.width_um, "µm")?;
+        let thickness = hin.positive("thickness_um", h.thickness_um, "µm")?;
+        let modulus = hin.positive("youngs_modulus_MPa", h.youngs_modulus_mpa, "MPa")?;
+        let hinges = match (h.k_nm_per_rad, h.length_um) {
+            (Some(k), _) => {
+                let k = hin.positive("k_Nm_per_rad", k, "N·m/rad")?;
+                let base = Hinges {
+                    k_mn_um_per_rad: 0.0,
+                    source: StiffnessSource::Given,
+                    width_um: width,
+                    length_um: 0.0,
+                    thickness_um: thickness,
+                    youngs_modulus_mpa: modulus,
+                };
+                base.with_stiffness(units::nm_per_rad_to_mn_um(k))
+            }
+            (None, Some(len)) => {
+                let len = hin.positive("length_um", len, "µm")?;
+                Hinges {
+                    k_mn_um_per_rad: Hinges::beam_stiffness_mn_um(modulus, thickness, width, len),
+                    source: StiffnessSource::Beam,
+                    width_um: width,
+                    length_um: len,
+                    thickness_um: thickness,
+                    youngs_modulus_mpa: modulus,
+                }
+            }
+            (None, None) => {
+                return Err(hin.invalid("k_Nm_per_rad", "neither `k_Nm_per_rad` nor `length_um` is given".into(), "give the hinge stiffness in N·m/rad, or the beam length in µm for k = E I / L"));
+            }
+        };
+        Ok(Design {
+            a_um: a,
+            b_um: b,
+            c_um: c,
+            d_um: d,
+            e_um: e,
+            g_um: gg,
+            h_a_um: h_a,
+            h_b_um: h_b,
+            u0_um: g.u0_um,
+            zeta_rad: zeta,
+            zeta_listed_rad: zeta_listed,
+            p_um: p,
+            assembly_loop_i: g.assembly_loop_i,
+            assembly_loop_ii: g.assembly_loop_ii,
+            hinges,
+        })
+    }
+}

@@ -1,0 +1,1 @@
+//! Lumen scenes (stage 5); placeholder until the scene work lands.
