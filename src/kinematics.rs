@@ -133,6 +133,21 @@ pub struct AssemblyRange {
     pub limit_max: &'static str,
 }
 
+/// A moving link of the mechanism (seed numbering).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum MovingLink {
+    /// Link 2, M0M.
+    Link2,
+    /// Link 3, MF with the tip N.
+    Link3,
+    /// Link 4, ABF.
+    Link4,
+    /// Link 6, AA0.
+    Link6,
+    /// Link 5, the slider.
+    Slider,
+}
+
 /// The PRBM with its assembly mode and tip offset resolved: the object every analysis uses.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Linkage {
@@ -575,6 +590,25 @@ impl Linkage {
             return Err(KinematicsError::NonFinite { what: "slider displacement Δu" });
         }
         Ok(())
+    }
+
+    /// Velocity of a point `p_um` fixed on a moving link at Δu, for slider rate `u_dot`
+    /// (µm per unit of u̇'s time): the Jacobian that turns a contact force anywhere on the
+    /// mechanism into a generalised force on the slider (virtual work).
+    ///
+    /// # Errors
+    /// As [`Linkage::rates`].
+    pub fn point_velocity(&self, du_um: f64, link: MovingLink, p_um: Point2<f64>, u_dot: f64) -> Result<Vector2<f64>, KinematicsError> {
+        let pose = self.pose(du_um)?;
+        let r = self.rates(du_um, u_dot)?;
+        let spin = |w: f64, about: Point2<f64>| perp(p_um - about) * w;
+        Ok(match link {
+            MovingLink::Link2 => spin(r.alpha, pose.m0),
+            MovingLink::Link3 => perp(pose.m - pose.m0) * r.alpha + spin(r.beta, pose.m),
+            MovingLink::Link4 => Vector2::new(0.0, u_dot) + spin(r.delta, pose.b),
+            MovingLink::Link6 => spin(r.gamma, pose.a0),
+            MovingLink::Slider => Vector2::new(0.0, u_dot),
+        })
     }
 
     /// Relative rotations of the six hinges from the neutral pose, rad, in the order

@@ -15,6 +15,7 @@
 //!    input, verified quasi-statically against stages 2-3.
 //! 5. [`scene`] — lumen, plaque and stroke program from TOML; the cutting strokes.
 //! 6. [`clearance`] — distance from the device to the healthy wall.
+//! 7. [`record`] — Rerun recordings of all of the above.
 //!
 //! [`analysis`] strings stages 1-3 together for `microlancet analyze`.
 //!
@@ -23,12 +24,14 @@
 
 pub mod analysis;
 pub mod clearance;
+pub mod cutting;
 pub mod scene;
 pub mod sim;
 pub mod design;
 pub mod energy;
 pub mod error;
 pub mod kinematics;
+pub mod record;
 pub mod statics;
 pub mod synthesis;
 pub mod topology;

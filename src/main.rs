@@ -11,6 +11,9 @@ use anyhow::{anyhow, Context as _};
 use clap::{Parser, Subcommand, ValueEnum};
 
 use microlancet::analysis::{self, AnalyzeOptions};
+use microlancet::record::{self, RecordTarget, Recorder, RecordingObserver};
+use microlancet::scene::Scene;
+use microlancet::{clearance, cutting};
 use microlancet::kinematics::Linkage;
 use microlancet::units;
 
@@ -54,7 +57,70 @@ enum Command {
         /// Output format.
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
+        /// Write the seed's figures (8, 12, 13, 16) as a Rerun recording to this .rrd file.
+        #[arg(long, value_name = "PATH.rrd")]
+        record: Option<PathBuf>,
     },
+    /// Cutting strokes of a lumen scene in Rapier (default: the bundled scenes/default.toml).
+    Simulate {
+        /// Scene file (TOML); default: the bundled default scene.
+        scene: Option<PathBuf>,
+        /// Output format of the summary.
+        #[arg(long, value_enum, default_value_t = Format::Table)]
+        format: Format,
+        /// Write the per-step time series as CSV to this file.
+        #[arg(long, value_name = "FILE.csv")]
+        csv: Option<PathBuf>,
+        #[command(flatten)]
+        rec: RecordArgs,
+    },
+    /// Minimum distance from the device to the lumen wall over the stroke (closed-form sweep).
+    #[command(allow_negative_numbers = true)]
+    Clearance {
+        /// Scene file (TOML); default: the bundled default scene.
+        scene: Option<PathBuf>,
+        /// Required margin, µm (overrides the scene's `clearance.min_margin_um`).
+        #[arg(long, value_name = "UM")]
+        min_margin: Option<f64>,
+        /// Also run the dynamic simulation and report its clearance beside the analytic one.
+        #[arg(long)]
+        dynamic: bool,
+        /// Sweep lumen diameter, device offset and stroke amplitude around the scene; write the CSV here.
+        #[arg(long, value_name = "FILE.csv")]
+        sweep: Option<PathBuf>,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = Format::Table)]
+        format: Format,
+    },
+    /// Rapier multibody against the closed form: a slow 20 µm stroke and a force-driven run.
+    Verify {
+        /// Design file; default: the seed's Table 1.
+        #[arg(long, value_name = "FILE")]
+        design: Option<PathBuf>,
+        /// Hinge stiffness, N·m/rad (overrides the design file).
+        #[arg(long, value_name = "NM_PER_RAD")]
+        k: Option<f64>,
+        /// Output format (table or json).
+        #[arg(long, value_enum, default_value_t = Format::Table)]
+        format: Format,
+    },
+}
+
+/// Rerun output options.
+#[derive(clap::Args)]
+struct RecordArgs {
+    /// Write the recording here (default: the scene's `output.recording`, else recordings/<scene>.rrd).
+    #[arg(long, value_name = "PATH.rrd")]
+    record: Option<PathBuf>,
+    /// Start a Rerun viewer and stream to it.
+    #[arg(long, conflicts_with_all = ["record", "connect", "no_record"])]
+    spawn: bool,
+    /// Stream to a running viewer, e.g. rerun+http://127.0.0.1:9876/proxy.
+    #[arg(long, value_name = "URL", conflicts_with_all = ["record", "no_record"])]
+    connect: Option<String>,
+    /// No Rerun output.
+    #[arg(long)]
+    no_record: bool,
 }
 
 /// A failed check (exit 1) as opposed to an error (exit 2).
@@ -94,7 +160,7 @@ fn emit(text: &str) -> anyhow::Result<()> {
 
 fn run(cli: Cli) -> anyhow::Result<Result<(), CheckFailed>> {
     match cli.command {
-        Command::Analyze { design, du_min, du_max, steps, k, isa, format } => {
+        Command::Analyze { design, du_min, du_max, steps, k, isa, format, record } => {
             let linkage = load_linkage(design.as_deref(), k)?;
             if !(du_min.is_finite() && du_max.is_finite()) || du_min > du_max {
                 return Err(anyhow!("--du-min {du_min} --du-max {du_max}: need finite values with du-min <= du-max (µm)"));
@@ -110,10 +176,133 @@ fn run(cli: Cli) -> anyhow::Result<Result<(), CheckFailed>> {
                 Format::Json => serde_json::to_string_pretty(&report)? + "\n",
                 Format::Csv => report.path_csv(),
             };
+            if let Some(path) = record {
+                let name = design.as_deref().and_then(|p| p.file_stem()).map_or("paper-design".to_string(), |s| s.to_string_lossy().into_owned());
+                let mut rec = Recorder::open_analysis(&RecordTarget::File(path), &name)?;
+                record::record_analysis(&mut rec, &linkage, &report, &record::AnalysisFigures::default())?;
+                rec.finish()?;
+            }
             emit(&text)?;
             Ok(Ok(()))
         }
+        Command::Simulate { scene, format, csv, rec } => simulate(scene.as_deref(), format, csv, rec),
+        Command::Clearance { scene, min_margin, dynamic, sweep, format } => clearance(scene.as_deref(), min_margin, dynamic, sweep, format),
+        Command::Verify { design, k, format } => verify(design.as_deref(), k, format),
     }
+}
+
+fn load_scene(path: Option<&Path>) -> anyhow::Result<Scene> {
+    Ok(match path {
+        Some(p) => Scene::from_path(p)?,
+        None => Scene::default_scene(),
+    })
+}
+
+/// Writes `text` to `path` through a temporary file, so a failure leaves nothing half-written.
+fn write_atomically(path: &Path, text: &str) -> anyhow::Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create directory", dir.display()))?;
+    }
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, text).with_context(|| format!("{}: cannot write", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot rename into place", path.display()))
+}
+
+fn progress_bar() -> Option<Box<dyn FnMut(f64)>> {
+    use std::io::IsTerminal as _;
+    if !std::io::stderr().is_terminal() {
+        return None;
+    }
+    Some(Box::new(|f: f64| {
+        let n = (f * 40.0).round() as usize;
+        eprint!("\r[{}{}] {:>3.0} %", "#".repeat(n), " ".repeat(40 - n.min(40)), f * 100.0);
+        if f >= 1.0 {
+            eprintln!();
+        }
+    }))
+}
+
+fn simulate(scene_path: Option<&Path>, format: Format, csv: Option<PathBuf>, rec_args: RecordArgs) -> anyhow::Result<Result<(), CheckFailed>> {
+    let scene = load_scene(scene_path)?;
+    let target = if rec_args.no_record {
+        RecordTarget::None
+    } else if rec_args.spawn {
+        RecordTarget::Spawn
+    } else if let Some(url) = rec_args.connect {
+        RecordTarget::Connect(url)
+    } else if let Some(p) = rec_args.record.or_else(|| scene.outputs.recording.clone()) {
+        RecordTarget::File(p)
+    } else {
+        RecordTarget::default_file(&scene.name)
+    };
+    let mut rec = Recorder::open(&target, &scene.name)?;
+    let mut samples = Vec::new();
+    let mut summary = {
+        let mut observer = RecordingObserver::new(&mut rec, progress_bar());
+        cutting::simulate(&scene, &mut observer, &mut samples)?
+    };
+    summary.recording = rec.finish()?.map(|p| p.display().to_string());
+    if let Some(path) = csv.or_else(|| scene.outputs.csv.clone()) {
+        write_atomically(&path, &cutting::samples_csv(&samples))?;
+    }
+    let json = serde_json::to_string_pretty(&summary)? + "\n";
+    if let Some(path) = &scene.outputs.summary {
+        write_atomically(path, &json)?;
+    }
+    emit(&match format {
+        Format::Json => json,
+        Format::Table | Format::Csv => summary.table(),
+    })?;
+    Ok(Ok(()))
+}
+
+fn clearance(scene_path: Option<&Path>, min_margin: Option<f64>, dynamic: bool, sweep: Option<PathBuf>, format: Format) -> anyhow::Result<Result<(), CheckFailed>> {
+    let scene = load_scene(scene_path)?;
+    if let Some(m) = min_margin {
+        if !m.is_finite() {
+            return Err(anyhow!("--min-margin {m}: give a finite margin in µm"));
+        }
+    }
+    let required = min_margin.unwrap_or(scene.clearance.min_margin_um);
+    let analytic = clearance::analytic_sweep(&scene, &scene.device.linkage, scene.clearance.samples)?.with_required_margin(required);
+    let dynamic_report = if dynamic {
+        let mut samples = Vec::new();
+        Some(cutting::simulate(&scene, &mut cutting::NoObserver, &mut samples)?.clearance.with_required_margin(required))
+    } else {
+        None
+    };
+    if let Some(path) = &sweep {
+        let report = clearance::sweep::sweep(&scene, &clearance::sweep::SweepSpec::around(&scene))?;
+        write_atomically(path, &report.to_csv())?;
+    }
+    let passed = analytic.passed && dynamic_report.as_ref().is_none_or(|d| d.passed);
+    let text = match format {
+        Format::Json => {
+            let v = match &dynamic_report {
+                Some(d) => serde_json::json!({ "min_margin_um": analytic.min_margin_um.min(d.min_margin_um), "where": if d.min_margin_um < analytic.min_margin_um { &d.location } else { &analytic.location }, "du_um": analytic.du_um, "passed": passed, "analytic": analytic, "dynamic": d }),
+                None => serde_json::to_value(&analytic)?,
+            };
+            serde_json::to_string_pretty(&v)? + "\n"
+        }
+        Format::Table | Format::Csv => clearance::side_by_side(&analytic, dynamic_report.as_ref()),
+    };
+    emit(&text)?;
+    if !passed {
+        let v = analytic.violation.clone().or_else(|| dynamic_report.and_then(|d| d.violation)).unwrap_or_default();
+        eprintln!("clearance violation: {v}");
+    }
+    Ok(if passed { Ok(()) } else { Err(CheckFailed) })
+}
+
+fn verify(design: Option<&Path>, k: Option<f64>, format: Format) -> anyhow::Result<Result<(), CheckFailed>> {
+    let linkage = load_linkage(design, k)?;
+    let report = microlancet::sim::verify(&linkage, &microlancet::sim::VerifyConfig::default())?;
+    let text = match format {
+        Format::Json => serde_json::to_string_pretty(&report)? + "\n",
+        Format::Table | Format::Csv => report.table(),
+    };
+    emit(&text)?;
+    Ok(if report.passed { Ok(()) } else { Err(CheckFailed) })
 }
 
 fn main() -> ExitCode {

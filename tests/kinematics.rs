@@ -2,7 +2,7 @@
 //! accelerations match finite differences of the positions; the seed's printed formulas are
 //! checked term by term against independent computations.
 
-use microlancet::kinematics::{cross, instant_centre_p31, instant_centre_p41, loop_i_discriminant, wrap, Linkage};
+use microlancet::kinematics::{cross, MovingLink, instant_centre_p31, instant_centre_p41, loop_i_discriminant, wrap, Linkage};
 use nalgebra::{Point2, Vector2};
 
 fn interior_samples(l: &Linkage, n: usize) -> Vec<f64> {
@@ -219,4 +219,28 @@ fn batch_evaluation_matches_the_scalar_path_and_rejects_out_of_range() {
     let err = l.evaluate_batch(&bad, &mut x, &mut y, &mut r).unwrap_err();
     assert!(err.to_string().contains("assemble"));
     assert!(x.iter().chain(&y).chain(&r).all(|v| v.is_finite()));
+}
+
+#[test]
+fn point_velocities_agree_at_shared_joints_and_the_tip() {
+    let l = Linkage::paper();
+    let du = -6.0;
+    let pose = l.pose(du).unwrap();
+    let v = |link, p| l.point_velocity(du, link, p, 1.0).unwrap();
+    assert!((v(MovingLink::Link3, pose.n) - l.tip_velocity(du, 1.0).unwrap()).norm() < 1e-12);
+    assert!((v(MovingLink::Link3, pose.f) - v(MovingLink::Link4, pose.f)).norm() < 1e-9);
+    assert!((v(MovingLink::Link2, pose.m) - v(MovingLink::Link3, pose.m)).norm() < 1e-9);
+    assert!((v(MovingLink::Link4, pose.a) - v(MovingLink::Link6, pose.a)).norm() < 1e-9);
+    assert!((v(MovingLink::Link4, pose.b) - v(MovingLink::Slider, pose.b)).norm() < 1e-12);
+    // A point of link 3 by finite differences of its position in the link frame.
+    let h = 1e-5;
+    let q = |d: f64| {
+        let p = l.pose(d).unwrap();
+        let e = (p.f - p.m).normalize();
+        p.m + e * 100.0 + Vector2::new(-e.y, e.x) * 7.0
+    };
+    let fd = (q(du + h) - q(du - h)) / (2.0 * h);
+    let e = (pose.f - pose.m).normalize();
+    let got = v(MovingLink::Link3, pose.m + e * 100.0 + Vector2::new(-e.y, e.x) * 7.0);
+    assert!((got - fd).norm() < 1e-6 * fd.norm());
 }

@@ -1,1 +1,533 @@
-//! Lumen scenes (stage 5); placeholder until the scene work lands.
+//! Lumen scenes (stage 5): the vessel, its plaque, the device placed in it, the stroke program,
+//! simulation settings and outputs, read from TOML.
+//!
+//! Layers, as in rapier's URDF loader: [`file::SceneFile`] mirrors the TOML and only parses;
+//! [`Scene`] is validated, with every error one line naming file, line, key and a hint
+//! ([`InputError::Invalid`]). Frames: the **vessel frame** has x across the vessel and y along
+//! its axis at the start of the centreline; the **seed frame** is the frame of the kinematics
+//! (B = (0, u), tip N ≈ (285.6, 800) µm at u0), placed in the vessel frame by
+//! [`device::Placement`] (`p_vessel = R p_seed + offset`). With rotation 0 the seed's y, along
+//! which the tip moves, is parallel to a straight vessel's wall (seed section 2.8).
+//!
+//! Geometry for the simulation: [`Scene::vessel_from_seed`] (a parry `Pose`), the wall
+//! polylines [`lumen::Wall::polyline`] via [`Scene::lumen`], and the plaque [`Scene::cells`].
+
+pub mod check;
+pub mod device;
+pub mod file;
+pub mod lumen;
+pub mod outline;
+pub mod plaque;
+
+use std::path::{Path, PathBuf};
+
+use parry2d_f64::math::Pose;
+use serde::Serialize;
+
+use crate::design::Hinges;
+use crate::error::InputError;
+use crate::kinematics::Linkage;
+use crate::units;
+
+use check::{from_toml_error, Checker, Table};
+pub use device::{CutCriterion, Device, Outputs, Placement, SimSettings, StrokeProgram, Waveform, DEFAULT_FORCE_LIMIT_MN};
+use file::{ClearanceFile, CuttingFile, DeviceFile, LumenFile, OutputFile, PlaqueFile, SceneFile, SimFile, StrokeFile};
+pub use lumen::{Lumen, LumenShape, Wall, WallSide};
+pub use outline::{device_outline, JointPoints, OutlinePart, Part};
+pub use plaque::{Cell, Deposit, DepositShape, Material, MaterialKind};
+
+/// The bundled default scene: the paper's device in a distal coronary lumen with an eccentric
+/// fibrous plaque at the tip (`scenes/default.toml`).
+pub const DEFAULT_SCENE_TOML: &str = include_str!("../../scenes/default.toml");
+
+/// Default plaque cell edge, µm.
+pub const DEFAULT_CELL_SIZE_UM: f64 = 4.0;
+/// Default steps per stroke period.
+pub const DEFAULT_STEPS_PER_STROKE: u32 = 2000;
+/// Default solver substeps.
+pub const DEFAULT_SUBSTEPS: u32 = 4;
+/// Default number of Δu samples of the analytic clearance sweep.
+pub const DEFAULT_CLEARANCE_SAMPLES: usize = 1001;
+/// Δu samples used to check that the device fits the lumen.
+const FIT_SAMPLES: usize = 65;
+
+/// The wall-clearance requirement of a scene.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ClearanceRequirement {
+    /// Required distance between device and wall, µm (default 0: must not touch).
+    pub min_margin_um: f64,
+    /// Δu samples of the analytic sweep.
+    pub samples: usize,
+}
+
+/// A validated scene.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    /// Name.
+    pub name: String,
+    /// Free text.
+    pub description: Option<String>,
+    /// File it was read from (`<built-in …>` for the bundled one).
+    pub source: PathBuf,
+    /// The lumen and its walls.
+    pub lumen: Lumen,
+    /// Plaque deposits, in file order.
+    pub deposits: Vec<Deposit>,
+    /// Plaque cell edge, µm.
+    pub cell_size_um: f64,
+    /// Plaque cells: deposit, then row, then column.
+    pub cells: Vec<Cell>,
+    /// Cut criterion.
+    pub criterion: CutCriterion,
+    /// The lancet.
+    pub device: Device,
+    /// The cable program.
+    pub stroke: StrokeProgram,
+    /// Integration settings.
+    pub sim: SimSettings,
+    /// Output paths.
+    pub outputs: Outputs,
+    /// Wall-clearance requirement.
+    pub clearance: ClearanceRequirement,
+}
+
+impl Scene {
+    /// The bundled default scene.
+    pub fn default_scene() -> Scene {
+        // Covered by tests/scene_files.rs: a failure here is a build defect, not bad input.
+        Scene::from_toml_str(DEFAULT_SCENE_TOML, Path::new("<built-in default.toml>")).expect("bundled default scene is valid")
+    }
+
+    /// Reads and validates a scene file. A relative `device.design` path is resolved against the
+    /// scene file's directory.
+    ///
+    /// # Errors
+    /// [`InputError`], one line naming file, line, key and a hint: unreadable file, TOML syntax,
+    /// unknown keys (a key without its unit suffix is unknown; the hint names the suffixed key),
+    /// missing keys, non-positive sizes, plaque outside the lumen, a device that does not fit the
+    /// lumen over the stroke, a stroke beyond the design's assembling range.
+    pub fn from_path(path: &Path) -> Result<Scene, InputError> {
+        let text = std::fs::read_to_string(path).map_err(|source| InputError::Io { path: path.to_path_buf(), source })?;
+        Scene::from_toml_str(&text, path)
+    }
+
+    /// Parses and validates scene text; `path` is used in messages and to resolve the design.
+    ///
+    /// # Errors
+    /// See [`Scene::from_path`].
+    pub fn from_toml_str(text: &str, path: &Path) -> Result<Scene, InputError> {
+        let file: SceneFile = toml::from_str(text).map_err(|e| from_toml_error(path, text, &e))?;
+        Scene::from_file(&file, text, path)
+    }
+
+    /// Validates a parsed file; `text` and `path` locate keys in messages.
+    ///
+    /// # Errors
+    /// See [`Scene::from_path`].
+    pub fn from_file(file: &SceneFile, text: &str, path: &Path) -> Result<Scene, InputError> {
+        let ctx = Ctx { path, text };
+        if file.name.trim().is_empty() {
+            return Err(ctx.at(Table::plain("")).invalid("name", "must not be empty", "give the scene a name"));
+        }
+        let lumen = ctx.lumen(&file.lumen)?;
+        let (cell_size_um, criterion) = ctx.cutting(file.cutting.as_ref())?;
+        let deposits = file.plaque.iter().enumerate().map(|(i, p)| ctx.deposit(i, p, &lumen)).collect::<Result<Vec<_>, _>>()?;
+        let cells = ctx.cells(&lumen, &deposits, cell_size_um)?;
+        let device = ctx.device(&file.device)?;
+        let stroke = ctx.stroke(&file.stroke, &device.linkage)?;
+        ctx.check_fit(&device, &stroke, &lumen)?;
+        let sim = ctx.sim(file.sim.as_ref(), &stroke)?;
+        let outputs = ctx.outputs(file.output.as_ref());
+        let clearance = ctx.clearance(file.clearance.as_ref())?;
+        Ok(Scene {
+            name: file.name.clone(),
+            description: file.description.clone(),
+            source: path.to_path_buf(),
+            lumen,
+            deposits,
+            cell_size_um,
+            cells,
+            criterion,
+            device,
+            stroke,
+            sim,
+            outputs,
+            clearance,
+        })
+    }
+
+    /// The transform vessel ← seed of the device at its initial placement.
+    pub fn vessel_from_seed(&self) -> Pose {
+        self.device.placement.vessel_from_seed()
+    }
+
+    /// The device transform vessel ← seed during stroke `stroke` (after its feed).
+    pub fn vessel_from_seed_at_stroke(&self, stroke: u32) -> Pose {
+        self.device.placement.fed(self.stroke.feed_of_stroke(stroke)).vessel_from_seed()
+    }
+
+    /// Joint points of the device in the vessel frame at Δu, with placement `placement`.
+    ///
+    /// # Errors
+    /// [`crate::error::KinematicsError`] outside the assembling range.
+    pub fn joints_in_vessel(&self, du_um: f64, placement: &Placement) -> Result<JointPoints, crate::error::KinematicsError> {
+        Ok(JointPoints::from(&self.device.linkage.pose(du_um)?).placed(placement))
+    }
+}
+
+/// Validation context: the file's path and text.
+struct Ctx<'a> {
+    path: &'a Path,
+    text: &'a str,
+}
+
+fn opt<T>(v: &Option<T>) -> bool {
+    v.is_some()
+}
+
+impl<'a> Ctx<'a> {
+    fn at(&self, table: Table<'a>) -> Checker<'a> {
+        Checker { path: self.path, text: self.text, table }
+    }
+
+    fn lumen(&self, f: &LumenFile) -> Result<Lumen, InputError> {
+        let c = self.at(Table::plain("lumen"));
+        let start = [c.finite("start_x_um", f.start_x_um.unwrap_or(0.0), "µm")?, c.finite("start_y_um", f.start_y_um.unwrap_or(0.0), "µm")?];
+        let shape = match f.shape.as_str() {
+            "straight" => {
+                self.unused_lumen(&c, f, &["diameter_start_um", "diameter_end_um", "radius_um", "angle_deg", "points_um", "diameters_um"], "by a straight lumen")?;
+                LumenShape::Straight {
+                    start_um: start,
+                    length_um: c.positive("length_um", c.required("length_um", f.length_um, "a straight lumen needs its length")?, "µm")?,
+                    diameter_um: c.positive("diameter_um", c.required("diameter_um", f.diameter_um, "a straight lumen needs its diameter")?, "µm")?,
+                }
+            }
+            "tapered" => {
+                self.unused_lumen(&c, f, &["diameter_um", "radius_um", "angle_deg", "points_um", "diameters_um"], "by a tapered lumen (give diameter_start_um and diameter_end_um)")?;
+                LumenShape::Tapered {
+                    start_um: start,
+                    length_um: c.positive("length_um", c.required("length_um", f.length_um, "a tapered lumen needs its length")?, "µm")?,
+                    diameter_start_um: c.positive("diameter_start_um", c.required("diameter_start_um", f.diameter_start_um, "a tapered lumen needs both diameters")?, "µm")?,
+                    diameter_end_um: c.positive("diameter_end_um", c.required("diameter_end_um", f.diameter_end_um, "a tapered lumen needs both diameters")?, "µm")?,
+                }
+            }
+            "arc" => {
+                self.unused_lumen(&c, f, &["length_um", "diameter_start_um", "diameter_end_um", "points_um", "diameters_um"], "by an arc lumen (its length is radius × angle)")?;
+                let diameter = c.positive("diameter_um", c.required("diameter_um", f.diameter_um, "an arc lumen needs its diameter")?, "µm")?;
+                let radius = c.positive("radius_um", c.required("radius_um", f.radius_um, "an arc lumen needs its centreline radius")?, "µm")?;
+                let angle = c.finite("angle_deg", c.required("angle_deg", f.angle_deg, "an arc lumen needs its turned angle")?, "deg")?;
+                if angle == 0.0 || angle.abs() >= 360.0 {
+                    return Err(c.invalid("angle_deg", format!("must be non-zero and within ±360 deg, got {angle}"), "use shape = \"straight\" for a straight vessel"));
+                }
+                if radius <= 0.5 * diameter {
+                    return Err(c.invalid("radius_um", format!("{radius} µm is not larger than half the diameter ({} µm)", 0.5 * diameter), "the centreline radius must exceed the lumen radius"));
+                }
+                LumenShape::Arc { start_um: start, radius_um: radius, angle_rad: angle.to_radians(), diameter_um: diameter }
+            }
+            "polyline" => self.polyline_lumen(&c, f)?,
+            other => return Err(c.invalid("shape", format!("unknown lumen shape `{other}`"), "use \"straight\", \"tapered\", \"arc\" or \"polyline\"")),
+        };
+        Lumen::new(shape).map_err(|why| c.invalid("shape", format!("degenerate lumen: {why}"), "check the centreline and diameters"))
+    }
+
+    fn polyline_lumen(&self, c: &Checker<'_>, f: &LumenFile) -> Result<LumenShape, InputError> {
+        self.unused_lumen(c, f, &["start_x_um", "start_y_um", "length_um", "diameter_start_um", "diameter_end_um", "radius_um", "angle_deg"], "by a polyline lumen (its vertices are given)")?;
+        let points = f.points_um.clone().ok_or_else(|| c.invalid("points_um", "missing: a polyline lumen needs its centreline vertices", "add `points_um = [[x, y], ...]`"))?;
+        if points.len() < 2 || !points.iter().flatten().all(|v| v.is_finite()) {
+            return Err(c.invalid("points_um", format!("needs at least two finite vertices, got {}", points.len()), "give the centreline as [[x, y], ...] in µm"));
+        }
+        let diameters = match (&f.diameter_um, &f.diameters_um) {
+            (Some(d), None) => vec![c.positive("diameter_um", *d, "µm")?; points.len()],
+            (None, Some(ds)) if ds.len() == points.len() => ds.iter().map(|d| c.positive("diameters_um", *d, "µm")).collect::<Result<_, _>>()?,
+            (None, Some(ds)) => return Err(c.invalid("diameters_um", format!("{} diameters for {} vertices", ds.len(), points.len()), "give one diameter per vertex")),
+            (Some(_), Some(_)) => return Err(c.invalid("diameters_um", "both `diameter_um` and `diameters_um` are given", "keep one of them")),
+            (None, None) => return Err(c.invalid("diameter_um", "missing: a polyline lumen needs `diameter_um` or `diameters_um`", "add `diameter_um = ...`")),
+        };
+        Ok(LumenShape::Polyline { points_um: points, diameters_um: diameters })
+    }
+
+    fn unused_lumen(&self, c: &Checker<'_>, f: &LumenFile, keys: &[&str], why: &str) -> Result<(), InputError> {
+        for key in keys {
+            let present = match *key {
+                "start_x_um" => opt(&f.start_x_um),
+                "start_y_um" => opt(&f.start_y_um),
+                "length_um" => opt(&f.length_um),
+                "diameter_um" => opt(&f.diameter_um),
+                "diameter_start_um" => opt(&f.diameter_start_um),
+                "diameter_end_um" => opt(&f.diameter_end_um),
+                "radius_um" => opt(&f.radius_um),
+                "angle_deg" => opt(&f.angle_deg),
+                "points_um" => opt(&f.points_um),
+                "diameters_um" => opt(&f.diameters_um),
+                _ => false,
+            };
+            c.unused(key, present, why)?;
+        }
+        Ok(())
+    }
+
+    fn cutting(&self, f: Option<&CuttingFile>) -> Result<(f64, CutCriterion), InputError> {
+        let c = self.at(Table::plain("cutting"));
+        let size = c.positive("cell_size_um", f.and_then(|f| f.cell_size_um).unwrap_or(DEFAULT_CELL_SIZE_UM), "µm")?;
+        let criterion = match f.and_then(|f| f.criterion.as_deref()).unwrap_or("strength") {
+            "strength" => CutCriterion::Strength,
+            "toughness" => CutCriterion::Toughness,
+            other => return Err(c.invalid("criterion", format!("unknown cut criterion `{other}`"), "use \"strength\" or \"toughness\"")),
+        };
+        Ok((size, criterion))
+    }
+
+    fn deposit(&self, index: usize, f: &PlaqueFile, lumen: &Lumen) -> Result<Deposit, InputError> {
+        let c = self.at(Table::array("plaque", index));
+        let shape = match f.kind.as_str() {
+            "eccentric" => {
+                c.unused("polygon_um", f.polygon_um.is_some(), "by a stenosis (a nodule takes the polygon)")?;
+                let wall = match f.wall.as_deref() {
+                    Some("left") => WallSide::Left,
+                    Some("right") => WallSide::Right,
+                    Some(other) => return Err(c.invalid("wall", format!("unknown wall `{other}`"), "use \"left\" or \"right\"")),
+                    None => return Err(c.invalid("wall", "missing: an eccentric stenosis grows on one wall", "add `wall = \"left\"` or `wall = \"right\"`")),
+                };
+                DepositShape::Eccentric { wall, profile_um: self.profile(&c, f, lumen, 2.0)? }
+            }
+            "concentric" => {
+                c.unused("polygon_um", f.polygon_um.is_some(), "by a stenosis (a nodule takes the polygon)")?;
+                c.unused("wall", f.wall.is_some(), "by a concentric stenosis (it lines both walls)")?;
+                DepositShape::Concentric { profile_um: self.profile(&c, f, lumen, 1.0)? }
+            }
+            "nodule" => {
+                c.unused("profile_um", f.profile_um.is_some(), "by a nodule (a stenosis takes the profile)")?;
+                c.unused("wall", f.wall.is_some(), "by a nodule (its polygon places it)")?;
+                DepositShape::Nodule { polygon_um: self.polygon(&c, f, lumen)? }
+            }
+            other => return Err(c.invalid("kind", format!("unknown plaque kind `{other}`"), "use \"eccentric\", \"concentric\" or \"nodule\"")),
+        };
+        Ok(Deposit { shape, material: self.material(&c, f)? })
+    }
+
+    /// A stenosis profile: stations increasing within the lumen, thickness below `1/share` of the diameter.
+    fn profile(&self, c: &Checker<'_>, f: &PlaqueFile, lumen: &Lumen, share: f64) -> Result<Vec<[f64; 2]>, InputError> {
+        let profile = f.profile_um.clone().ok_or_else(|| c.invalid("profile_um", "missing: a stenosis needs its thickness profile", "add `profile_um = [[s_um, thickness_um], ...]` (s along the centreline)"))?;
+        if profile.len() < 2 {
+            return Err(c.invalid("profile_um", format!("needs at least two stations, got {}", profile.len()), "give [[s_um, thickness_um], ...] with s increasing"));
+        }
+        let length = lumen.length_um();
+        let mut last_s = f64::NEG_INFINITY;
+        for [s, t] in &profile {
+            if !(s.is_finite() && t.is_finite()) || *t < 0.0 {
+                return Err(c.invalid("profile_um", format!("station ({s}, {t}) µm: values must be finite and thicknesses zero or positive"), "give [[s_um, thickness_um], ...] in µm"));
+            }
+            if *s < 0.0 || *s > length {
+                return Err(c.invalid("profile_um", format!("plaque outside the lumen: station s = {s} µm is beyond the centreline [0, {length:.1}] µm"), "s is the arc length along the centreline from its start"));
+            }
+            if *s < last_s {
+                return Err(c.invalid("profile_um", format!("stations must not decrease (s = {s} µm after {last_s} µm)"), "sort the stations by s"));
+            }
+            let limit = lumen.diameter_at(*s) / share;
+            if *t >= limit {
+                return Err(c.invalid("profile_um", format!("thickness {t} µm at s = {s} µm closes the lumen (limit {limit:.1} µm)"), "a stenosis must leave a free lumen"));
+            }
+            last_s = *s;
+        }
+        if profile.iter().all(|p| p[1] == 0.0) {
+            return Err(c.invalid("profile_um", "every thickness is zero", "give a positive thickness somewhere, or remove the deposit"));
+        }
+        Ok(profile)
+    }
+
+    fn polygon(&self, c: &Checker<'_>, f: &PlaqueFile, lumen: &Lumen) -> Result<Vec<[f64; 2]>, InputError> {
+        let polygon = f.polygon_um.clone().ok_or_else(|| c.invalid("polygon_um", "missing: a nodule needs its polygon", "add `polygon_um = [[x, y], ...]` in the vessel frame"))?;
+        if polygon.len() < 3 || !polygon.iter().flatten().all(|v| v.is_finite()) {
+            return Err(c.invalid("polygon_um", format!("needs at least three finite vertices, got {}", polygon.len()), "give [[x, y], ...] in µm"));
+        }
+        if let Some(p) = polygon.iter().find(|p| lumen.project(nalgebra::Point2::new(p[0], p[1])).beyond_end) {
+            return Err(c.invalid("polygon_um", format!("plaque outside the lumen: vertex ({}, {}) µm lies beyond the end of the vessel", p[0], p[1]), "keep the nodule between the lumen's ends"));
+        }
+        Ok(polygon)
+    }
+
+    fn material(&self, c: &Checker<'_>, f: &PlaqueFile) -> Result<Material, InputError> {
+        let kind = MaterialKind::parse(&f.material).ok_or_else(|| c.invalid("material", format!("unknown material `{}`", f.material), "use \"lipid\", \"fibrous\", \"calcified\" or \"custom\" (with strength_MPa, toughness_J_per_m2, friction)"))?;
+        let base = Material::preset(kind);
+        let pick = |key: &str, given: Option<f64>, preset: Option<f64>, unit: &str| -> Result<f64, InputError> {
+            match (given, preset) {
+                (Some(v), _) => c.positive(key, v, unit),
+                (None, Some(v)) => Ok(v),
+                (None, None) => Err(c.invalid(key, "missing: a custom material needs strength_MPa, toughness_J_per_m2 and friction", format!("add `{key} = ...`"))),
+            }
+        };
+        Ok(Material {
+            kind,
+            strength_mpa: pick("strength_MPa", f.strength_mpa, base.map(|m| m.strength_mpa), "MPa")?,
+            toughness_j_per_m2: pick("toughness_J_per_m2", f.toughness_j_per_m2, base.map(|m| m.toughness_j_per_m2), "J/m²")?,
+            friction: pick("friction", f.friction, base.map(|m| m.friction), "")?,
+        })
+    }
+
+    fn cells(&self, lumen: &Lumen, deposits: &[Deposit], size: f64) -> Result<Vec<Cell>, InputError> {
+        plaque::discretise(lumen, deposits, size).map_err(|e| match e {
+            plaque::CellError::Empty { deposit } => {
+                let key = match deposits[deposit].shape {
+                    DepositShape::Nodule { .. } => "polygon_um",
+                    _ => "profile_um",
+                };
+                self.at(Table::array("plaque", deposit)).invalid(key, "plaque outside the lumen: no plaque cell lies inside the lumen wall", "move the deposit inside the lumen, or use a smaller cutting.cell_size_um")
+            }
+            plaque::CellError::TooMany { count, .. } => {
+                self.at(Table::plain("cutting")).invalid("cell_size_um", format!("{size} µm cells would make {count} cells (limit {})", plaque::MAX_CELLS), "use larger cells")
+            }
+        })
+    }
+
+    fn linkage(&self, c: &Checker<'_>, f: &DeviceFile) -> Result<(Linkage, Option<PathBuf>), InputError> {
+        let Some(rel) = &f.design else { return Ok((Linkage::paper(), None)) };
+        let path = self.path.parent().map(|d| d.join(rel)).unwrap_or_else(|| PathBuf::from(rel));
+        match Linkage::from_path(&path) {
+            Ok(l) => Ok((l, Some(path))),
+            Err(InputError::Io { source, .. }) => Err(c.invalid("design", format!("cannot read design file {}: {source}", path.display()), "the path is relative to the scene file; remove the key for the built-in Table 1 design")),
+            Err(other) => Err(other),
+        }
+    }
+
+    fn device(&self, f: &DeviceFile) -> Result<Device, InputError> {
+        let c = self.at(Table::plain("device"));
+        let (mut linkage, design_path) = self.linkage(&c, f)?;
+        linkage.design.hinges = self.hinges(&c, f, &linkage.design.hinges)?;
+        let placement = Placement {
+            offset_x_um: c.finite("offset_x_um", f.offset_x_um, "µm")?,
+            offset_y_um: c.finite("offset_y_um", f.offset_y_um, "µm")?,
+            rotation_rad: c.finite("rotation_deg", f.rotation_deg.unwrap_or(0.0), "deg")?.to_radians(),
+        };
+        let link_width_um = c.positive("link_width_um", f.link_width_um, "µm")?;
+        let tip_radius_um = c.positive("tip_radius_um", f.tip_radius_um, "µm")?;
+        Ok(Device { linkage, design_path, placement, link_width_um, tip_radius_um })
+    }
+
+    fn hinges(&self, c: &Checker<'_>, f: &DeviceFile, base: &Hinges) -> Result<Hinges, InputError> {
+        match (f.hinge_k_nm_per_rad, f.hinge_width_um, f.hinge_length_um) {
+            (None, None, None) => Ok(base.clone()),
+            (Some(k), None, None) => Ok(base.clone().with_stiffness(units::nm_per_rad_to_mn_um(c.positive("hinge_k_Nm_per_rad", k, "N·m/rad")?))),
+            (Some(_), _, _) => Err(c.invalid("hinge_k_Nm_per_rad", "both a stiffness and a beam geometry are given", "keep either hinge_k_Nm_per_rad or hinge_width_um + hinge_length_um")),
+            (None, Some(w), Some(len)) => {
+                let w = c.positive("hinge_width_um", w, "µm")?;
+                let len = c.positive("hinge_length_um", len, "µm")?;
+                let mut h = base.clone();
+                h.k_mn_um_per_rad = Hinges::beam_stiffness_mn_um(h.youngs_modulus_mpa, h.thickness_um, w, len);
+                h.source = crate::design::StiffnessSource::Beam;
+                h.width_um = w;
+                h.length_um = len;
+                Ok(h)
+            }
+            (None, Some(_), None) => Err(c.invalid("hinge_length_um", "missing: a beam geometry needs the hinge length too", "add `hinge_length_um = ...`")),
+            (None, None, Some(_)) => Err(c.invalid("hinge_width_um", "missing: a beam geometry needs the hinge width too", "add `hinge_width_um = ...`")),
+        }
+    }
+
+    fn stroke(&self, f: &StrokeFile, linkage: &Linkage) -> Result<StrokeProgram, InputError> {
+        let c = self.at(Table::plain("stroke"));
+        let waveform = match f.waveform.as_str() {
+            "ramp" | "sine" => {
+                c.unused("ramp_fraction", f.ramp_fraction.is_some(), "by this waveform (only by trapezoid)")?;
+                if f.waveform == "ramp" {
+                    Waveform::Ramp
+                } else {
+                    Waveform::Sine
+                }
+            }
+            "trapezoid" => {
+                let r = c.finite("ramp_fraction", f.ramp_fraction.unwrap_or(0.2), "")?;
+                if !(r > 0.0 && r <= 0.5) {
+                    return Err(c.invalid("ramp_fraction", format!("must lie in (0, 0.5], got {r}"), "the pull and the release ramps share one period"));
+                }
+                Waveform::Trapezoid { ramp_fraction: r }
+            }
+            other => return Err(c.invalid("waveform", format!("unknown waveform `{other}`"), "use \"ramp\", \"sine\" or \"trapezoid\"")),
+        };
+        let amplitude = c.positive("amplitude_um", f.amplitude_um, "µm")?;
+        let reach = -linkage.range.du_min_um;
+        if amplitude > reach {
+            return Err(c.invalid(
+                "amplitude_um",
+                format!("the design cannot assemble through this stroke: Δu = −{amplitude} µm is beyond the assembling range [{:.2}, {:.2}] µm (loop {} closes no more)", linkage.range.du_min_um, linkage.range.du_max_um, linkage.range.limit_min),
+                format!("use amplitude_um ≤ {:.2}", reach),
+            ));
+        }
+        if f.strokes == 0 {
+            return Err(c.invalid("strokes", "must be at least 1", "give the number of strokes"));
+        }
+        Ok(StrokeProgram {
+            waveform,
+            amplitude_um: amplitude,
+            frequency_hz: c.positive("frequency_Hz", f.frequency_hz, "Hz")?,
+            strokes: f.strokes,
+            feed_per_stroke_um: c.non_negative("feed_per_stroke_um", f.feed_per_stroke_um.unwrap_or(0.0), "µm")?,
+            force_limit_mn: c.positive("force_limit_mN", f.force_limit_mn.unwrap_or(DEFAULT_FORCE_LIMIT_MN), "mN")?,
+        })
+    }
+
+    /// The device must lie inside the lumen over the whole stroke at its initial placement.
+    fn check_fit(&self, device: &Device, stroke: &StrokeProgram, lumen: &Lumen) -> Result<(), InputError> {
+        let c = self.at(Table::plain("device"));
+        for k in 0..FIT_SAMPLES {
+            let du = -stroke.amplitude_um * k as f64 / (FIT_SAMPLES - 1) as f64;
+            let pose = device.linkage.pose(du).map_err(|e| self.at(Table::plain("stroke")).invalid("amplitude_um", e.to_string(), "reduce the amplitude"))?;
+            let joints = JointPoints::from(&pose).placed(&device.placement);
+            if let Err((part, wall)) = outline::fits_inside(&joints, lumen, device.link_width_um, device.tip_radius_um) {
+                let place = match wall {
+                    Some(w) => format!("{} touches the {}", part.name(), w.name()),
+                    None => format!("{} lies outside the lumen", part.name()),
+                };
+                return Err(c.invalid(
+                    "offset_x_um",
+                    format!("the device does not fit the lumen: {place} at Δu = {du:.2} µm"),
+                    "move the device (offset_x_um, offset_y_um, rotation_deg), widen the lumen, or reduce stroke.amplitude_um",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn sim(&self, f: Option<&SimFile>, stroke: &StrokeProgram) -> Result<SimSettings, InputError> {
+        let c = self.at(Table::plain("sim"));
+        let period = stroke.period_s();
+        let (dt_s, steps) = match (f.and_then(|f| f.dt_s), f.and_then(|f| f.steps_per_stroke)) {
+            (Some(_), Some(_)) => return Err(c.invalid("dt_s", "both dt_s and steps_per_stroke are given", "keep one of them")),
+            (Some(dt), None) => {
+                let dt = c.positive("dt_s", dt, "s")?;
+                let steps = (period / dt).round();
+                if !(1.0..=1e9).contains(&steps) {
+                    return Err(c.invalid("dt_s", format!("{dt} s gives {steps} steps per stroke of {period} s"), "choose dt_s between period/1e9 and the stroke period"));
+                }
+                (dt, steps as u32)
+            }
+            (None, steps) => {
+                let steps = steps.unwrap_or(DEFAULT_STEPS_PER_STROKE);
+                if steps == 0 {
+                    return Err(c.invalid("steps_per_stroke", "must be at least 1", "give the number of steps per stroke period"));
+                }
+                (period / f64::from(steps), steps)
+            }
+        };
+        let substeps = f.and_then(|f| f.substeps).unwrap_or(DEFAULT_SUBSTEPS);
+        if substeps == 0 {
+            return Err(c.invalid("substeps", "must be at least 1", "give the number of solver substeps per step"));
+        }
+        let damping = c.non_negative("medium_damping_per_s", f.and_then(|f| f.medium_damping_per_s).unwrap_or(0.0), "1/s")?;
+        Ok(SimSettings { dt_s, steps_per_stroke: steps, substeps, medium_damping_per_s: damping })
+    }
+
+    fn outputs(&self, f: Option<&OutputFile>) -> Outputs {
+        let p = |s: &Option<String>| s.as_ref().map(PathBuf::from);
+        f.map(|f| Outputs { recording: p(&f.recording), summary: p(&f.summary), csv: p(&f.csv) }).unwrap_or_default()
+    }
+
+    fn clearance(&self, f: Option<&ClearanceFile>) -> Result<ClearanceRequirement, InputError> {
+        let c = self.at(Table::plain("clearance"));
+        let margin = c.non_negative("min_margin_um", f.map_or(0.0, |f| f.min_margin_um), "µm")?;
+        let samples = f.and_then(|f| f.samples).map_or(DEFAULT_CLEARANCE_SAMPLES, |s| s as usize);
+        if samples < 2 {
+            return Err(c.invalid("samples", format!("needs at least 2 samples, got {samples}"), "give the number of Δu samples of the sweep"));
+        }
+        Ok(ClearanceRequirement { min_margin_um: margin, samples })
+    }
+}

@@ -24,10 +24,13 @@ pub struct LancetConfig {
     /// Hinge stiffness override, N·m/rad; `None` takes the design's k.
     pub k_nm_per_rad: Option<f64>,
     /// Viscous damping of the medium, 1/s: every link gets a drag force m·c·v and a drag torque
-    /// I·c·ω (Rapier's linear and angular damping c), i.e. mass-proportional Rayleigh damping
-    /// C = c·M, which damps every mode with ratio ζ = c / (2ω) and leaves statics untouched.
+    /// I·c·ω, i.e. mass-proportional Rayleigh damping C = c·M, which damps every mode with ratio
+    /// ζ = c / (2ω) and leaves statics untouched. Applied by [`crate::sim::step_lancet`].
     pub medium_damping_per_s: f64,
-    /// Stiffness of the position-program motor on the prismatic input, N/m (= µN/µm).
+    /// Stiffness of the position-program motor on the prismatic input, N/m (= µN/µm). Soft on
+    /// purpose (≈ 2.5 × the mechanism's 410 N/m): Rapier computes the motor impulse from the pose
+    /// at the start of the step, so a stiff motor turns tiny position offsets into large force
+    /// errors; the drive adds a force feed-forward so the slider still follows the program.
     pub drive_stiffness_n_per_m: f64,
     /// Largest force the actuator can exert on the slider, mN (position and force programs).
     pub drive_force_limit_mn: f64,
@@ -44,7 +47,7 @@ impl Default for LancetConfig {
             tip_radius_um: 5.0,
             k_nm_per_rad: None,
             medium_damping_per_s: 0.0,
-            drive_stiffness_n_per_m: 1.0e6,
+            drive_stiffness_n_per_m: 1.0e3,
             drive_force_limit_mn: 100.0,
         }
     }
@@ -96,13 +99,16 @@ pub struct StepSettings {
     pub substeps: usize,
     /// Rapier's `length_unit`, µm: the typical object size that scales its tolerances.
     pub length_unit_um: f64,
+    /// PGS iterations per substep (Rapier's `num_internal_pgs_iterations`): the loop-closure
+    /// error falls about as 1 / iterations and as substep².
+    pub pgs_iterations: usize,
 }
 
 impl Default for StepSettings {
-    /// dt = 0.5 µs, 4 substeps, length unit 100 µm: reaches the verify tolerances (see
-    /// [`crate::sim::verify`]) and resolves the first mode (period ≈ 10 µs) with ≈ 20 steps.
+    /// dt = 0.5 µs, 8 substeps, 16 PGS iterations, length unit 100 µm: reaches the verify
+    /// aims (tip and loop < 0.001 µm) and resolves the first mode (period ≈ 33 µs) with ≈ 65 steps.
     fn default() -> Self {
-        StepSettings { dt_s: 0.5e-6, substeps: 4, length_unit_um: 100.0 }
+        StepSettings { dt_s: 0.5e-6, substeps: 8, length_unit_um: 100.0, pgs_iterations: 16 }
     }
 }
 
@@ -114,6 +120,9 @@ impl StepSettings {
     pub fn validate(&self) -> Result<(), SimError> {
         positive("dt_s", self.dt_s)?;
         positive("length_unit_um", self.length_unit_um)?;
+        if self.pgs_iterations == 0 {
+            return Err(SimError::InvalidConfig { field: "pgs_iterations", problem: "must be at least 1".into() });
+        }
         if self.substeps == 0 {
             return Err(SimError::InvalidConfig { field: "substeps", problem: "must be at least 1".into() });
         }

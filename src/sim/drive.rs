@@ -4,7 +4,8 @@
 
 use rapier2d_f64::prelude::*;
 
-use crate::sim::error::SimError;
+use crate::sim::error::{finite, SimError};
+use crate::sim::state::actuator_force_mn;
 use crate::sim::joints::LancetHandles;
 use crate::sim::world::LancetWorld;
 use crate::units;
@@ -93,24 +94,31 @@ impl DriveProgram for CosineStroke {
 pub fn apply_input(world: &mut LancetWorld, h: &LancetHandles, command: InputCommand, stiffness_n_per_m: f64, force_limit_mn: f64) -> Result<(), SimError> {
     let t = world.time_s();
     let limit_un = units::mn_to_un(force_limit_mn);
-    let slider_mass_ng = h.bodies[4].mass.mass_ng;
     let axis_world = h.placement.rotation * Vector::new(0.0, 1.0);
+    // Feed-forward: the motor is soft (see `LancetConfig::drive_stiffness_n_per_m`), so its
+    // target leads the program by the last measured force / stiffness: F_m = kp (Δu − target).
+    let lead_um = units::mn_to_un(actuator_force_mn(world, h)?) / stiffness_n_per_m;
     let joint = world.impulse_joints.get_mut(h.input, true).ok_or(SimError::MissingHandle { what: "input joint" })?;
     let (user_force_un, motor) = match command {
         InputCommand::Displacement { du_um, rate_um_per_s } => {
-            crate::sim::error::finite(du_um, "commanded Δu", t)?;
-            crate::sim::error::finite(rate_um_per_s, "commanded rate", t)?;
-            let damping = 2.0 * (stiffness_n_per_m * slider_mass_ng).sqrt();
-            (0.0, (du_um, rate_um_per_s * 1e-6, stiffness_n_per_m, damping))
+            finite(du_um, "commanded Δu", t)?;
+            finite(rate_um_per_s, "commanded rate", t)?;
+            // Critical damping of the motor against the mechanism's reflected mass; the target
+            // velocity is the program's rate, so the damper does not drag on a moving target.
+            let damping = 2.0 * (stiffness_n_per_m * h.reflected_mass_ng).sqrt();
+            (0.0, (du_um - lead_um, rate_um_per_s * 1e-6, stiffness_n_per_m, damping))
         }
         InputCommand::Force { force_mn } => {
-            crate::sim::error::finite(force_mn, "commanded force", t)?;
+            finite(force_mn, "commanded force", t)?;
             let f = units::mn_to_un(force_mn).clamp(-limit_un, limit_un);
             (f, (0.0, 0.0, 0.0, 0.0))
         }
     };
     joint.data.set_motor(JointAxis::LinX, motor.0, motor.1, motor.2, motor.3);
-    joint.data.set_motor_max_force(JointAxis::LinX, limit_un);
+    // A motor with zero stiffness and damping is a rigid velocity lock in Rapier: release it for
+    // the force program by allowing it no force at all.
+    let motor_limit_un = if matches!(command, InputCommand::Force { .. }) { 0.0 } else { limit_un };
+    joint.data.set_motor_max_force(JointAxis::LinX, motor_limit_un);
     let slider = world.bodies.get_mut(h.slider).ok_or(SimError::MissingHandle { what: "slider" })?;
     slider.reset_forces(true);
     // The cable pulls B along −y.

@@ -13,10 +13,9 @@ use crate::sim::config::{LancetConfig, StepSettings};
 use crate::sim::drive::{apply_input, InputCommand};
 use crate::sim::error::SimError;
 use crate::sim::joints::{insert_lancet, rapier_stiffness_un_um};
-use crate::sim::state::measured_du_um;
+use crate::sim::state::step_lancet;
 use crate::sim::world::LancetWorld;
 use crate::statics::{elastic_energy_gradient, HingeSet};
-use crate::units;
 
 /// Settings of [`dynamics_report`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -46,8 +45,9 @@ impl Default for DynamicsConfig {
 pub struct QuasiStaticBand {
     /// Relative force error allowed.
     pub force_tolerance_rel: f64,
-    /// Position-driven cosine stroke (0 → −depth → 0): inertial force M·ü stays below the
-    /// tolerance times the peak force, Hz.
+    /// Position-driven cosine stroke (0 → −depth → 0): the inertial force M·(depth/2)·(2πf)²
+    /// stays below the tolerance times 5 % of the peak force (the normalisation floor of
+    /// [`crate::sim::verify`], where the inertial term peaks at Δu → 0), Hz.
     pub max_position_stroke_hz: f64,
     /// Force-driven harmonic program: dynamic amplification 1/(1 − (f/f_n)²) − 1 stays below the
     /// tolerance, Hz.
@@ -157,8 +157,7 @@ pub fn step_response_um(linkage: &Linkage, config: &LancetConfig, step: StepSett
     let n = (duration_s / step.dt_s).ceil() as usize;
     let mut out = Vec::with_capacity(n);
     for _ in 0..n {
-        world.step();
-        out.push(measured_du_um(&world, &h)?);
+        out.push(step_lancet(&mut world, &h)?.du_um);
     }
     Ok(out)
 }
@@ -207,12 +206,11 @@ pub fn dynamics_report(linkage: &Linkage, config: &LancetConfig, step: StepSetti
         .iter()
         .map(|&tol| QuasiStaticBand {
             force_tolerance_rel: tol,
-            // M (A/2) (2πf)² ≤ tol·F_peak.
-            max_position_stroke_hz: (tol * peak * 1e-3 / (mass_kg * half_depth_m)).sqrt() / std::f64::consts::TAU,
+            // M (A/2) (2πf)² ≤ tol · 0.05 F_peak.
+            max_position_stroke_hz: (tol * 0.05 * peak * 1e-3 / (mass_kg * half_depth_m)).sqrt() / std::f64::consts::TAU,
             max_force_program_hz: f_lin_hz * (tol / (1.0 + tol)).sqrt(),
         })
         .collect();
-    let _ = units::us_to_s;
     Ok(DynamicsReport {
         effective_stiffness_n_per_m: stiffness,
         reflected_mass_ng: mass,

@@ -15,9 +15,9 @@ pub struct EquilibriumReport {
     pub du_um: f64,
     /// Actuator force measured in Rapier, mN.
     pub force_sim_mn: f64,
-    /// Virtual-work input force at the measured Δu (six springy hinges), mN.
+    /// Virtual-work input force at the Δu the force was computed for (`force_du_um`), mN.
     pub force_analytic_mn: f64,
-    /// |sim − analytic| / max(|analytic|, 1e-3·k/µm-scale floor), dimensionless.
+    /// |sim − analytic| / max(|analytic|, 1 µN), dimensionless.
     pub force_error_rel: f64,
     /// |N_sim − N(Δu)|, µm.
     pub tip_error_um: f64,
@@ -28,7 +28,8 @@ pub struct EquilibriumReport {
 }
 
 /// Compares a measured state with the closed form and the virtual-work force at its measured Δu
-/// (eqs. 14-21, 33; statics by virtual work with all six hinges springy, as in Rapier).
+/// (eqs. 14-21, 33; statics by virtual work with all six hinges springy, as in Rapier). The
+/// force is compared at `state.force_du_um`, the pose Rapier computed it from.
 ///
 /// `tip_force_mn` is the external force acting on the tip N (seed frame), mN. The relative
 /// force error is taken against max(|F_analytic|, 1 µN) so that it stays finite at Δu = 0.
@@ -39,7 +40,7 @@ pub struct EquilibriumReport {
 pub fn equilibrium_check(linkage: &Linkage, state: &LancetState, tip_force_mn: Vector2<f64>) -> Result<EquilibriumReport, SimError> {
     let pose = linkage.pose(state.du_um)?;
     let rot = linkage.hinge_rotations(&pose.angles);
-    let force_analytic_mn = virtual_work_input_force(linkage, state.du_um, state.k_mn_um_per_rad, tip_force_mn, HingeSet::Six)?;
+    let force_analytic_mn = virtual_work_input_force(linkage, state.force_du_um, state.k_mn_um_per_rad, tip_force_mn, HingeSet::Six)?;
     let hinge_error_rad = rot.iter().zip(state.hinge_rotations_rad.iter()).map(|(a, s)| (a - s).abs()).fold(0.0, f64::max);
     Ok(EquilibriumReport {
         du_um: state.du_um,

@@ -1,17 +1,20 @@
 //! Building the lancet in a Rapier world: bodies, colliders, the spanning tree, the loop
 //! closures, the hinge springs and the prismatic input.
 //!
-//! Tree (reduced coordinates, `MultibodyJointSet`): frame ─M0→ 2 ─M→ 3 ─F→ 4 ─A→ 6.
-//! Loop closures (`ImpulseJointSet`): revolute A0 (6 → frame), revolute B (4 → slider 5), and
-//! the prismatic input P (frame → slider) along the seed's y axis.
-//! Why this tree: it is the longest open chain of the Stephenson graph, so only two joints are
-//! left to close by impulses, and the input stays an impulse joint whose motor impulse is the
-//! actuator force.
+//! Tree (reduced coordinates, `MultibodyJointSet`): frame ─M0→ 2 ─M→ 3 ─F→ 4, and from 4 two
+//! branches ─A→ 6 and ─B→ slider 5. Loop closures (`ImpulseJointSet`, on a second fixed body
+//! `anchor` at the frame's pose): revolute A0 (6 → anchor) and the prismatic input P
+//! (anchor → slider) along the seed's y axis.
+//! Why this tree: five of the six springs are then exact implicit multibody springs, only one
+//! revolute (A0, the hinge with the least elastic energy) closes a loop by impulses, and the light
+//! slider rides inside the multibody, so PGS does not have to push the mechanism's reflected
+//! mass through a 112 ng body (with B as an impulse joint its gap reached 0.85 µm). The input
+//! stays an impulse joint whose motor impulse is the actuator force.
 //!
 //! Every body sits at its centre of mass with the frame's rotation at the neutral pose, so a
 //! revolute joint's coordinate *is* the hinge rotation Δθ from neutral and every spring's rest
-//! angle is 0. Springs: `set_spring` on the four tree hinges (implicit, physical k); a
-//! `ForceBased` position motor (target 0, stiffness k) on A0 and B. Never `AccelerationBased`:
+//! angle is 0. Springs: `set_spring` on the five tree hinges (implicit, physical k); a
+//! `ForceBased` position motor (target 0) on the closure A0, see [`closure_spring`]. Never `AccelerationBased`:
 //! it would scale k by the inertia.
 
 use nalgebra::Point2;
@@ -89,6 +92,9 @@ pub struct LocalPoints {
 pub struct LancetHandles {
     /// The frame (link 1, fixed): the seed frame sits at its pose.
     pub frame: RigidBodyHandle,
+    /// A second fixed body at the frame's pose carrying the loop closures A0 and P (not part of
+    /// the multibody; move it together with `frame`).
+    pub anchor: RigidBodyHandle,
     /// Link 2, M0M.
     pub link2: RigidBodyHandle,
     /// Link 3, MF with the tip N.
@@ -105,6 +111,8 @@ pub struct LancetHandles {
     pub input: ImpulseJointHandle,
     /// The ball at the tip N (in [`MECHANISM_INTERACTION`]).
     pub tip_collider: ColliderHandle,
+    /// The blade of link 3 from F to N (in [`MECHANISM_INTERACTION`]).
+    pub blade_collider: ColliderHandle,
     /// Outline colliders of links 2, 3, 4, 6 and the slider.
     pub link_colliders: [ColliderHandle; 5],
     /// Where the seed frame sits in the world.
@@ -117,6 +125,10 @@ pub struct LancetHandles {
     pub k_un_um_per_rad: f64,
     /// Outlines and mass properties of the moving bodies.
     pub bodies: [LinkBody; 5],
+    /// Medium damping c, 1/µs, applied by [`crate::sim::step_lancet`].
+    pub medium_damping_per_us: f64,
+    /// Mass reflected to the slider at neutral (links + slider), ng; sets the drive's damping.
+    pub reflected_mass_ng: f64,
 }
 
 fn v(p: Point2<f64>) -> Vector {
@@ -137,13 +149,11 @@ pub fn rapier_stiffness_un_um(linkage: &Linkage, config: &LancetConfig) -> f64 {
 }
 
 /// A dynamic body at `com` (seed frame) with exact mass properties and the frame's rotation.
-fn dynamic_body(world: &mut LancetWorld, placement: &Pose, body: &LinkBody, damping_per_us: f64) -> RigidBodyHandle {
+fn dynamic_body(world: &mut LancetWorld, placement: &Pose, body: &LinkBody) -> RigidBodyHandle {
     let com = v(body.mass.com_um);
     let rb = RigidBodyBuilder::dynamic()
         .pose(*placement * Pose::from_translation(com))
         .additional_mass_properties(MassProperties::new(Vector::ZERO, body.mass.mass_ng, body.mass.inertia_ng_um2))
-        .linear_damping(damping_per_us)
-        .angular_damping(damping_per_us)
         .can_sleep(false)
         .build();
     world.bodies.insert(rb)
@@ -161,6 +171,18 @@ fn outline_collider(outline: &Outline, com: Vector) -> Collider {
         Outline::Block { centre, half_extents_um: [hx, hy] } => ColliderBuilder::cuboid(hx, hy).translation(v(centre) - com),
     };
     builder.density(0.0).collision_groups(MECHANISM_INTERACTION).build()
+}
+
+/// Rapier 0.36.1 applies only half the stiffness of a `ForceBased` motor in an impulse joint
+/// attached to a multibody link (the generic-constraint path): measured, not documented. The
+/// closure springs are built with this factor; `tests/sim_hinge.rs` checks the result against
+/// √(k/I) and τ/k.
+pub const MULTIBODY_IMPULSE_MOTOR_FACTOR: f64 = 2.0;
+
+/// A revolute impulse joint carrying a torsional spring of physical stiffness `k_un_um_per_rad`
+/// (µN·µm/rad) about its neutral angle, for a joint whose first body is a multibody link.
+pub fn closure_spring(joint: RevoluteJointBuilder, k_un_um_per_rad: f64) -> RevoluteJointBuilder {
+    joint.motor_model(MotorModel::ForceBased).motor_position(0.0, MULTIBODY_IMPULSE_MOTOR_FACTOR * k_un_um_per_rad, 0.0)
 }
 
 fn revolute(anchor1: Vector, anchor2: Vector) -> RevoluteJointBuilder {
@@ -181,17 +203,28 @@ pub fn insert_lancet(world: &mut LancetWorld, linkage: &Linkage, config: &Lancet
     let pose0 = linkage.pose(0.0)?;
     let bodies = link_bodies(linkage, &pose0, config);
     let k = rapier_stiffness_un_um(linkage, config);
-    let damping_per_us = config.medium_damping_per_s * 1e-6;
     let frame = world.bodies.insert(RigidBodyBuilder::fixed().pose(placement).build());
-    let handles: Vec<RigidBodyHandle> = bodies.iter().map(|b| dynamic_body(world, &placement, b, damping_per_us)).collect();
+    let handles: Vec<RigidBodyHandle> = bodies.iter().map(|b| dynamic_body(world, &placement, b)).collect();
     let [link2, link3, link4, link6, slider] = [handles[0], handles[1], handles[2], handles[3], handles[4]];
     let mut link_colliders = [ColliderHandle::invalid(); 5];
-    for (i, b) in bodies.iter().enumerate() {
-        let c = outline_collider(&b.outline, v(b.mass.com_um));
-        link_colliders[i] = world.colliders.insert_with_parent(c, handles[i], &mut world.bodies);
-    }
     let com = |i: usize| v(bodies[i].mass.com_um);
     let rel = |p: Point2<f64>, i: usize| v(p) - com(i);
+    for (i, b) in bodies.iter().enumerate() {
+        // Link 3's mass is its whole bar M-N, but its contact outline is the bar M-F and a blade
+        // tapering from the link width at F to the tip radius at N (as in the clearance outline),
+        // so that the tip, not a blunt bar end, meets the plaque.
+        let outline = if i == 1 { Outline::Bar { from: pose0.m, to: pose0.f, width_um: config.link_width_um } } else { b.outline };
+        let c = outline_collider(&outline, v(b.mass.com_um));
+        link_colliders[i] = world.colliders.insert_with_parent(c, handles[i], &mut world.bodies);
+    }
+    let blade_collider = {
+        let dir = (pose0.n - pose0.f).normalize();
+        let nrm = nalgebra::Vector2::new(-dir.y, dir.x);
+        let (hw, r) = (0.5 * config.link_width_um, config.tip_radius_um);
+        let pts = [rel(pose0.f + nrm * hw, 1), rel(pose0.f - nrm * hw, 1), rel(pose0.n - nrm * r, 1), rel(pose0.n + nrm * r, 1)];
+        let c = ColliderBuilder::convex_hull(&pts).ok_or(SimError::InvalidConfig { field: "tip_radius_um", problem: "the blade F-N is degenerate".into() })?;
+        world.colliders.insert_with_parent(c.density(0.0).collision_groups(MECHANISM_INTERACTION).build(), link3, &mut world.bodies)
+    };
     let tip = ColliderBuilder::ball(config.tip_radius_um).translation(rel(pose0.n, 1)).density(0.0).collision_groups(MECHANISM_INTERACTION).build();
     let tip_collider = world.colliders.insert_with_parent(tip, link3, &mut world.bodies);
 
@@ -221,16 +254,21 @@ pub fn insert_lancet(world: &mut LancetWorld, linkage: &Linkage, config: &Lancet
         }
         Ok(h)
     };
-    let spring = |j: RevoluteJointBuilder| j.motor_model(MotorModel::ForceBased).motor_position(0.0, k, 0.0);
+    let spring = |j: RevoluteJointBuilder| closure_spring(j, k);
     let m0 = tree(frame, link2, local.m0_on_frame, local.m0_on_2, "M0")?;
     let m = tree(link2, link3, local.m_on_2, local.m_on_3, "M")?;
     let f = tree(link3, link4, local.f_on_3, local.f_on_4, "F")?;
     let a = tree(link4, link6, local.a_on_4, local.a_on_6, "A")?;
     let b = tree(link4, slider, local.b_on_4, local.b_on_5, "B")?;
-    let a0 = world.impulse_joints.insert(link6, frame, spring(revolute(vv(local.a0_on_6), vv(local.a0_on_frame))), true);
-    let input = world.impulse_joints.insert(frame, slider, input_joint(&local, config), true);
+    // The closures attach to `anchor`, a second fixed body at the frame's pose that is not the
+    // multibody's root: a ForceBased motor in an impulse joint whose two bodies belong to the
+    // same multibody delivers only half its stiffness (measured in Rapier 0.36.1).
+    let anchor = world.bodies.insert(RigidBodyBuilder::fixed().pose(placement).build());
+    let a0 = world.impulse_joints.insert(link6, anchor, spring(revolute(vv(local.a0_on_6), vv(local.a0_on_frame))), true);
+    let input = world.impulse_joints.insert(anchor, slider, input_joint(&local, config), true);
     let lancet = LancetHandles {
         frame,
+        anchor,
         link2,
         link3,
         link4,
@@ -239,12 +277,15 @@ pub fn insert_lancet(world: &mut LancetWorld, linkage: &Linkage, config: &Lancet
         hinges: HingeHandles { m0, m, f, a, a0, b },
         input,
         tip_collider,
+        blade_collider,
         link_colliders,
         placement,
         local,
         u0_um: linkage.design.u0_um,
         k_un_um_per_rad: k,
         bodies,
+        medium_damping_per_us: config.medium_damping_per_s * 1e-6,
+        reflected_mass_ng: crate::sim::dynamics::reflected_mass_ng(linkage, &bodies, 0.0)?,
     };
     world.settle_setup();
     Ok(lancet)

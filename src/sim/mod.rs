@@ -37,6 +37,6 @@ pub use dynamics::{dynamics_report, DynamicsConfig, DynamicsReport};
 pub use equilibrium::{equilibrium_check, EquilibriumReport};
 pub use error::SimError;
 pub use joints::{insert_lancet, HingeHandles, LancetHandles, MECHANISM_GROUP, MECHANISM_INTERACTION, SCENE_GROUP, SCENE_INTERACTION};
-pub use state::{actuator_force_mn, hinge_rotations_rad, joint_points, loop_residual_um, measured_du_um, read_state, JointPoints, LancetState};
+pub use state::{actuator_force_mn, hinge_rotations_rad, joint_points, loop_residual_um, measured_du_um, read_state, step_lancet, JointPoints, LancetState};
 pub use verify::{verify, VerifyConfig, VerifyReport};
 pub use world::LancetWorld;

@@ -45,6 +45,11 @@ pub struct LancetState {
     pub hinge_rotations_rad: [f64; 6],
     /// Force of the actuator on B along −y (pulling positive), mN.
     pub actuator_force_mn: f64,
+    /// Δu at which Rapier computed `actuator_force_mn`, µm: joint constraints are built from the
+    /// pose at the **start** of a step, so after a step this is the previous Δu
+    /// ([`step_lancet`] records it; [`read_state`] cannot and sets `du_um`). Comparing the force
+    /// with the statics at `du_um` instead biases it by K·u̇·dt.
+    pub force_du_um: f64,
     /// Largest gap between the two bodies' copies of any joint point, µm.
     pub loop_residual_um: f64,
     /// Hinge stiffness in the model, mN·µm/rad.
@@ -159,6 +164,7 @@ pub fn read_state(world: &LancetWorld, h: &LancetHandles) -> Result<LancetState,
         points: joint_points(world, h)?,
         hinge_rotations_rad: hinge_rotations_rad(world, h)?,
         actuator_force_mn: actuator_force_mn(world, h)?,
+        force_du_um: measured_du_um(world, h)?,
         loop_residual_um: loop_residual_um(world, h)?,
         k_mn_um_per_rad: h.k_un_um_per_rad * 1e-3,
     })
@@ -177,4 +183,34 @@ pub fn max_speeds(world: &LancetWorld, h: &LancetHandles) -> Result<(f64, f64), 
         w_max = w_max.max(rb.angvel().abs());
     }
     Ok((v_max, w_max))
+}
+
+/// Medium damping for one step: every link velocity v ← v / (1 + c·dt), which is drag m·c·v and
+/// I·c·ω on every body (mass-proportional damping). Rapier's per-body damping does not act on
+/// multibody links, so the multibody's generalised velocities are scaled instead: the velocity
+/// field is linear in them, and the loop constraints are homogeneous, so they stay satisfied.
+///
+/// # Errors
+/// [`SimError::MissingHandle`].
+pub fn apply_medium_damping(world: &mut LancetWorld, h: &LancetHandles) -> Result<(), SimError> {
+    if h.medium_damping_per_us == 0.0 {
+        return Ok(());
+    }
+    let scale = 1.0 / (1.0 + h.medium_damping_per_us * world.params.dt);
+    let (mb, _) = world.multibody_joints.get_mut(h.hinges.m0).ok_or(SimError::MissingHandle { what: "multibody" })?;
+    mb.generalized_velocity_mut().scale_mut(scale);
+    Ok(())
+}
+
+/// Steps the world once (with the medium damping) and reads the state, recording the pre-step Δu as `force_du_um`.
+///
+/// # Errors
+/// As [`read_state`]; [`SimError::NonFinite`] when the step diverged.
+pub fn step_lancet(world: &mut LancetWorld, h: &LancetHandles) -> Result<LancetState, SimError> {
+    let du_before = measured_du_um(world, h)?;
+    world.step();
+    apply_medium_damping(world, h)?;
+    let mut state = read_state(world, h)?;
+    state.force_du_um = du_before;
+    Ok(state)
 }

@@ -51,6 +51,7 @@ impl LancetWorld {
             dt: units::s_to_us(settings.dt_s),
             num_solver_iterations: settings.substeps,
             length_unit: settings.length_unit_um,
+            num_internal_pgs_iterations: settings.pgs_iterations,
             // No CCD: nothing in the mechanism is fast or thin compared to its motion per step.
             max_ccd_substeps: 0,
             ..IntegrationParameters::default()

@@ -1,1 +1,0 @@
-//! Wall clearance (stage 6); placeholder until the clearance work lands.

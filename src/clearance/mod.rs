@@ -1,0 +1,471 @@
+//! Wall clearance (stage 6): how close the lancet comes to the healthy vessel wall.
+//!
+//! Clearance is the signed distance between the device outline
+//! ([`crate::scene::outline::device_outline`]: tip N, blade F-N, links 2, 3, 4, 6; the frame
+//! and the slider are not checked) and the lumen walls, measured with parry's `distance`,
+//! `closest_points` and `contact` queries; negative when the outline crosses a wall. The wall
+//! is the vessel's inner wall, under any plaque: plaque is meant to be cut and does not count.
+//!
+//! Two sources of poses feed the same [`ClearanceTracker`]:
+//! * [`analytic_sweep`]: closed-form poses (seed eqs. 14-21, 33) at dense Δu over the stroke,
+//!   at the feed of every stroke;
+//! * the dynamic simulation, which calls [`ClearanceTracker::observe`] with its joint points
+//!   each step (or [`clearance_of_pose`] for one pose).
+//!
+//! Also here: the parameter [`sweep()`] (lumen diameter × device offset × amplitude, with the
+//! largest safe stroke per lumen) and the fabrication-tolerance Monte Carlo ([`tolerance`]).
+
+pub mod rng;
+pub mod sweep;
+pub mod tolerance;
+
+use std::fmt::Write as _;
+
+use nalgebra::{Point2, Vector2};
+use parry2d_f64::math::{Pose, Vector};
+use parry2d_f64::query::{self, ClosestPoints};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::error::KinematicsError;
+use crate::kinematics::Linkage;
+use crate::scene::outline::{device_outline, JointPoints, OutlinePart, Part};
+use crate::scene::{Lumen, Placement, Scene, WallSide};
+
+pub use sweep::{sweep, LargestSafeStroke, SweepReport, SweepRow, SweepSpec};
+pub use tolerance::{monte_carlo, Percentiles, ToleranceReport, ToleranceSpec};
+
+/// Errors of the clearance analyses.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ClearanceError {
+    /// A sweep or Monte Carlo request that cannot be run.
+    #[error("invalid clearance request: {0}")]
+    InvalidSpec(String),
+    /// The mechanism does not assemble somewhere on the stroke.
+    #[error(transparent)]
+    Kinematics(#[from] KinematicsError),
+    /// No pose was observed (empty sweep or dynamic run).
+    #[error("no pose was observed")]
+    NoSamples,
+}
+
+/// How the poses were obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Closed-form poses, no dynamics.
+    Analytic,
+    /// Poses of the Rapier simulation under contact loads.
+    Dynamic,
+}
+
+/// The nearest wall to one part (or the whole device) at one pose, vessel frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct WallGap {
+    /// Signed distance, µm: positive gap, negative overlap.
+    pub margin_um: f64,
+    /// Which part.
+    pub part: Part,
+    /// Which wall.
+    pub wall: WallSide,
+    /// Closest point on the device, µm.
+    pub device_point_um: [f64; 2],
+    /// Closest point on the wall, µm.
+    pub wall_point_um: [f64; 2],
+    /// Unit tangent of the wall there, in the direction of the centreline.
+    pub wall_tangent: [f64; 2],
+}
+
+/// Clearance of one pose: the nearest part overall and the tip's own nearest wall.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PoseClearance {
+    /// The smallest gap of any part (ties go to the tip, then blade, link 3, 2, 4, 6).
+    pub nearest: WallGap,
+    /// The tip's gap.
+    pub tip: WallGap,
+}
+
+fn arr(v: Vector) -> [f64; 2] {
+    [v.x, v.y]
+}
+
+/// Signed gap between one outline shape and one wall. Positive: the distance (parry
+/// `distance` and `closest_points`). Negative, when the shape crosses the wall or lies beyond
+/// it: minus how far its farthest point reaches past the wall segment's line, outward.
+fn gap_to_wall(op: &OutlinePart, lumen: &Lumen, side: WallSide) -> Option<WallGap> {
+    let wall = lumen.wall(side);
+    let wall_pose = Pose::identity();
+    let (pose, shape) = (op.shape.pose(), op.shape.shape());
+    let d = query::distance(&wall_pose, &wall.polyline, &pose, shape).ok()?;
+    let t = wall.tangent(d.subshape1);
+    let gap = |margin_um: f64, on_device: Vector, on_wall: Vector| WallGap { margin_um, part: op.part, wall: side, device_point_um: arr(on_device), wall_point_um: arr(on_wall), wall_tangent: [t.x, t.y] };
+    if d.distance > 0.0 {
+        let cp = query::closest_points(&wall_pose, &wall.polyline, &pose, shape, d.distance * 1.001 + 1e-6).ok()?;
+        if let ClosestPoints::WithinMargin(on_wall, on_device) = cp {
+            if lumen.contains(Point2::new(on_device.x, on_device.y)) {
+                return Some(gap(d.distance, on_device, on_wall));
+            }
+        }
+    }
+    // Outward normal of the wall segment: the right-hand normal of the tangent on the right wall.
+    let outward = Vector::new(t.y, -t.x) * side.sign();
+    let i = (d.subshape1 as usize).min(wall.points_um.len().saturating_sub(2));
+    let on_line = Vector::new(wall.points_um[i].x, wall.points_um[i].y);
+    let far = op.shape.support_point(outward);
+    let depth = (far - on_line).dot(outward).max(0.0);
+    Some(gap(-depth, far, far - outward * depth))
+}
+
+fn better(candidate: &WallGap, best: &Option<WallGap>) -> bool {
+    match best {
+        None => true,
+        Some(b) => candidate.margin_um < b.margin_um || (candidate.margin_um == b.margin_um && candidate.part < b.part),
+    }
+}
+
+/// Clearance of a mechanism whose joint points are given in the **vessel** frame.
+/// `None` only when every parry query was unsupported (not expected for these shapes).
+pub fn clearance_of_vessel_joints(lumen: &Lumen, joints_vessel: &JointPoints, link_width_um: f64, tip_radius_um: f64) -> Option<PoseClearance> {
+    let outline = device_outline(joints_vessel, link_width_um, tip_radius_um);
+    let (mut nearest, mut tip) = (None, None);
+    for op in &outline {
+        for side in [WallSide::Left, WallSide::Right] {
+            let Some(g) = gap_to_wall(op, lumen, side) else { continue };
+            if op.part == Part::Tip && better(&g, &tip) {
+                tip = Some(g);
+            }
+            if better(&g, &nearest) {
+                nearest = Some(g);
+            }
+        }
+    }
+    Some(PoseClearance { nearest: nearest?, tip: tip? })
+}
+
+/// Clearance of one pose given its joint points in the **seed** frame and the device
+/// transform vessel ← seed (e.g. [`Scene::vessel_from_seed_at_stroke`]); for the dynamic
+/// simulation. Widths in µm.
+///
+/// ```
+/// use microlancet::scene::{Lumen, LumenShape, JointPoints};
+/// use parry2d_f64::math::Pose;
+/// use nalgebra::Point2;
+/// // A lumen 200 µm wide on x = 0: the right wall is at x = 100 µm.
+/// let lumen = Lumen::new(LumenShape::Straight { start_um: [0.0, 0.0], length_um: 1000.0, diameter_um: 200.0 }).unwrap();
+/// let p = |x, y| Point2::new(x, y);
+/// let j = JointPoints { m0: p(-20.0, 0.0), m: p(-20.0, 50.0), f: p(0.0, 80.0), b: p(0.0, 40.0), a: p(10.0, 50.0), a0: p(20.0, 0.0), n: p(60.0, 120.0) };
+/// // Shifted by 10 µm in x: the tip (radius 2) reaches x = 72, 28 µm from the wall.
+/// let c = microlancet::clearance::clearance_of_pose(&lumen, &j, &Pose::translation(10.0, 500.0), 4.0, 2.0).unwrap();
+/// assert!((c.nearest.margin_um - 28.0).abs() < 1e-9);
+/// ```
+pub fn clearance_of_pose(lumen: &Lumen, joints_seed: &JointPoints, vessel_from_seed: &Pose, link_width_um: f64, tip_radius_um: f64) -> Option<PoseClearance> {
+    let t = |p: Point2<f64>| {
+        let q = vessel_from_seed.transform_point(Vector::new(p.x, p.y));
+        Point2::new(q.x, q.y)
+    };
+    let j = joints_seed;
+    let placed = JointPoints { m0: t(j.m0), m: t(j.m), f: t(j.f), b: t(j.b), a: t(j.a), a0: t(j.a0), n: t(j.n) };
+    clearance_of_vessel_joints(lumen, &placed, link_width_um, tip_radius_um)
+}
+
+/// Angle between a velocity and a wall tangent, deg in [0, 90]; `None` for a zero velocity.
+pub fn angle_to_wall_deg(velocity: Vector2<f64>, tangent: [f64; 2]) -> Option<f64> {
+    let t = Vector2::new(tangent[0], tangent[1]);
+    let (nv, nt) = (velocity.norm(), t.norm());
+    (nv > 1e-12 && nt > 1e-12 && nv.is_finite()).then(|| (velocity.dot(&t).abs() / (nv * nt)).clamp(0.0, 1.0).acos().to_degrees())
+}
+
+/// One observed pose with where it was on the program.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Observation {
+    /// Time on the program, s.
+    pub time_s: f64,
+    /// Slider displacement, µm.
+    pub du_um: f64,
+    /// 0-based stroke.
+    pub stroke: u32,
+    /// Catheter feed, µm.
+    pub feed_um: f64,
+    /// Clearance of the pose.
+    pub clearance: PoseClearance,
+    /// Angle between the tip velocity and the tip's nearest wall tangent, deg.
+    pub tip_wall_angle_deg: Option<f64>,
+}
+
+/// The nearest approach of the tip alone.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TipReport {
+    /// Smallest tip margin, µm.
+    pub min_margin_um: f64,
+    /// Wall the tip came closest to.
+    pub wall: WallSide,
+    /// Δu there, µm.
+    pub du_um: f64,
+    /// Time there, s.
+    pub time_s: f64,
+    /// Angle between the tip velocity and the wall tangent there, deg.
+    pub wall_angle_deg: Option<f64>,
+    /// Largest such angle over all observed poses, deg (0 = exactly parallel, seed section 2.8).
+    pub max_wall_angle_deg: Option<f64>,
+}
+
+/// The clearance of a whole stroke program.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ClearanceReport {
+    /// Scene name.
+    pub scene: String,
+    /// Analytic or dynamic.
+    pub method: Method,
+    /// Smallest signed distance between the device and a wall, µm.
+    pub min_margin_um: f64,
+    /// Which link or point (e.g. `tip N`, `link 2 (M0-M)`).
+    #[serde(rename = "where")]
+    pub location: String,
+    /// The same as a value.
+    pub part: Part,
+    /// Which wall.
+    pub wall: WallSide,
+    /// Δu at the minimum, µm.
+    pub du_um: f64,
+    /// Time at the minimum, s (analytic: the first time the program reaches that Δu in that stroke).
+    pub time_s: f64,
+    /// Stroke at the minimum, 0-based.
+    pub stroke: u32,
+    /// Catheter feed at the minimum, µm.
+    pub feed_um: f64,
+    /// Closest point on the device, vessel frame, µm.
+    pub device_point_um: [f64; 2],
+    /// Closest point on the wall, vessel frame, µm.
+    pub wall_point_um: [f64; 2],
+    /// Angle between the tip velocity and the wall tangent at the tip's nearest wall point, at
+    /// the minimum, deg.
+    pub tip_wall_angle_deg: Option<f64>,
+    /// The tip's own nearest approach.
+    pub tip: TipReport,
+    /// Required margin, µm.
+    pub required_margin_um: f64,
+    /// `min_margin_um >= required_margin_um`.
+    pub passed: bool,
+    /// One line naming the violating place, when not passed.
+    pub violation: Option<String>,
+    /// Poses observed.
+    pub samples: usize,
+}
+
+/// Folds observations into a [`ClearanceReport`]; the dynamic simulation feeds it each step.
+#[derive(Debug, Clone)]
+pub struct ClearanceTracker {
+    scene: String,
+    method: Method,
+    best: Option<Observation>,
+    tip_best: Option<Observation>,
+    max_angle_deg: Option<f64>,
+    samples: usize,
+}
+
+impl ClearanceTracker {
+    /// An empty tracker.
+    pub fn new(scene_name: &str, method: Method) -> Self {
+        ClearanceTracker { scene: scene_name.to_string(), method, best: None, tip_best: None, max_angle_deg: None, samples: 0 }
+    }
+
+    /// Adds an observation; ties keep the earlier one, so a fixed order gives a fixed report.
+    pub fn push(&mut self, obs: Observation) {
+        self.samples += 1;
+        if self.best.is_none_or(|b| obs.clearance.nearest.margin_um < b.clearance.nearest.margin_um) {
+            self.best = Some(obs);
+        }
+        if self.tip_best.is_none_or(|b| obs.clearance.tip.margin_um < b.clearance.tip.margin_um) {
+            self.tip_best = Some(obs);
+        }
+        if let Some(a) = obs.tip_wall_angle_deg {
+            self.max_angle_deg = Some(self.max_angle_deg.map_or(a, |m: f64| m.max(a)));
+        }
+    }
+
+    /// Measures one simulated pose and adds it: joint points in the seed frame, the device
+    /// transform vessel ← seed, and the tip velocity in the vessel frame (any time unit).
+    #[allow(clippy::too_many_arguments)]
+    pub fn observe(&mut self, scene: &Scene, time_s: f64, du_um: f64, stroke: u32, joints_seed: &JointPoints, vessel_from_seed: &Pose, tip_velocity_vessel: Option<Vector2<f64>>) {
+        let Some(clearance) = clearance_of_pose(&scene.lumen, joints_seed, vessel_from_seed, scene.device.link_width_um, scene.device.tip_radius_um) else { return };
+        let feed_um = scene.stroke.feed_of_stroke(stroke);
+        let tip_wall_angle_deg = tip_velocity_vessel.and_then(|v| angle_to_wall_deg(v, clearance.tip.wall_tangent));
+        self.push(Observation { time_s, du_um, stroke, feed_um, clearance, tip_wall_angle_deg });
+    }
+
+    /// The report against `required_margin_um`.
+    ///
+    /// # Errors
+    /// [`ClearanceError::NoSamples`] when nothing was observed.
+    pub fn finish(&self, required_margin_um: f64) -> Result<ClearanceReport, ClearanceError> {
+        let (Some(b), Some(t)) = (self.best, self.tip_best) else { return Err(ClearanceError::NoSamples) };
+        let n = b.clearance.nearest;
+        let tip = TipReport {
+            min_margin_um: t.clearance.tip.margin_um,
+            wall: t.clearance.tip.wall,
+            du_um: t.du_um,
+            time_s: t.time_s,
+            wall_angle_deg: t.tip_wall_angle_deg,
+            max_wall_angle_deg: self.max_angle_deg,
+        };
+        let report = ClearanceReport {
+            scene: self.scene.clone(),
+            method: self.method,
+            min_margin_um: n.margin_um,
+            location: n.part.name().to_string(),
+            part: n.part,
+            wall: n.wall,
+            du_um: b.du_um,
+            time_s: b.time_s,
+            stroke: b.stroke,
+            feed_um: b.feed_um,
+            device_point_um: n.device_point_um,
+            wall_point_um: n.wall_point_um,
+            tip_wall_angle_deg: b.tip_wall_angle_deg,
+            tip,
+            required_margin_um,
+            passed: true,
+            violation: None,
+            samples: self.samples,
+        };
+        Ok(report.with_required_margin(required_margin_um))
+    }
+}
+
+/// Strokes whose feed differs: all of them when the catheter feeds, else only the first.
+fn feed_strokes(scene: &Scene) -> u32 {
+    if scene.stroke.feed_per_stroke_um > 0.0 {
+        scene.stroke.strokes.max(1)
+    } else {
+        1
+    }
+}
+
+/// Observation of the closed-form pose at Δu in stroke `stroke`.
+fn analytic_observation(scene: &Scene, linkage: &Linkage, placement: &Placement, du_um: f64, stroke: u32) -> Result<Option<Observation>, KinematicsError> {
+    let pose = linkage.pose(du_um)?;
+    let joints = JointPoints::from(&pose).placed(placement);
+    let Some(clearance) = clearance_of_vessel_joints(&scene.lumen, &joints, scene.device.link_width_um, scene.device.tip_radius_um) else { return Ok(None) };
+    let velocity = linkage.tip_velocity(du_um, -1.0).ok().map(|v| placement.vector_to_vessel(v));
+    Ok(Some(Observation {
+        time_s: scene.stroke.first_time_at(du_um, stroke),
+        du_um,
+        stroke,
+        feed_um: scene.stroke.feed_of_stroke(stroke),
+        clearance,
+        tip_wall_angle_deg: velocity.and_then(|v| angle_to_wall_deg(v, clearance.tip.wall_tangent)),
+    }))
+}
+
+/// The analytic sweep: closed-form poses of `linkage` at `samples` evenly spaced Δu from 0 to
+/// −amplitude, at the feed of every stroke, against the scene's lumen; parallel over samples,
+/// folded in a fixed order. Required margin: the scene's (see
+/// [`ClearanceReport::with_required_margin`] to override).
+///
+/// # Errors
+/// [`ClearanceError::Kinematics`] when the linkage does not assemble over the stroke;
+/// [`ClearanceError::InvalidSpec`] for fewer than two samples.
+pub fn analytic_sweep(scene: &Scene, linkage: &Linkage, samples: usize) -> Result<ClearanceReport, ClearanceError> {
+    if samples < 2 {
+        return Err(ClearanceError::InvalidSpec(format!("the analytic sweep needs at least 2 samples, got {samples}")));
+    }
+    let strokes = feed_strokes(scene);
+    let amplitude = scene.stroke.amplitude_um;
+    let total = strokes as usize * samples;
+    let observations: Vec<Option<Observation>> = (0..total)
+        .into_par_iter()
+        .map(|i| {
+            let stroke = (i / samples) as u32;
+            // `+ 0.0` turns the −0.0 of the first sample into 0.0 for printing.
+            let du = -amplitude * (i % samples) as f64 / (samples - 1) as f64 + 0.0;
+            let placement = scene.device.placement.fed(scene.stroke.feed_of_stroke(stroke));
+            analytic_observation(scene, linkage, &placement, du, stroke)
+        })
+        .collect::<Result<_, _>>()?;
+    let mut tracker = ClearanceTracker::new(&scene.name, Method::Analytic);
+    observations.into_iter().flatten().for_each(|o| tracker.push(o));
+    tracker.finish(scene.clearance.min_margin_um)
+}
+
+fn fmt_opt_deg(a: Option<f64>) -> String {
+    a.map_or("n/a".to_string(), |a| format!("{a:.3} deg"))
+}
+
+impl ClearanceReport {
+    /// The same report judged against another required margin (e.g. `--min-margin`), µm.
+    #[must_use]
+    pub fn with_required_margin(mut self, required_margin_um: f64) -> Self {
+        self.required_margin_um = required_margin_um;
+        self.passed = self.min_margin_um >= required_margin_um;
+        self.violation = (!self.passed).then(|| {
+            format!(
+                "{} comes within {:.3} µm of the {} (required {:.3} µm) at Δu = {:.3} µm, stroke {}, t = {:.4} s; device point ({:.2}, {:.2}) µm, wall point ({:.2}, {:.2}) µm",
+                self.location,
+                self.min_margin_um,
+                self.wall.name(),
+                required_margin_um,
+                self.du_um,
+                self.stroke + 1,
+                self.time_s,
+                self.device_point_um[0],
+                self.device_point_um[1],
+                self.wall_point_um[0],
+                self.wall_point_um[1]
+            )
+        });
+        self
+    }
+
+    /// A human-readable table.
+    pub fn table(&self) -> String {
+        let mut s = String::new();
+        let method = match self.method {
+            Method::Analytic => "analytic sweep (closed-form poses)",
+            Method::Dynamic => "dynamic simulation",
+        };
+        let _ = writeln!(s, "Wall clearance of scene `{}` — {method}, {} poses", self.scene, self.samples);
+        let rows: [(&str, String); 12] = [
+            ("minimum margin", format!("{:.3} µm", self.min_margin_um)),
+            ("where", format!("{}, {}", self.location, self.wall.name())),
+            ("Δu", format!("{:.3} µm", self.du_um)),
+            ("time", format!("{:.4} s (stroke {}, feed {:.2} µm)", self.time_s, self.stroke + 1, self.feed_um)),
+            ("device point", format!("({:.2}, {:.2}) µm", self.device_point_um[0], self.device_point_um[1])),
+            ("wall point", format!("({:.2}, {:.2}) µm", self.wall_point_um[0], self.wall_point_um[1])),
+            ("tip velocity vs wall", fmt_opt_deg(self.tip_wall_angle_deg)),
+            ("tip minimum margin", format!("{:.3} µm to the {} at Δu = {:.3} µm", self.tip.min_margin_um, self.tip.wall.name(), self.tip.du_um)),
+            ("tip angle there", fmt_opt_deg(self.tip.wall_angle_deg)),
+            ("tip angle, largest", fmt_opt_deg(self.tip.max_wall_angle_deg)),
+            ("required margin", format!("{:.3} µm", self.required_margin_um)),
+            ("result", if self.passed { "PASS".to_string() } else { "FAIL".to_string() }),
+        ];
+        for (k, v) in rows {
+            let _ = writeln!(s, "  {k:<22} {v}");
+        }
+        if let Some(v) = &self.violation {
+            let _ = writeln!(s, "  violation: {v}");
+        }
+        s
+    }
+}
+
+/// A column formatter of [`side_by_side`].
+type Column = dyn Fn(&ClearanceReport) -> String;
+
+/// The analytic and (when run) dynamic reports side by side.
+pub fn side_by_side(analytic: &ClearanceReport, dynamic: Option<&ClearanceReport>) -> String {
+    let mut s = String::new();
+    let col = |r: Option<&ClearanceReport>, f: &dyn Fn(&ClearanceReport) -> String| r.map_or("—".to_string(), f);
+    let _ = writeln!(s, "{:<22} {:>28} {:>28}", "", "analytic", "dynamic");
+    let lines: [(&str, &Column); 6] = [
+        ("minimum margin (µm)", &|r| format!("{:.3}", r.min_margin_um)),
+        ("where", &|r| r.location.clone()),
+        ("Δu (µm)", &|r| format!("{:.3}", r.du_um)),
+        ("time (s)", &|r| format!("{:.4}", r.time_s)),
+        ("tip vs wall (deg)", &|r| r.tip_wall_angle_deg.map_or("n/a".into(), |a| format!("{a:.3}"))),
+        ("passed", &|r| r.passed.to_string()),
+    ];
+    for (k, f) in lines {
+        let _ = writeln!(s, "{k:<22} {:>28} {:>28}", col(Some(analytic), f), col(dynamic, f));
+    }
+    s
+}

@@ -1,0 +1,182 @@
+//! Recordings read back with Rerun's Rust decoder hold the logged entity paths with the logged row counts, appear under their final name only after `finish`, and leave no file when dropped.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use microlancet::analysis::{analyze, AnalyzeOptions};
+use microlancet::kinematics::Linkage;
+use microlancet::record::{self, entity_row_counts, mechanism_geometry, paths, AnalysisFigures, PlaqueCell, RecordTarget, Recorder, CELLS_PER_TILE, TIP_SEGMENT_POINTS};
+
+fn temp_file(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("microlancet-record-{}", std::process::id())).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    dir.join("sub").join(format!("{name}.rrd"))
+}
+
+fn tmp_of(path: &Path) -> PathBuf {
+    let mut s = path.as_os_str().to_owned();
+    s.push(".tmp");
+    PathBuf::from(s)
+}
+
+fn rows(counts: &BTreeMap<String, usize>, entity: &str) -> usize {
+    counts.get(&format!("/{entity}")).copied().unwrap_or(0)
+}
+
+/// `rerun rrd verify` with the CLI named by `MICROLANCET_RERUN_CLI` (CI installs rerun-sdk==0.36.3); skipped when unset.
+fn verify_with_cli(path: &Path) {
+    let Ok(cli) = std::env::var("MICROLANCET_RERUN_CLI") else {
+        eprintln!("MICROLANCET_RERUN_CLI not set: skipping `rerun rrd verify {}`", path.display());
+        return;
+    };
+    let out = std::process::Command::new(&cli).args(["rrd", "verify"]).arg(path).output().expect("run the rerun CLI");
+    assert!(out.status.success(), "`{cli} rrd verify {}` failed: {}\n{}", path.display(), String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
+fn analysis_recording_round_trips() {
+    let linkage = Linkage::paper();
+    let report = analyze(&linkage, &AnalyzeOptions::default()).expect("paper design analyses");
+    let path = temp_file("analysis");
+    let mut rec = Recorder::open_analysis(&RecordTarget::File(path.clone()), "paper-design").expect("open");
+    let summary = record::record_analysis(&mut rec, &linkage, &report, &AnalysisFigures::default()).expect("record");
+    assert!(tmp_of(&path).exists(), "the recording is written to <path>.tmp while open");
+    assert!(!path.exists(), "the final name appears only at finish");
+    let written = rec.finish().expect("finish");
+    assert_eq!(written.as_deref(), Some(path.as_path()));
+    assert!(path.exists() && !tmp_of(&path).exists(), "finish renames <path>.tmp to <path>");
+
+    assert_eq!(summary.path_samples, 21);
+    assert_eq!(summary.figure8_poses, 20);
+    assert_eq!(summary.figure12_points, 20, "all forces 0.1..5.4 mN balance inside the assembling range");
+    let c = entity_row_counts(&path).expect("decode");
+    let n = summary.path_samples;
+    for series in [paths::DU_UM, paths::FORCE_VIRTUAL_WORK_MN, paths::RHO, paths::ENERGY_U_R_NJ, paths::ENERGY_EXTERNAL_WORK_NJ, paths::TIP_X_UM, paths::TIP_Y_UM] {
+        assert_eq!(rows(&c, series), n, "{series}: one row per path sample; counts {c:?}");
+    }
+    // Growing tip path: one strip per path sample in the first segment.
+    assert_eq!(rows(&c, "world/tip/path/s0000"), n, "{c:?}");
+    assert_eq!(rows(&c, paths::ANALYTIC_TIP_PATH), 1);
+    // Mechanism: the path samples on abs_du_nm plus the Figure 8 poses on `pose`.
+    assert_eq!(rows(&c, paths::LINKS), n + 20);
+    assert_eq!(rows(&c, paths::JOINTS), n + 20);
+    assert_eq!(rows(&c, "world/figure8/poses"), 1);
+    for k in ["isa_6_hinges", "isa_5_hinges", "design"] {
+        assert_eq!(rows(&c, &format!("plots/k_Nm_per_rad/{k}")), 20, "{k}");
+    }
+    // The default report has one ISA pair, solved with 5 and with 6 hinges.
+    assert_eq!(rows(&c, "plots/k_Nm_per_rad/report_isa_5_hinges"), 1);
+    assert_eq!(rows(&c, "plots/k_Nm_per_rad/report_isa_6_hinges"), 1);
+    verify_with_cli(&path);
+}
+
+#[test]
+fn simulation_recording_removes_cells_and_decimates_geometry() {
+    let linkage = Linkage::paper();
+    let path = temp_file("sim");
+    let mut rec = Recorder::open(&RecordTarget::File(path.clone()), "roundtrip").expect("open").with_every_n_steps(5);
+    rec.log_walls(&[vec![[-500.0, -100.0], [500.0, -100.0]], vec![[-500.0, 600.0], [500.0, 600.0]]]).expect("walls");
+    // 600 cells of 2 µm × 2 µm: tiles of 256, 256 and 88 cells.
+    let cells: Vec<PlaqueCell> = (0..600).map(|i| PlaqueCell { center_um: [f64::from(i % 30) * 2.0, 500.0 + f64::from(i / 30) * 2.0], half_size_um: [1.0, 1.0] }).collect();
+    assert_eq!(cells.len().div_ceil(CELLS_PER_TILE), 3);
+    let steps = 50u32;
+    let mut removed = 0.0;
+    for step in 0..steps {
+        let frame = rec.set_time(f64::from(step) * 1e-4, step / 25);
+        assert_eq!(frame, step % 5 == 0);
+        if step == 0 {
+            rec.log_plaque_cells("deposit0", &cells).expect("cells");
+        }
+        let du = -0.2 * f64::from(step);
+        let pose = linkage.pose(du).expect("pose");
+        let (joints, links) = mechanism_geometry(&pose);
+        rec.log_mechanism(&joints, &links).expect("mechanism");
+        rec.log_actuator_force([pose.b.x, pose.b.y], [0.0, -0.3], 20.0).expect("actuator");
+        rec.push_tip([pose.n.x, pose.n.y]).expect("tip");
+        rec.log_contacts(&[[pose.n.x, pose.n.y]], &[[-0.1, 0.05]], 20.0).expect("contacts");
+        rec.log_clearance_segment([pose.n.x, pose.n.y], [pose.n.x, -100.0], 10.0).expect("clearance");
+        if step == 20 {
+            removed += rec.remove_cells("deposit0", &(0..10).collect::<Vec<_>>()).expect("cut");
+        }
+        if step == 31 {
+            // Not a frame: removals are logged anyway. The whole last tile goes, plus one repeat.
+            removed += rec.remove_cells("deposit0", &(512..600).chain([3]).collect::<Vec<_>>()).expect("cut");
+        }
+        rec.log_scalar(paths::DU_UM, du);
+        rec.log_scalar(paths::FORCE_ACTUATOR_MN, 0.3);
+        rec.log_scalar(paths::REMOVED_AREA_UM2, rec.removed_area_um2());
+    }
+    assert_eq!(removed, 98.0 * 4.0);
+    assert_eq!(rec.removed_area_um2(), removed);
+    assert!(rec.remove_cells("nope", &[0]).is_err());
+    assert!(rec.remove_cells("deposit0", &[600]).is_err());
+    assert!(!path.exists());
+    rec.finish().expect("finish");
+    assert!(path.exists() && !tmp_of(&path).exists());
+
+    let c = entity_row_counts(&path).expect("decode");
+    let frames = 10;
+    assert_eq!(rows(&c, paths::WALLS), 1);
+    // Tile 0 logged then re-logged at the cut; tile 1 untouched; tile 2 logged then cleared.
+    assert_eq!(rows(&c, "world/plaque/cells/deposit0/t0000"), 2, "{c:?}");
+    assert_eq!(rows(&c, "world/plaque/cells/deposit0/t0001"), 1);
+    assert_eq!(rows(&c, "world/plaque/cells/deposit0/t0002"), 2);
+    assert_eq!(rows(&c, paths::LINKS), frames);
+    assert_eq!(rows(&c, paths::JOINTS), frames);
+    assert_eq!(rows(&c, paths::ACTUATOR), frames);
+    assert_eq!(rows(&c, paths::CONTACTS), frames);
+    assert_eq!(rows(&c, paths::CONTACT_FORCES), frames);
+    assert_eq!(rows(&c, paths::CLEARANCE), frames);
+    assert_eq!(rows(&c, paths::FORCE_ARROW_SCALE), 1, "the scale is logged once while it does not change");
+    // Every step's tip is in the series; the strip is sent on frames and once more at finish.
+    assert_eq!(rows(&c, paths::TIP_X_UM), steps as usize);
+    assert_eq!(rows(&c, "world/tip/path/s0000"), frames + 1);
+    for s in [paths::DU_UM, paths::FORCE_ACTUATOR_MN, paths::REMOVED_AREA_UM2] {
+        assert_eq!(rows(&c, s), steps as usize, "{s}");
+    }
+    verify_with_cli(&path);
+}
+
+#[test]
+fn tip_path_rolls_over_into_segments() {
+    let path = temp_file("segments");
+    let mut rec = Recorder::open(&RecordTarget::File(path.clone()), "segments").expect("open").with_every_n_steps(1000);
+    let n = 2 * TIP_SEGMENT_POINTS + 10;
+    for i in 0..n {
+        rec.set_time(i as f64 * 1e-3, 0);
+        rec.push_tip([i as f64, 0.0]).expect("tip");
+    }
+    rec.finish().expect("finish");
+    let c = entity_row_counts(&path).expect("decode");
+    // s0000: the frame at step 0 and its completion; s0001: completion; s0002: the rest at finish.
+    assert_eq!(rows(&c, "world/tip/path/s0000"), 2, "{c:?}");
+    assert_eq!(rows(&c, "world/tip/path/s0001"), 1);
+    assert_eq!(rows(&c, "world/tip/path/s0002"), 1);
+    assert_eq!(rows(&c, paths::TIP_X_UM), n);
+}
+
+#[test]
+fn dropped_recorder_leaves_no_file() {
+    let path = temp_file("dropped");
+    {
+        let mut rec = Recorder::open(&RecordTarget::File(path.clone()), "dropped").expect("open");
+        rec.set_time(0.0, 0);
+        rec.log_scalar(paths::DU_UM, -1.0);
+        rec.push_tip([1.0, 2.0]).expect("tip");
+        assert!(tmp_of(&path).exists());
+    }
+    assert!(!path.exists(), "no final file without finish");
+    assert!(!tmp_of(&path).exists(), "the temporary file is removed on drop");
+}
+
+#[test]
+fn disabled_recorder_writes_nothing() {
+    let mut rec = Recorder::open(&RecordTarget::None, "off").expect("open");
+    assert!(!rec.is_enabled());
+    assert!(!rec.set_time(0.0, 0));
+    rec.log_scalar(paths::DU_UM, 1.0);
+    rec.push_tip([0.0, 0.0]).expect("no-op");
+    assert_eq!(rec.remove_cells("anything", &[1]).expect("no-op"), 0.0);
+    assert_eq!(rec.finish().expect("finish"), None);
+    assert_eq!(RecordTarget::default_file("a/b"), RecordTarget::File(PathBuf::from("recordings").join("a_b.rrd")));
+}

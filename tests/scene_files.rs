@@ -1,0 +1,130 @@
+//! Every bundled scene loads, and each kind of bad input gives a one-line error naming the
+//! file, the line and the key, with a hint.
+
+use std::path::Path;
+
+use microlancet::error::InputError;
+use microlancet::scene::{Scene, WallSide, DEFAULT_SCENE_TOML};
+
+fn scenes_dir() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes")
+}
+
+#[test]
+fn every_scene_file_loads() {
+    let mut loaded = 0;
+    for entry in std::fs::read_dir(scenes_dir()).expect("scenes/ exists") {
+        let path = entry.expect("dir entry").path();
+        if path.extension().and_then(|e| e.to_str()) != Some("toml") || path.file_name().and_then(|n| n.to_str()) == Some("paper-design.toml") {
+            continue;
+        }
+        let scene = Scene::from_path(&path).unwrap_or_else(|e| panic!("{} does not load: {e}", path.display()));
+        assert!(!scene.name.is_empty());
+        let text = std::fs::read_to_string(&path).expect("readable");
+        assert!(text.starts_with('#'), "{} must open with a comment block", path.display());
+        loaded += 1;
+    }
+    assert!(loaded >= 4, "expected at least the four shipped scenes, found {loaded}");
+}
+
+#[test]
+fn default_scene_places_the_tip_at_the_plaque_surface() {
+    let scene = Scene::default_scene();
+    assert_eq!(scene.name, "default");
+    assert!(!scene.cells.is_empty());
+    let pose = scene.device.linkage.pose(0.0).expect("assembles at u0");
+    let tip = scene.device.placement.point_to_vessel(pose.n);
+    // The plaque surface is at x = 950 − 200 = 750 µm; the tip ball reaches it within 0.1 µm.
+    let gap = 750.0 - (tip.x + scene.device.tip_radius_um);
+    assert!(gap > 0.0 && gap < 0.1, "gap {gap}");
+    // The nearest plaque cell to the tip lies within one cell of it.
+    let nearest = scene.cells.iter().map(|c| ((c.centre_um[0] - tip.x).powi(2) + (c.centre_um[1] - tip.y).powi(2)).sqrt()).fold(f64::INFINITY, f64::min);
+    assert!(nearest < 2.0 + scene.cell_size_um, "nearest cell {nearest}");
+    assert!(scene.cells.iter().all(|c| scene.lumen.contains(nalgebra::Point2::new(c.centre_um[0], c.centre_um[1]))));
+    assert_eq!(scene.lumen.wall(WallSide::Right).points_um[0].x, 950.0);
+    assert_eq!(Scene::from_toml_str(DEFAULT_SCENE_TOML, Path::new("x.toml")).expect("loads").cells.len(), scene.cells.len());
+}
+
+/// Loads a mutated default scene and returns the error message.
+fn error_of(edit: impl Fn(&str) -> String) -> String {
+    let text = edit(DEFAULT_SCENE_TOML);
+    match Scene::from_toml_str(&text, Path::new("scenes/bad.toml")) {
+        Ok(_) => panic!("accepted:\n{text}"),
+        Err(e) => {
+            let msg = e.to_string();
+            assert!(!msg.contains('\n'), "not one line: {msg}");
+            assert!(msg.starts_with("scenes/bad.toml:"), "no file/line: {msg}");
+            assert!(matches!(e, InputError::Invalid { .. }), "not an Invalid error: {msg}");
+            msg
+        }
+    }
+}
+
+fn line_of(text: &str, needle: &str) -> usize {
+    text.lines().position(|l| l.starts_with(needle)).expect("needle") + 1
+}
+
+#[test]
+fn unknown_key_without_unit_suggests_the_suffixed_name() {
+    let msg = error_of(|t| t.replace("diameter_um = 1900.0", "diameter = 1900.0"));
+    let line = line_of(DEFAULT_SCENE_TOML, "diameter_um");
+    assert!(msg.contains(&format!(":{line}:")) && msg.contains("lumen.diameter") && msg.contains("did you mean `diameter_um`"), "{msg}");
+    let msg = error_of(|t| t.replace("frequency_Hz", "frequency"));
+    assert!(msg.contains("stroke.frequency") && msg.contains("`frequency_Hz`"), "{msg}");
+    let msg = error_of(|t| t.replace("link_width_um", "link_width_mm"));
+    assert!(msg.contains("device.link_width_mm") && msg.contains("`link_width_um`"), "{msg}");
+    let msg = error_of(|t| t.replace("material = \"fibrous\"", "material = \"fibrous\"\ncolour = 3"));
+    assert!(msg.contains("plaque[0].colour") && msg.contains("expected one of"), "{msg}");
+}
+
+#[test]
+fn non_positive_sizes_are_rejected_with_the_key() {
+    let msg = error_of(|t| t.replace("tip_radius_um = 2.0", "tip_radius_um = -2.0"));
+    assert!(msg.contains("device.tip_radius_um") && msg.contains("hint:"), "{msg}");
+    let msg = error_of(|t| t.replace("cell_size_um = 4.0", "cell_size_um = 0.0"));
+    assert!(msg.contains("cutting.cell_size_um"), "{msg}");
+    let msg = error_of(|t| t.replace("length_um = 3000.0", "length_um = nan"));
+    assert!(msg.contains("lumen.length_um"), "{msg}");
+}
+
+#[test]
+fn plaque_outside_the_lumen_is_rejected() {
+    let msg = error_of(|t| t.replace("[2050.0, 0.0]", "[5050.0, 0.0]"));
+    assert!(msg.contains("plaque[0].profile_um") && msg.contains("outside the lumen"), "{msg}");
+    let msg = error_of(|t| {
+        t.replace("kind = \"eccentric\"\nwall = \"right\"\nprofile_um = [[1500.0, 0.0], [1600.0, 200.0], [1950.0, 200.0], [2050.0, 0.0]]", "kind = \"nodule\"\npolygon_um = [[1000.0, 0.0], [1100.0, 0.0], [1100.0, 100.0]]")
+    });
+    assert!(msg.contains("plaque[0].polygon_um") && msg.contains("outside the lumen"), "{msg}");
+}
+
+#[test]
+fn a_device_that_does_not_fit_is_rejected() {
+    let msg = error_of(|t| t.replace("offset_x_um = 462.3", "offset_x_um = 700.0"));
+    let line = line_of(DEFAULT_SCENE_TOML, "offset_x_um");
+    assert!(msg.contains(&format!(":{line}:")) && msg.contains("device.offset_x_um") && msg.contains("does not fit"), "{msg}");
+    let msg = error_of(|t| t.replace("diameter_um = 1900.0", "diameter_um = 1200.0"));
+    assert!(msg.contains("does not fit"), "{msg}");
+}
+
+#[test]
+fn a_stroke_beyond_the_assembling_range_is_rejected() {
+    let msg = error_of(|t| t.replace("amplitude_um = 20.0", "amplitude_um = 250.0"));
+    assert!(msg.contains("stroke.amplitude_um") && msg.contains("cannot assemble") && msg.contains("amplitude_um ≤ 204.6"), "{msg}");
+}
+
+#[test]
+fn missing_keys_name_the_key() {
+    let msg = error_of(|t| t.replace("amplitude_um = 20.0\n", ""));
+    assert!(msg.contains("stroke.amplitude_um") && msg.contains("add `amplitude_um"), "{msg}");
+}
+
+#[test]
+fn scene_file_round_trips_through_serde() {
+    let file: microlancet::scene::file::SceneFile = toml::from_str(DEFAULT_SCENE_TOML).expect("parses");
+    let again = toml::to_string(&file).expect("serialises");
+    let a = Scene::from_toml_str(DEFAULT_SCENE_TOML, Path::new("a.toml")).expect("a");
+    let b = Scene::from_toml_str(&again, Path::new("b.toml")).expect("b");
+    assert_eq!(a.cells, b.cells);
+    assert_eq!(a.stroke, b.stroke);
+    assert_eq!(a.device.placement, b.device.placement);
+}

@@ -1,0 +1,30 @@
+//! Under constant cable tensions the damped Rapier lancet settles where the virtual-work force equals the tension (bisection on the analytic statics), and `equilibrium_check` confirms the settled state.
+
+use microlancet::kinematics::Linkage;
+use microlancet::sim::verify::analytic_equilibrium_du_um;
+use microlancet::sim::*;
+use nalgebra::Vector2;
+use rapier2d_f64::prelude::Pose;
+
+#[test]
+fn settles_at_the_analytic_equilibrium() {
+    let linkage = Linkage::paper();
+    let k_mn = linkage.design.hinges.k_mn_um_per_rad;
+    for force_mn in [0.5, 3.0] {
+        let (_, _, f_n_hz) = dynamics::linear_natural_frequency_hz(&linkage, &LancetConfig::default()).unwrap();
+        let cfg = LancetConfig { medium_damping_per_s: 2.0 * std::f64::consts::TAU * f_n_hz, ..LancetConfig::default() };
+        let mut world = LancetWorld::new(StepSettings::default()).unwrap();
+        // Placed off the origin and rotated: the readback must be in the seed frame.
+        let h = insert_lancet(&mut world, &linkage, &cfg, Pose::new(rapier2d_f64::prelude::Vector::new(500.0, -200.0), 0.3)).unwrap();
+        apply_input(&mut world, &h, InputCommand::Force { force_mn }, cfg.drive_stiffness_n_per_m, cfg.drive_force_limit_mn).unwrap();
+        let mut state = step_lancet(&mut world, &h).unwrap();
+        for _ in 0..800 {
+            state = step_lancet(&mut world, &h).unwrap();
+        }
+        let du = analytic_equilibrium_du_um(&linkage, force_mn, k_mn).unwrap();
+        assert!((state.du_um - du).abs() < 1e-3, "F = {force_mn}: sim {} vs analytic {du}", state.du_um);
+        let eq = equilibrium_check(&linkage, &state, Vector2::zeros()).unwrap();
+        assert!((eq.force_sim_mn - force_mn).abs() < 1e-9, "the actuator force is the tension");
+        assert!(eq.force_error_rel < 1e-3 && eq.tip_error_um < 0.01, "{eq:?}");
+    }
+}
