@@ -121,6 +121,10 @@ pub struct SimulationSummary {
     /// Largest actuator force, mN.
     #[serde(rename = "peak_input_force_mN")]
     pub peak_input_force_mn: f64,
+    /// Largest contact force on the links other than the cutting edge (the device binding in
+    /// the lumen), mN.
+    #[serde(rename = "peak_link_contact_force_mN")]
+    pub peak_link_contact_force_mn: f64,
     /// Smallest wall clearance under the contact loads, µm.
     pub min_wall_clearance_um: f64,
     /// Largest per-stroke RMS equilibrium residual (relative to the stroke's peak force).
@@ -133,6 +137,8 @@ pub struct SimulationSummary {
     pub materials_cut: Vec<String>,
     /// Per stroke.
     pub per_stroke: Vec<StrokeSummary>,
+    /// Catheter feed reached at the end, µm (less than strokes × feed when the tip was blocked).
+    pub feed_um: f64,
     /// Dynamic clearance report.
     pub clearance: ClearanceReport,
     /// Recording written, if any (set by the caller).
@@ -216,6 +222,10 @@ pub struct SceneWorld {
 pub fn build_world(scene: &Scene) -> Result<SceneWorld, SimError> {
     let settings = StepSettings { dt_s: scene.sim.dt_s, substeps: scene.sim.substeps as usize, ..StepSettings::default() };
     let mut world = LancetWorld::new(settings)?;
+    // Contact recycling reuses a pair's contact points while the relative pose moves less than
+    // 5 % of length_unit (5 µm here): a scraping tip then pushes on stale points that are
+    // already microns away, and jams. Recompute contacts every step.
+    world.params.contact_recycling = false;
     let config = LancetConfig {
         link_width_um: scene.device.link_width_um,
         tip_radius_um: scene.device.tip_radius_um,
@@ -392,7 +402,11 @@ pub fn simulate(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec
     let mut removed_total = 0.0;
     let mut all_materials: BTreeSet<String> = BTreeSet::new();
     let mut acc = ResidualAccumulator::default();
-    let (mut peak_tip, mut peak_in) = (0.0_f64, 0.0_f64);
+    let mut feed_applied = 0.0_f64;
+    let mut last_tip_force_mn = 0.0_f64;
+    // Largest feed increment per step: the ramp's steepest slope (smoothstep: 1.5 × mean).
+    let feed_step_um = 1.5 * scene.stroke.feed_per_stroke_um * dt / (FEED_RAMP_FRACTION * scene.stroke.period_s());
+    let (mut peak_tip, mut peak_in, mut peak_link) = (0.0_f64, 0.0_f64, 0.0_f64);
     for step in 0..total_steps {
         let t = step as f64 * dt;
         let stroke = scene.stroke.stroke_at(t);
@@ -405,7 +419,14 @@ pub fn simulate(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec
         let t_next = t + dt;
         let du_cmd = scene.stroke.du_at(t_next);
         let rate = (scene.stroke.du_at(t_next + 0.5 * dt) - scene.stroke.du_at(t_next - 0.5 * dt)) / dt;
-        let vessel_pose = seed_from_vessel(scene, feed_at(scene, t_next));
+        // The catheter advances only while the tip load stays below what the cable could push
+        // through the linkage (ρ_k F_limit): a blocked tip stalls the feed instead of being
+        // driven into uncuttable plaque by a kinematic body of unlimited force.
+        let feed_target = feed_at(scene, t_next);
+        if last_tip_force_mn < margin.available_tip_force_mn {
+            feed_applied = feed_applied.max(feed_target.min(feed_applied + feed_step_um));
+        }
+        let vessel_pose = seed_from_vessel(scene, feed_applied);
         if let Some(b) = sw.world.bodies.get_mut(sw.vessel) {
             b.set_next_kinematic_position(vessel_pose);
         }
@@ -415,6 +436,9 @@ pub fn simulate(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec
         let edge: Vec<&MechContact> = all.iter().filter(|c| c.cutting).collect();
         let tip_force_un = edge.iter().fold(Vector::ZERO, |acc, c| acc + c.force_un);
         let tip_total_mn = units::un_to_mn(tip_force_un.length());
+        last_tip_force_mn = tip_total_mn;
+        let link_force_un = all.iter().filter(|c| !c.cutting).fold(Vector::ZERO, |acc, c| acc + c.force_un);
+        peak_link = peak_link.max(units::un_to_mn(link_force_un.length()));
         let force_vw_mn = virtual_work_force_with_contacts(linkage, state.force_du_um, state.k_mn_um_per_rad, &all)?;
         // Normal load of the cutting edge on each touched cell.
         let mut per_cell: Vec<(usize, f64)> = Vec::new();
@@ -528,12 +552,14 @@ pub fn simulate(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec
         removed_volume_um3: removed_total * thickness,
         peak_tip_force_mn: peak_tip,
         peak_input_force_mn: peak_in,
+        peak_link_contact_force_mn: peak_link,
         min_wall_clearance_um: clearance.min_margin_um,
         equilibrium_residual_rel: per_stroke.iter().map(|s| s.equilibrium_residual_rel).fold(0.0, f64::max),
         equilibrium_residual_max_rel: per_stroke.iter().map(|s| s.equilibrium_residual_max_rel).fold(0.0, f64::max),
         force_margin: margin,
         materials_cut: all_materials.into_iter().collect(),
         per_stroke,
+        feed_um: feed_applied,
         clearance,
         recording: None,
     })
@@ -551,7 +577,9 @@ impl SimulationSummary {
         }
         let _ = writeln!(s, "removed area        {:.1} µm² ({:.1} µm³), materials cut: {}", self.removed_area_um2, self.removed_volume_um3, if self.materials_cut.is_empty() { "none".into() } else { self.materials_cut.join(", ") });
         let _ = writeln!(s, "peak tip force      {:.4} mN", self.peak_tip_force_mn);
+        let _ = writeln!(s, "catheter feed       {:.3} µm", self.feed_um);
         let _ = writeln!(s, "peak input force    {:.4} mN", self.peak_input_force_mn);
+        let _ = writeln!(s, "peak link contact   {:.4} mN (links other than the blade and tip touching plaque or wall)", self.peak_link_contact_force_mn);
         let _ = writeln!(s, "min wall clearance  {:.3} µm at {} (required {:.1} µm: {})", self.min_wall_clearance_um, self.clearance.location, self.clearance.required_margin_um, if self.clearance.passed { "pass" } else { "FAIL" });
         let _ = writeln!(s, "equilibrium resid.  {:.2e} RMS, {:.2e} peak (of F_sim − F_vw, relative to the stroke's peak F_vw)", self.equilibrium_residual_rel, self.equilibrium_residual_max_rel);
         let m = &self.force_margin;

@@ -239,7 +239,7 @@ fn simulate(scene_path: Option<&Path>, format: Format, csv: Option<PathBuf>, rec
     let mut samples = Vec::new();
     let mut summary = {
         let mut observer = RecordingObserver::new(&mut rec, progress_bar());
-        cutting::simulate(&scene, &mut observer, &mut samples)?
+        cutting::simulate(&scene, &mut observer, &mut samples).with_context(|| scene.source.display().to_string())?
     };
     summary.recording = rec.finish()?.map(|p| p.display().to_string());
     if let Some(path) = csv.or_else(|| scene.outputs.csv.clone()) {
@@ -267,7 +267,7 @@ fn clearance(scene_path: Option<&Path>, min_margin: Option<f64>, dynamic: bool, 
     let analytic = clearance::analytic_sweep(&scene, &scene.device.linkage, scene.clearance.samples)?.with_required_margin(required);
     let dynamic_report = if dynamic {
         let mut samples = Vec::new();
-        Some(cutting::simulate(&scene, &mut cutting::NoObserver, &mut samples)?.clearance.with_required_margin(required))
+        Some(cutting::simulate(&scene, &mut cutting::NoObserver, &mut samples).with_context(|| scene.source.display().to_string())?.clearance.with_required_margin(required))
     } else {
         None
     };

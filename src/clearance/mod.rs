@@ -89,57 +89,91 @@ fn arr(v: Vector) -> [f64; 2] {
     [v.x, v.y]
 }
 
-/// Signed gap between one outline shape and one wall. Positive: the distance (parry
-/// `distance` and `closest_points`). Negative, when the shape crosses the wall or lies beyond
-/// it: minus how far its farthest point reaches past the wall segment's line, outward.
-fn gap_to_wall(op: &OutlinePart, lumen: &Lumen, side: WallSide) -> Option<WallGap> {
-    let wall = lumen.wall(side);
-    let wall_pose = Pose::identity();
-    let (pose, shape) = (op.shape.pose(), op.shape.shape());
-    let d = query::distance(&wall_pose, &wall.polyline, &pose, shape).ok()?;
-    let t = wall.tangent(d.subshape1);
-    let gap = |margin_um: f64, on_device: Vector, on_wall: Vector| WallGap { margin_um, part: op.part, wall: side, device_point_um: arr(on_device), wall_point_um: arr(on_wall), wall_tangent: [t.x, t.y] };
-    if d.distance > 0.0 {
-        let cp = query::closest_points(&wall_pose, &wall.polyline, &pose, shape, d.distance * 1.001 + 1e-6).ok()?;
-        if let ClosestPoints::WithinMargin(on_wall, on_device) = cp {
-            if lumen.contains(Point2::new(on_device.x, on_device.y)) {
-                return Some(gap(d.distance, on_device, on_wall));
-            }
-        }
-    }
-    // Outward normal of the wall segment: the right-hand normal of the tangent on the right wall.
-    let outward = Vector::new(t.y, -t.x) * side.sign();
-    let i = (d.subshape1 as usize).min(wall.points_um.len().saturating_sub(2));
-    let on_line = Vector::new(wall.points_um[i].x, wall.points_um[i].y);
-    let far = op.shape.support_point(outward);
-    let depth = (far - on_line).dot(outward).max(0.0);
-    Some(gap(-depth, far, far - outward * depth))
+/// A shape-wall pair measured by distance only; points are resolved for the winners.
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    margin_um: f64,
+    part: Part,
+    shape_index: usize,
+    wall: WallSide,
+    segment: u32,
 }
 
-fn better(candidate: &WallGap, best: &Option<WallGap>) -> bool {
-    match best {
-        None => true,
-        Some(b) => candidate.margin_um < b.margin_um || (candidate.margin_um == b.margin_um && candidate.part < b.part),
+impl Candidate {
+    fn beats(&self, best: &Option<Candidate>) -> bool {
+        match best {
+            None => true,
+            Some(b) => self.margin_um < b.margin_um || (self.margin_um == b.margin_um && self.part < b.part),
+        }
     }
+}
+
+/// Outward normal of a wall segment: the right-hand normal of the tangent on the right wall.
+fn outward_normal(lumen: &Lumen, side: WallSide, segment: u32) -> Vector {
+    let t = lumen.wall(side).tangent(segment);
+    Vector::new(t.y, -t.x) * side.sign()
+}
+
+/// How far the shape reaches past the line of a wall segment, outward, µm (≥ 0), and the
+/// farthest point.
+fn depth_past_wall(op: &OutlinePart, lumen: &Lumen, side: WallSide, segment: u32) -> (f64, Vector) {
+    let wall = lumen.wall(side);
+    let outward = outward_normal(lumen, side, segment);
+    let i = (segment as usize).min(wall.points_um.len().saturating_sub(2));
+    let on_line = Vector::new(wall.points_um[i].x, wall.points_um[i].y);
+    let far = op.shape.support_point(outward);
+    ((far - on_line).dot(outward).max(0.0), far)
+}
+
+/// Signed margin of one shape against one wall. Positive: the parry `distance` when the shape
+/// lies inside the lumen. Negative, when it crosses the wall or lies beyond it: minus how far
+/// its farthest point reaches past the wall segment's line.
+fn candidate(op: &OutlinePart, shape_index: usize, inside: bool, lumen: &Lumen, side: WallSide) -> Option<Candidate> {
+    let d = query::distance(&Pose::identity(), &lumen.wall(side).polyline, &op.shape.pose(), op.shape.shape()).ok()?;
+    let margin_um = if d.distance > 0.0 && inside { d.distance } else { -depth_past_wall(op, lumen, side, d.subshape1).0 };
+    margin_um.is_finite().then_some(Candidate { margin_um, part: op.part, shape_index, wall: side, segment: d.subshape1 })
+}
+
+/// Closest points and tangent of a winning candidate (parry `closest_points` for a gap).
+fn resolve(c: &Candidate, outline: &[OutlinePart], lumen: &Lumen) -> WallGap {
+    let op = &outline[c.shape_index];
+    let wall = lumen.wall(c.wall);
+    let t = wall.tangent(c.segment);
+    let gap = |on_device: Vector, on_wall: Vector| WallGap { margin_um: c.margin_um, part: c.part, wall: c.wall, device_point_um: arr(on_device), wall_point_um: arr(on_wall), wall_tangent: [t.x, t.y] };
+    if c.margin_um > 0.0 {
+        let cp = query::closest_points(&Pose::identity(), &wall.polyline, &op.shape.pose(), op.shape.shape(), c.margin_um * 1.001 + 1e-6);
+        if let Ok(ClosestPoints::WithinMargin(on_wall, on_device)) = cp {
+            return gap(on_device, on_wall);
+        }
+    }
+    let (depth, far) = depth_past_wall(op, lumen, c.wall, c.segment);
+    gap(far, far - outward_normal(lumen, c.wall, c.segment) * depth)
+}
+
+/// A point of a shape used to tell whether it lies inside the lumen.
+fn reference_point(op: &OutlinePart) -> Point2<f64> {
+    let p = op.shape.support_point(Vector::new(0.0, 1.0));
+    Point2::new(p.x, p.y)
 }
 
 /// Clearance of a mechanism whose joint points are given in the **vessel** frame.
 /// `None` only when every parry query was unsupported (not expected for these shapes).
 pub fn clearance_of_vessel_joints(lumen: &Lumen, joints_vessel: &JointPoints, link_width_um: f64, tip_radius_um: f64) -> Option<PoseClearance> {
     let outline = device_outline(joints_vessel, link_width_um, tip_radius_um);
-    let (mut nearest, mut tip) = (None, None);
-    for op in &outline {
+    let (mut nearest, mut tip): (Option<Candidate>, Option<Candidate>) = (None, None);
+    for (i, op) in outline.iter().enumerate() {
+        let inside = lumen.contains(reference_point(op));
         for side in [WallSide::Left, WallSide::Right] {
-            let Some(g) = gap_to_wall(op, lumen, side) else { continue };
-            if op.part == Part::Tip && better(&g, &tip) {
-                tip = Some(g);
+            let Some(c) = candidate(op, i, inside, lumen, side) else { continue };
+            if op.part == Part::Tip && c.beats(&tip) {
+                tip = Some(c);
             }
-            if better(&g, &nearest) {
-                nearest = Some(g);
+            if c.beats(&nearest) {
+                nearest = Some(c);
             }
         }
     }
-    Some(PoseClearance { nearest: nearest?, tip: tip? })
+    Some(PoseClearance { nearest: resolve(&nearest?, &outline, lumen), tip: resolve(&tip?, &outline, lumen) })
 }
 
 /// Clearance of one pose given its joint points in the **seed** frame and the device

@@ -1,0 +1,140 @@
+//! Cutting strokes: the cut criteria match their closed forms, the loaded equilibrium residual of a
+//! slow stroke is small, the run is deterministic, bad scenes write nothing, and the CLI JSON
+//! carries the documented keys.
+
+use std::path::Path;
+use std::process::Command;
+
+use microlancet::cutting::{self, required_cut_force_mn, NoObserver};
+use microlancet::scene::{CutCriterion, Material, Scene, DEFAULT_SCENE_TOML};
+
+/// The default scene shortened to `strokes` strokes of `steps` steps.
+fn short_default(strokes: u32, steps: u32) -> String {
+    let mut out = String::new();
+    for line in DEFAULT_SCENE_TOML.lines() {
+        let l = line.trim_start();
+        if l.starts_with("strokes =") {
+            out.push_str(&format!("strokes = {strokes}\n"));
+        } else if l.starts_with("steps_per_stroke =") {
+            out.push_str(&format!("steps_per_stroke = {steps}\n"));
+        } else if !(l.starts_with("recording =") || l.starts_with("summary =") || l.starts_with("csv =")) {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    out
+}
+
+fn scene_from(text: &str) -> Scene {
+    Scene::from_toml_str(text, Path::new("test-scene.toml")).unwrap()
+}
+
+#[test]
+fn cut_thresholds_follow_their_closed_forms() {
+    // Strength: 0.158 MPa over a 4 µm × 30 µm face = 0.158e6 N/m² × 120e-12 m² = 1.896e-5 N.
+    let f = required_cut_force_mn(CutCriterion::Strength, &Material::FIBROUS, 4.0, 30.0);
+    assert!((f - 0.018_96).abs() < 1e-12, "{f}");
+    // Toughness: 290 J/m² × 30 µm = 8.7e-3 N.
+    let g = required_cut_force_mn(CutCriterion::Toughness, &Material::FIBROUS, 4.0, 30.0);
+    assert!((g - 8.7).abs() < 1e-12, "{g}");
+}
+
+#[test]
+fn a_slow_stroke_cuts_fibrous_plaque_and_stays_in_loaded_equilibrium() {
+    // Two strokes: the path bends away from the wall, so the first stroke only grazes; the
+    // catheter feed brings the tip into the plaque for the second.
+    let scene = scene_from(&short_default(2, 2000));
+    let mut samples = Vec::new();
+    let s = cutting::simulate(&scene, &mut NoObserver, &mut samples).unwrap();
+    assert_eq!(samples.len(), 4000);
+    assert!(s.removed_area_um2 > 0.0 && s.materials_cut == vec!["fibrous".to_string()]);
+    // Removed area is whole cells.
+    let cell_area = scene.cell_size_um * scene.cell_size_um;
+    assert!((s.removed_area_um2 / cell_area).fract().abs() < 1e-9);
+    assert!((s.removed_volume_um3 - s.removed_area_um2 * 30.0).abs() < 1e-9);
+    // The actuator force equals the virtual-work force of springs plus measured contacts.
+    assert!(s.equilibrium_residual_rel < 5e-3, "RMS residual {}", s.equilibrium_residual_rel);
+    // The peak input force is the spring force at full stroke, F_m(Δu = −A) by virtual work,
+    // plus the cutting load: it must not be below the former.
+    let amp = scene.stroke.amplitude_um;
+    let f_springs = microlancet::statics::virtual_work_input_force(&scene.device.linkage, -amp, scene.device.linkage.design.hinges.k_mn_um_per_rad, nalgebra::Vector2::zeros(), microlancet::statics::HingeSet::Six).unwrap();
+    assert!(s.peak_input_force_mn >= f_springs * 0.995, "{} vs {f_springs}", s.peak_input_force_mn);
+    assert!(samples.iter().all(|p| p.input_force_mn.is_finite() && p.tip_force_mn.iter().all(|v| v.is_finite())));
+}
+
+#[test]
+fn the_same_scene_gives_the_same_result() {
+    let scene = scene_from(&short_default(1, 600));
+    let run = || {
+        let mut samples = Vec::new();
+        let s = cutting::simulate(&scene, &mut NoObserver, &mut samples).unwrap();
+        (serde_json::to_string(&s).unwrap(), cutting::samples_csv(&samples))
+    };
+    assert_eq!(run(), run());
+}
+
+#[test]
+fn a_device_inside_the_plaque_is_refused_and_nothing_is_written() {
+    let dir = std::env::temp_dir().join(format!("microlancet-sim-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let rec = dir.join("bad.rrd");
+    let csv = dir.join("bad.csv");
+    let text = short_default(1, 100).replace(&format!("offset_x_um = {}", offset_of_default()), "offset_x_um = 470.0");
+    let path = dir.join("bad.toml");
+    std::fs::write(&path, text).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_microlancet")).args(["simulate"]).arg(&path).arg("--record").arg(&rec).arg("--csv").arg(&csv).output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out.stdout.is_empty());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.contains("overlaps"), "{err}");
+    assert!(!rec.exists() && !rec.with_extension("rrd.tmp").exists() && !csv.exists());
+}
+
+fn offset_of_default() -> String {
+    DEFAULT_SCENE_TOML.lines().find_map(|l| l.trim().strip_prefix("offset_x_um = ")).unwrap().trim().to_string()
+}
+
+#[test]
+fn cli_json_has_the_documented_keys() {
+    let dir = std::env::temp_dir().join(format!("microlancet-simjson-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("short.toml");
+    std::fs::write(&path, short_default(1, 400)).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_microlancet")).args(["simulate", "--no-record", "--format", "json"]).arg(&path).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in ["strokes", "removed_area_um2", "peak_tip_force_mN", "peak_input_force_mN", "min_wall_clearance_um", "equilibrium_residual_rel", "recording"] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    assert!(v["recording"].is_null(), "--no-record writes no recording");
+}
+
+#[test]
+fn every_bundled_scene_steps_headless() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let mut n = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "toml") || path.file_name().is_some_and(|f| f == "paper-design.toml") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        let mut short = String::new();
+        for line in text.lines() {
+            let l = line.trim_start();
+            if l.starts_with("strokes =") {
+                short.push_str("strokes = 1\n");
+            } else if !(l.starts_with("recording =") || l.starts_with("summary =") || l.starts_with("csv =")) {
+                short.push_str(line);
+                short.push('\n');
+            }
+        }
+        let scene = Scene::from_toml_str(&short, &path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mut samples = Vec::new();
+        let s = cutting::simulate(&scene, &mut NoObserver, &mut samples).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert!(s.steps > 0 && s.min_wall_clearance_um.is_finite());
+        n += 1;
+    }
+    assert!(n >= 4, "expected the four bundled scenes, found {n}");
+}
