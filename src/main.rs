@@ -88,6 +88,18 @@ enum Command {
         /// Sweep lumen diameter, device offset and stroke amplitude around the scene; write the CSV here.
         #[arg(long, value_name = "FILE.csv")]
         sweep: Option<PathBuf>,
+        /// Fabrication-tolerance Monte Carlo: this many devices with hinge width and link lengths drawn within tolerance.
+        #[arg(long, value_name = "N")]
+        monte_carlo: Option<usize>,
+        /// Seed of the Monte Carlo draw.
+        #[arg(long, value_name = "SEED", default_value_t = 1)]
+        seed: u64,
+        /// Half-width of the uniform link-length tolerance, µm.
+        #[arg(long, value_name = "UM", default_value_t = 0.5)]
+        length_tol: f64,
+        /// Half-width of the uniform hinge-width tolerance, µm.
+        #[arg(long, value_name = "UM", default_value_t = 0.2)]
+        width_tol: f64,
         /// Output format.
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
@@ -186,7 +198,10 @@ fn run(cli: Cli) -> anyhow::Result<Result<(), CheckFailed>> {
             Ok(Ok(()))
         }
         Command::Simulate { scene, format, csv, rec } => simulate(scene.as_deref(), format, csv, rec),
-        Command::Clearance { scene, min_margin, dynamic, sweep, format } => clearance(scene.as_deref(), min_margin, dynamic, sweep, format),
+        Command::Clearance { scene, min_margin, dynamic, sweep, monte_carlo, seed, length_tol, width_tol, format } => {
+            let mc = monte_carlo.map(|samples| clearance::ToleranceSpec { samples, seed, link_length_tol_um: length_tol, hinge_width_tol_um: width_tol, ..clearance::ToleranceSpec::default() });
+            clearance(scene.as_deref(), min_margin, dynamic, sweep, mc, format)
+        }
         Command::Verify { design, k, format } => verify(design.as_deref(), k, format),
     }
 }
@@ -256,14 +271,15 @@ fn simulate(scene_path: Option<&Path>, format: Format, csv: Option<PathBuf>, rec
     Ok(Ok(()))
 }
 
-fn clearance(scene_path: Option<&Path>, min_margin: Option<f64>, dynamic: bool, sweep: Option<PathBuf>, format: Format) -> anyhow::Result<Result<(), CheckFailed>> {
-    let scene = load_scene(scene_path)?;
+fn clearance(scene_path: Option<&Path>, min_margin: Option<f64>, dynamic: bool, sweep: Option<PathBuf>, monte_carlo: Option<clearance::ToleranceSpec>, format: Format) -> anyhow::Result<Result<(), CheckFailed>> {
+    let mut scene = load_scene(scene_path)?;
     if let Some(m) = min_margin {
         if !m.is_finite() {
             return Err(anyhow!("--min-margin {m}: give a finite margin in µm"));
         }
     }
     let required = min_margin.unwrap_or(scene.clearance.min_margin_um);
+    scene.clearance.min_margin_um = required;
     let analytic = clearance::analytic_sweep(&scene, &scene.device.linkage, scene.clearance.samples)?.with_required_margin(required);
     let dynamic_report = if dynamic {
         let mut samples = Vec::new();
@@ -275,8 +291,12 @@ fn clearance(scene_path: Option<&Path>, min_margin: Option<f64>, dynamic: bool, 
         let report = clearance::sweep::sweep(&scene, &clearance::sweep::SweepSpec::around(&scene))?;
         write_atomically(path, &report.to_csv())?;
     }
+    let tolerance = match &monte_carlo {
+        Some(spec) => Some(clearance::monte_carlo(&scene, spec)?),
+        None => None,
+    };
     let passed = analytic.passed && dynamic_report.as_ref().is_none_or(|d| d.passed);
-    let text = match format {
+    let mut text = match format {
         Format::Json => {
             let v = match &dynamic_report {
                 Some(d) => serde_json::json!({ "min_margin_um": analytic.min_margin_um.min(d.min_margin_um), "where": if d.min_margin_um < analytic.min_margin_um { &d.location } else { &analytic.location }, "du_um": analytic.du_um, "passed": passed, "analytic": analytic, "dynamic": d }),
@@ -286,6 +306,16 @@ fn clearance(scene_path: Option<&Path>, min_margin: Option<f64>, dynamic: bool, 
         }
         Format::Table | Format::Csv => clearance::side_by_side(&analytic, dynamic_report.as_ref()),
     };
+    if let Some(t) = &tolerance {
+        match format {
+            Format::Json => {
+                let mut v: serde_json::Value = serde_json::from_str(&text)?;
+                v["monte_carlo"] = serde_json::to_value(t)?;
+                text = serde_json::to_string_pretty(&v)? + "\n";
+            }
+            Format::Table | Format::Csv => text.push_str(&format!("\n{}", t.table())),
+        }
+    }
     emit(&text)?;
     if !passed {
         let v = analytic.violation.clone().or_else(|| dynamic_report.and_then(|d| d.violation)).unwrap_or_default();

@@ -34,8 +34,11 @@ fn default_scene_places_the_tip_at_the_plaque_surface() {
     assert!(!scene.cells.is_empty());
     let pose = scene.device.linkage.pose(0.0).expect("assembles at u0");
     let tip = scene.device.placement.point_to_vessel(pose.n);
-    // The plaque surface is at x = 950 − 200 = 750 µm; the tip ball reaches it within 0.1 µm.
-    let gap = 750.0 - (tip.x + scene.device.tip_radius_um);
+    // The plaque surface is at x = 950 − 200 = 750 µm; its first whole cells (centres in the
+    // deposit) reach half a cell beyond it, and the tip ball comes within 0.1 µm of their face.
+    let face = scene.cells.iter().filter(|c| (c.centre_um[1] - tip.y).abs() < scene.cell_size_um).map(|c| c.centre_um[0] - 0.5 * c.size_um).fold(f64::INFINITY, f64::min);
+    assert!((face - (750.0 - 0.5 * scene.cell_size_um)).abs() < 1e-9, "first cell face {face}");
+    let gap = face - (tip.x + scene.device.tip_radius_um);
     assert!(gap > 0.0 && gap < 0.1, "gap {gap}");
     // The nearest plaque cell to the tip lies within one cell of it.
     let nearest = scene.cells.iter().map(|c| ((c.centre_um[0] - tip.x).powi(2) + (c.centre_um[1] - tip.y).powi(2)).sqrt()).fold(f64::INFINITY, f64::min);
@@ -99,7 +102,7 @@ fn plaque_outside_the_lumen_is_rejected() {
 
 #[test]
 fn a_device_that_does_not_fit_is_rejected() {
-    let msg = error_of(|t| t.replace("offset_x_um = 462.3", "offset_x_um = 700.0"));
+    let msg = error_of(|t| t.replace("offset_x_um = 460.3", "offset_x_um = 700.0"));
     let line = line_of(DEFAULT_SCENE_TOML, "offset_x_um");
     assert!(msg.contains(&format!(":{line}:")) && msg.contains("device.offset_x_um") && msg.contains("does not fit"), "{msg}");
     let msg = error_of(|t| t.replace("diameter_um = 1900.0", "diameter_um = 1200.0"));
@@ -108,13 +111,13 @@ fn a_device_that_does_not_fit_is_rejected() {
 
 #[test]
 fn a_stroke_beyond_the_assembling_range_is_rejected() {
-    let msg = error_of(|t| t.replace("amplitude_um = 20.0", "amplitude_um = 250.0"));
+    let msg = error_of(|t| t.replace("amplitude_um = 15.0", "amplitude_um = 250.0"));
     assert!(msg.contains("stroke.amplitude_um") && msg.contains("cannot assemble") && msg.contains("amplitude_um ≤ 204.6"), "{msg}");
 }
 
 #[test]
 fn missing_keys_name_the_key() {
-    let msg = error_of(|t| t.replace("amplitude_um = 20.0\n", ""));
+    let msg = error_of(|t| t.replace("amplitude_um = 15.0\n", ""));
     assert!(msg.contains("stroke.amplitude_um") && msg.contains("add `amplitude_um"), "{msg}");
 }
 
