@@ -15,8 +15,11 @@ fn one_stroke(text: &str, cell_size: Option<f64>) -> Scene {
         let l = line.trim_start();
         if l.starts_with("strokes =") {
             out.push_str("strokes = 1\n");
-        } else if l.starts_with("cell_size_um =") && cell_size.is_some() {
-            out.push_str(&format!("cell_size_um = {}\n", cell_size.unwrap_or(4.0)));
+        } else if let (true, Some(size)) = (l.starts_with("cell_size_um ="), cell_size) {
+            out.push_str(&format!("cell_size_um = {size}\n"));
+        } else if let (true, Some(size)) = (l.starts_with("offset_x_um ="), cell_size) {
+            // Keep the tip 0.06 µm from the first cell face, which lies half a cell inside the surface.
+            out.push_str(&format!("offset_x_um = {}\n", 460.3 + 0.5 * (4.0 - size)));
         } else if !(l.starts_with("recording =") || l.starts_with("summary =") || l.starts_with("csv =")) {
             out.push_str(line);
             out.push('\n');

@@ -3,7 +3,7 @@
 //! dynamic wall clearance.
 //!
 //! The Rapier world is the catheter's (seed) frame: the lancet is inserted at the identity, and
-//! the vessel — walls and plaque cells on one kinematic body — is placed at seed ← vessel.
+//! the vessel — walls and plaque cells on one body — is placed at seed ← vessel.
 //! The catheter feed is applied by moving that body, ramped over the first 5 % of each stroke, so
 //! the relative motion is the one of a catheter advancing toward the plaque. Everything reported
 //! is in the vessel frame, µm and mN.
@@ -209,7 +209,7 @@ pub struct SceneWorld {
     pub world: LancetWorld,
     /// The lancet.
     pub lancet: LancetHandles,
-    /// The kinematic vessel body carrying walls and plaque.
+    /// The vessel body (fixed, moved by the feed) carrying walls and plaque.
     pub vessel: RigidBodyHandle,
     /// Collider of each cell, by cell index (`None` once removed).
     pub cell_colliders: Vec<Option<ColliderHandle>>,
@@ -234,7 +234,9 @@ pub fn build_world(scene: &Scene) -> Result<SceneWorld, SimError> {
         ..LancetConfig::default()
     };
     let lancet = sim::insert_lancet(&mut world, &scene.device.linkage, &config, Pose::identity())?;
-    let vessel = world.bodies.insert(RigidBodyBuilder::kinematic_position_based().pose(seed_from_vessel(scene, 0.0)).build());
+    // A fixed body, moved only while the feed ramps: Rapier refreshes every collider of a
+    // kinematic body in the broad phase at every step, which would cost O(cells) per step.
+    let vessel = world.bodies.insert(RigidBodyBuilder::fixed().pose(seed_from_vessel(scene, 0.0)).build());
     for wall in scene.lumen.walls() {
         let pts: Vec<Vector> = wall.points_um.iter().map(|p| Vector::new(p.x, p.y)).collect();
         let c = ColliderBuilder::polyline(pts, None).collision_groups(SCENE_INTERACTION).friction(0.0).build();
@@ -403,6 +405,7 @@ pub fn simulate(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec
     let mut all_materials: BTreeSet<String> = BTreeSet::new();
     let mut acc = ResidualAccumulator::default();
     let mut feed_applied = 0.0_f64;
+    let mut feed_moved = 0.0_f64;
     let mut last_tip_force_mn = 0.0_f64;
     // Largest feed increment per step: the ramp's steepest slope (smoothstep: 1.5 × mean).
     let feed_step_um = 1.5 * scene.stroke.feed_per_stroke_um * dt / (FEED_RAMP_FRACTION * scene.stroke.period_s());
@@ -421,14 +424,19 @@ pub fn simulate(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec
         let rate = (scene.stroke.du_at(t_next + 0.5 * dt) - scene.stroke.du_at(t_next - 0.5 * dt)) / dt;
         // The catheter advances only while the tip load stays below what the cable could push
         // through the linkage (ρ_k F_limit): a blocked tip stalls the feed instead of being
-        // driven into uncuttable plaque by a kinematic body of unlimited force.
+        // driven into uncuttable plaque by a vessel body moved with unlimited force.
         let feed_target = feed_at(scene, t_next);
         if last_tip_force_mn < margin.available_tip_force_mn {
             feed_applied = feed_applied.max(feed_target.min(feed_applied + feed_step_um));
         }
         let vessel_pose = seed_from_vessel(scene, feed_applied);
-        if let Some(b) = sw.world.bodies.get_mut(sw.vessel) {
-            b.set_next_kinematic_position(vessel_pose);
+        // Moving the vessel body re-inserts every plaque collider in the broad phase: only do it
+        // while the feed changes.
+        if feed_applied != feed_moved {
+            if let Some(b) = sw.world.bodies.get_mut(sw.vessel) {
+                b.set_position(vessel_pose, true);
+            }
+            feed_moved = feed_applied;
         }
         sim::apply_input(&mut sw.world, &sw.lancet, InputCommand::Displacement { du_um: du_cmd, rate_um_per_s: rate }, LancetConfig::default().drive_stiffness_n_per_m, scene.stroke.force_limit_mn)?;
         let state = sim::step_lancet(&mut sw.world, &sw.lancet)?;
