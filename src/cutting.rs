@@ -53,6 +53,12 @@ pub struct StepSample {
     pub clearance_um: f64,
     /// Tip position, vessel frame, µm.
     pub tip_um: [f64; 2],
+    /// ρ_k at the measured Δu (eq. 36).
+    pub rho_k: f64,
+    /// Elastic energy of the six hinges at the measured hinge rotations, U_R (eq. 4), nJ.
+    pub elastic_energy_nj: f64,
+    /// Work done by the actuator so far, ∫ F_m d(−u), nJ.
+    pub input_work_nj: f64,
 }
 
 /// A contact point on the tip, vessel frame.
@@ -405,6 +411,7 @@ pub fn simulate(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec
     let mut all_materials: BTreeSet<String> = BTreeSet::new();
     let mut acc = ResidualAccumulator::default();
     let mut feed_applied = 0.0_f64;
+    let (mut input_work_nj, mut last_du_um, mut last_input_force_mn) = (0.0_f64, 0.0_f64, 0.0_f64);
     let mut feed_moved = 0.0_f64;
     let mut last_tip_force_mn = 0.0_f64;
     // Largest feed increment per step: the ramp's steepest slope (smoothstep: 1.5 × mean).
@@ -505,6 +512,8 @@ pub fn simulate(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec
         tracker.observe(scene, state.time_s, state.du_um, stroke, &seed_joints, &vfs, tip_v);
         let clearance = crate::clearance::clearance_of_pose(&scene.lumen, &seed_joints, &vfs, scene.device.link_width_um, scene.device.tip_radius_um);
         let tip_world = vfs.transform_vector(tip_force_un);
+        input_work_nj += 0.5 * (state.actuator_force_mn + last_input_force_mn) * (last_du_um - state.du_um);
+        (last_du_um, last_input_force_mn) = (state.du_um, state.actuator_force_mn);
         let sample = StepSample {
             time_s: state.time_s,
             stroke,
@@ -519,6 +528,9 @@ pub fn simulate(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec
             removed_area_um2: removed_total,
             clearance_um: clearance.map_or(f64::INFINITY, |c| c.nearest.margin_um),
             tip_um: [joints.n.x, joints.n.y],
+            rho_k: linkage.rho_k(state.du_um)?,
+            elastic_energy_nj: crate::energy::prbm_energy(&state.hinge_rotations_rad, state.k_mn_um_per_rad, HingeSet::Six),
+            input_work_nj,
         };
         for v in [sample.input_force_mn, sample.virtual_work_force_mn, sample.tip_force_mn[0], sample.tip_force_mn[1], sample.du_um] {
             if !v.is_finite() {
@@ -603,12 +615,12 @@ impl SimulationSummary {
 /// The time series as CSV, a unit in every header.
 pub fn samples_csv(samples: &[StepSample]) -> String {
     use std::fmt::Write as _;
-    let mut s = String::from("time_s,stroke,du_command_um,du_um,input_force_mN,virtual_work_force_mN,tip_force_x_mN,tip_force_y_mN,tip_normal_mN,tip_tangential_mN,contacts,removed_area_um2,clearance_um,tip_x_um,tip_y_um\n");
+    let mut s = String::from("time_s,stroke,du_command_um,du_um,input_force_mN,virtual_work_force_mN,tip_force_x_mN,tip_force_y_mN,tip_normal_mN,tip_tangential_mN,contacts,removed_area_um2,clearance_um,tip_x_um,tip_y_um,rho_k,elastic_energy_nJ,input_work_nJ\n");
     for p in samples {
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            p.time_s, p.stroke, p.du_command_um, p.du_um, p.input_force_mn, p.virtual_work_force_mn, p.tip_force_mn[0], p.tip_force_mn[1], p.tip_normal_mn, p.tip_tangential_mn, p.contacts, p.removed_area_um2, p.clearance_um, p.tip_um[0], p.tip_um[1]
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            p.time_s, p.stroke, p.du_command_um, p.du_um, p.input_force_mn, p.virtual_work_force_mn, p.tip_force_mn[0], p.tip_force_mn[1], p.tip_normal_mn, p.tip_tangential_mn, p.contacts, p.removed_area_um2, p.clearance_um, p.tip_um[0], p.tip_um[1], p.rho_k, p.elastic_energy_nj, p.input_work_nj
         );
     }
     s

@@ -287,10 +287,10 @@ fn clearance(scene_path: Option<&Path>, min_margin: Option<f64>, dynamic: bool, 
     } else {
         None
     };
-    if let Some(path) = &sweep {
-        let report = clearance::sweep::sweep(&scene, &clearance::sweep::SweepSpec::around(&scene))?;
-        write_atomically(path, &report.to_csv())?;
-    }
+    let sweep_report = match &sweep {
+        Some(_) => Some(clearance::sweep(&scene, &clearance::SweepSpec::around(&scene))?),
+        None => None,
+    };
     let tolerance = match &monte_carlo {
         Some(spec) => Some(clearance::monte_carlo(&scene, spec)?),
         None => None,
@@ -306,6 +306,17 @@ fn clearance(scene_path: Option<&Path>, min_margin: Option<f64>, dynamic: bool, 
         }
         Format::Table | Format::Csv => clearance::side_by_side(&analytic, dynamic_report.as_ref()),
     };
+    if let (Some(path), Some(r)) = (&sweep, &sweep_report) {
+        write_atomically(path, &r.to_csv())?;
+        match format {
+            Format::Json => {
+                let mut v: serde_json::Value = serde_json::from_str(&text)?;
+                v["sweep"] = serde_json::to_value(r)?;
+                text = serde_json::to_string_pretty(&v)? + "\n";
+            }
+            Format::Table | Format::Csv => text.push_str(&format!("\n{}", r.table())),
+        }
+    }
     if let Some(t) = &tolerance {
         match format {
             Format::Json => {

@@ -66,6 +66,9 @@ impl SimObserver for RecordingObserver<'_> {
         self.rec.log_scalar(paths::TIP_FORCE_NORMAL_MN, s.tip_normal_mn);
         self.rec.log_scalar(paths::TIP_FORCE_TANGENTIAL_MN, s.tip_tangential_mn);
         self.rec.log_scalar(paths::REMOVED_AREA_UM2, s.removed_area_um2);
+        self.rec.log_scalar(paths::RHO, s.rho_k);
+        self.rec.log_scalar(paths::ENERGY_U_R_NJ, s.elastic_energy_nj);
+        self.rec.log_scalar(paths::ENERGY_EXTERNAL_WORK_NJ, s.input_work_nj);
         if s.clearance_um.is_finite() {
             self.rec.log_scalar(paths::CLEARANCE_UM, s.clearance_um);
         }
