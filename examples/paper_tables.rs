@@ -26,7 +26,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // Table 4: k from eq. (1), ISA, FEA.
     let isa5 = inverse_static_stiffness(&l, du, f_m, Vector2::zeros(), HingeSet::Five)?;
     let isa6 = inverse_static_stiffness(&l, du, f_m, Vector2::zeros(), HingeSet::Six)?;
-    println!("\nTable 4 (k, 1e-7 N m/rad): eq.(1) 5.65 (input) | seed ISA 6.07 | ours ISA, 5 hinges {:.3}, 6 hinges {:.3} | seed FEA 6.80", mn_um_to_nm_per_rad(isa5.k_mn_um_per_rad) * 1e7, mn_um_to_nm_per_rad(isa6.k_mn_um_per_rad) * 1e7);
+    println!(
+        "\nTable 4 (k, 1e-7 N m/rad): eq.(1) 5.65 (input) | seed ISA 6.07 | ours ISA, 5 hinges {:.3}, 6 hinges {:.3} | seed FEA 6.80",
+        mn_um_to_nm_per_rad(isa5.k_mn_um_per_rad) * 1e7,
+        mn_um_to_nm_per_rad(isa6.k_mn_um_per_rad) * 1e7
+    );
 
     // Table 3, row 2: F_m = 1.2 mN with F_OUT = 0.41 mN on the tip along +y; FEA u = 0.06 um, u_OUT = 2.46 um.
     let k = isa5.k_mn_um_per_rad;
@@ -38,7 +42,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     // Figure 17: 0.8 % path deviation at du = -20 um, relative to |M0N|.
     let p20 = l.pose(-20.0)?;
-    println!("\nFigure 17: at du = -20 um the PRBM tip moved by ({:+.3}, {:+.3}) um; |M0N| = {:.2} um, so the seed's 0.8 % deviation is {:.2} um of FEA-vs-PRBM difference.", (p20.n - tip0).x, (p20.n - tip0).y, (p20.n - p20.m0).norm(), 0.008 * (p20.n - p20.m0).norm());
+    println!(
+        "\nFigure 17: at du = -20 um the PRBM tip moved by ({:+.3}, {:+.3}) um; |M0N| = {:.2} um, so the seed's 0.8 % deviation is {:.2} um of FEA-vs-PRBM difference.",
+        (p20.n - tip0).x,
+        (p20.n - tip0).y,
+        (p20.n - p20.m0).norm(),
+        0.008 * (p20.n - p20.m0).norm()
+    );
     println!("\nWith k = 5.65e-7 N m/rad: eq.(1) k in core units = {:.1} mN um/rad", nm_per_rad_to_mn_um(5.65e-7));
     Ok(())
 }

@@ -244,10 +244,18 @@ pub fn analyze(linkage: &Linkage, opts: &AnalyzeOptions) -> Result<AnalysisRepor
         p41_um: instant_centre_p41(&neutral_pose).map(pt),
         rho_k: linkage.rho_k(0.0)?,
         tip_velocity_wall_angle_deg: wall_angle_deg(linkage.tip_velocity(0.0, 1.0)?),
-        joints_um: [("M0", neutral_pose.m0), ("M", neutral_pose.m), ("F", neutral_pose.f), ("B", neutral_pose.b), ("A", neutral_pose.a), ("A0", neutral_pose.a0), ("N", neutral_pose.n)]
-            .iter()
-            .map(|(n, p)| (n.to_string(), pt(*p)))
-            .collect(),
+        joints_um: [
+            ("M0", neutral_pose.m0),
+            ("M", neutral_pose.m),
+            ("F", neutral_pose.f),
+            ("B", neutral_pose.b),
+            ("A", neutral_pose.a),
+            ("A0", neutral_pose.a0),
+            ("N", neutral_pose.n),
+        ]
+        .iter()
+        .map(|(n, p)| (n.to_string(), pt(*p)))
+        .collect(),
         angles_deg: [a.alpha, a.beta, a.gamma, a.delta, a.chi].map(f64::to_degrees),
     };
     let steps = opts.steps.max(2);
@@ -298,7 +306,11 @@ impl AnalysisReport {
     pub fn table(&self) -> String {
         let mut s = String::new();
         let t = &self.topology;
-        let _ = writeln!(s, "Topology: {} links, {} pairs, mobility {}, {} independent loops, {:?} chain (six-link one-DOF chains: {:?})", t.links, t.pairs, t.mobility, t.independent_loops, t.chain_type, t.six_link_one_dof_chains);
+        let _ = writeln!(
+            s,
+            "Topology: {} links, {} pairs, mobility {}, {} independent loops, {:?} chain (six-link one-DOF chains: {:?})",
+            t.links, t.pairs, t.mobility, t.independent_loops, t.chain_type, t.six_link_one_dof_chains
+        );
         let d = &self.design;
         let _ = writeln!(
             s,
@@ -311,16 +323,43 @@ impl AnalysisReport {
             d.k_source,
             d.hinge_length_um
         );
-        let _ = writeln!(s, "Assembles for Δu ∈ [{:.3}, {:.3}] µm (limited by loop {} below, loop {} above)", d.range.du_min_um, d.range.du_max_um, d.range.limit_min, d.range.limit_max);
+        let _ = writeln!(
+            s,
+            "Assembles for Δu ∈ [{:.3}, {:.3}] µm (limited by loop {} below, loop {} above)",
+            d.range.du_min_um, d.range.du_max_um, d.range.limit_min, d.range.limit_max
+        );
         let n = &self.neutral;
         let fmt = |p: Option<[f64; 2]>| p.map_or("at infinity".to_string(), |p| format!("({:.3}, {:.3}) µm", p[0], p[1]));
-        let _ = writeln!(s, "Neutral: tip N = ({:.3}, {:.3}) µm, P31 = {}, P41 = {}, ρ_k = {:.4}, v_N is {:.2e} deg from the wall", n.tip_um[0], n.tip_um[1], fmt(n.p31_um), fmt(n.p41_um), n.rho_k, n.tip_velocity_wall_angle_deg);
-        let _ = writeln!(s, "\n{:>9} {:>11} {:>11} {:>10} {:>10} {:>7} {:>9} {:>11} {:>11} {:>10} {:>11}", "Δu [µm]", "N_x [µm]", "N_y [µm]", "ΔN_x [µm]", "ΔN_y [µm]", "ρ_k", "wall[deg]", "F_m6 [mN]", "F_m5 [mN]", "U_R [nJ]", "σmax [MPa]");
+        let _ = writeln!(
+            s,
+            "Neutral: tip N = ({:.3}, {:.3}) µm, P31 = {}, P41 = {}, ρ_k = {:.4}, v_N is {:.2e} deg from the wall",
+            n.tip_um[0],
+            n.tip_um[1],
+            fmt(n.p31_um),
+            fmt(n.p41_um),
+            n.rho_k,
+            n.tip_velocity_wall_angle_deg
+        );
+        let _ = writeln!(
+            s,
+            "\n{:>9} {:>11} {:>11} {:>10} {:>10} {:>7} {:>9} {:>11} {:>11} {:>10} {:>11}",
+            "Δu [µm]", "N_x [µm]", "N_y [µm]", "ΔN_x [µm]", "ΔN_y [µm]", "ρ_k", "wall[deg]", "F_m6 [mN]", "F_m5 [mN]", "U_R [nJ]", "σmax [MPa]"
+        );
         for r in &self.path {
             let _ = writeln!(
                 s,
                 "{:>9.3} {:>11.4} {:>11.4} {:>10.4} {:>10.4} {:>7.4} {:>9.3} {:>11.5} {:>11.5} {:>10.5} {:>11.1}",
-                r.du_um, r.tip_um[0], r.tip_um[1], r.tip_disp_um[0], r.tip_disp_um[1], r.rho_k, r.tip_velocity_wall_angle_deg, r.input_force_mn, r.input_force_5_mn, r.elastic_energy_nj, r.max_hinge_stress_mpa
+                r.du_um,
+                r.tip_um[0],
+                r.tip_um[1],
+                r.tip_disp_um[0],
+                r.tip_disp_um[1],
+                r.rho_k,
+                r.tip_velocity_wall_angle_deg,
+                r.input_force_mn,
+                r.input_force_5_mn,
+                r.elastic_energy_nj,
+                r.max_hinge_stress_mpa
             );
         }
         if !self.isa.is_empty() {
@@ -330,7 +369,11 @@ impl AnalysisReport {
             }
         }
         let e = &self.energy_check;
-        let _ = writeln!(s, "\nEnergy at Δu = {:.3} µm: ∫F_m d(−u) = {:.6} nJ, U_R = {:.6} nJ, ½F_m|Δu| = {:.6} nJ", e.du_um, e.input_work_nj, e.elastic_energy_nj, e.clapeyron_work_nj);
+        let _ = writeln!(
+            s,
+            "\nEnergy at Δu = {:.3} µm: ∫F_m d(−u) = {:.6} nJ, U_R = {:.6} nJ, ½F_m|Δu| = {:.6} nJ",
+            e.du_um, e.input_work_nj, e.elastic_energy_nj, e.clapeyron_work_nj
+        );
         s
     }
 

@@ -15,10 +15,10 @@ use rapier2d_f64::prelude::*;
 use serde::Serialize;
 
 use crate::clearance::{ClearanceReport, ClearanceTracker, Method};
-use crate::scene::{CutCriterion, JointPoints as VesselJoints, Material, Scene};
 use crate::kinematics::MovingLink;
-use crate::statics::{virtual_work_input_force, HingeSet};
+use crate::scene::{CutCriterion, JointPoints as VesselJoints, Material, Scene};
 use crate::sim::{self, InputCommand, LancetConfig, LancetHandles, LancetWorld, SimError, StepSettings, SCENE_INTERACTION};
+use crate::statics::{virtual_work_input_force, HingeSet};
 use crate::units;
 
 /// Fraction of a stroke period over which the feed is ramped in.
@@ -362,7 +362,15 @@ fn mechanism_contacts(sw: &SceneWorld) -> Vec<MechContact> {
                 for c in manifold.points.iter() {
                     let f_n = n * (sign * c.data.impulse / w.params.dt);
                     let f_t = t * (sign * c.data.tangent_impulse[0] / w.params.dt);
-                    out.push(MechContact { link, cutting, point: c1.position().transform_point(c.local_p1), force_un: f_n + f_t, normal_un: f_n.length(), tangential_un: f_t.length(), cell });
+                    out.push(MechContact {
+                        link,
+                        cutting,
+                        point: c1.position().transform_point(c.local_p1),
+                        force_un: f_n + f_t,
+                        normal_un: f_n.length(),
+                        tangential_un: f_t.length(),
+                        cell,
+                    });
                 }
             }
         }
@@ -395,10 +403,12 @@ pub fn simulate(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec
     let mut sw = build_world(scene)?;
     let analytic: Vec<[f64; 2]> = (0..=200)
         .map(|i| -scene.stroke.amplitude_um * f64::from(i) / 200.0)
-        .map(|du| linkage.pose(du).map(|p| {
-            let q = scene.device.placement.point_to_vessel(p.n);
-            [q.x, q.y]
-        }))
+        .map(|du| {
+            linkage.pose(du).map(|p| {
+                let q = scene.device.placement.point_to_vessel(p.n);
+                [q.x, q.y]
+            })
+        })
         .collect::<Result<_, _>>()?;
     observer.start(scene, &analytic)?;
     let dt = scene.sim.dt_s;
@@ -424,7 +434,17 @@ pub fn simulate(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec
             if let Some(last) = per_stroke.last_mut() {
                 (last.equilibrium_residual_rel, last.equilibrium_residual_max_rel) = acc.take();
             }
-            per_stroke.push(StrokeSummary { stroke, removed_cells: 0, removed_area_um2: 0.0, removed_volume_um3: 0.0, peak_tip_force_mn: 0.0, peak_input_force_mn: 0.0, equilibrium_residual_rel: 0.0, equilibrium_residual_max_rel: 0.0, materials_cut: Vec::new() });
+            per_stroke.push(StrokeSummary {
+                stroke,
+                removed_cells: 0,
+                removed_area_um2: 0.0,
+                removed_volume_um3: 0.0,
+                peak_tip_force_mn: 0.0,
+                peak_input_force_mn: 0.0,
+                equilibrium_residual_rel: 0.0,
+                equilibrium_residual_max_rel: 0.0,
+                materials_cut: Vec::new(),
+            });
         }
         let t_next = t + dt;
         let du_cmd = scene.stroke.du_at(t_next);
@@ -445,7 +465,13 @@ pub fn simulate(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec
             }
             feed_moved = feed_applied;
         }
-        sim::apply_input(&mut sw.world, &sw.lancet, InputCommand::Displacement { du_um: du_cmd, rate_um_per_s: rate }, LancetConfig::default().drive_stiffness_n_per_m, scene.stroke.force_limit_mn)?;
+        sim::apply_input(
+            &mut sw.world,
+            &sw.lancet,
+            InputCommand::Displacement { du_um: du_cmd, rate_um_per_s: rate },
+            LancetConfig::default().drive_stiffness_n_per_m,
+            scene.stroke.force_limit_mn,
+        )?;
         let state = sim::step_lancet(&mut sw.world, &sw.lancet)?;
         let all = mechanism_contacts(&sw);
         let edge: Vec<&MechContact> = all.iter().filter(|c| c.cutting).collect();
@@ -591,20 +617,59 @@ impl SimulationSummary {
         use std::fmt::Write as _;
         let mut s = String::new();
         let _ = writeln!(s, "Scene `{}`: {} strokes, {} steps, {} plaque cells", self.scene, self.strokes, self.steps, self.cells);
-        let _ = writeln!(s, "{:>7} {:>8} {:>14} {:>15} {:>15} {:>16} {:>13} {:>13}", "stroke", "cells", "removed [µm²]", "removed [µm³]", "peak tip [mN]", "peak input [mN]", "eq. res. RMS", "eq. res. max");
+        let _ = writeln!(
+            s,
+            "{:>7} {:>8} {:>14} {:>15} {:>15} {:>16} {:>13} {:>13}",
+            "stroke", "cells", "removed [µm²]", "removed [µm³]", "peak tip [mN]", "peak input [mN]", "eq. res. RMS", "eq. res. max"
+        );
         for p in &self.per_stroke {
-            let _ = writeln!(s, "{:>7} {:>8} {:>14.1} {:>15.1} {:>15.4} {:>16.4} {:>13.2e} {:>13.2e}", p.stroke, p.removed_cells, p.removed_area_um2, p.removed_volume_um3, p.peak_tip_force_mn, p.peak_input_force_mn, p.equilibrium_residual_rel, p.equilibrium_residual_max_rel);
+            let _ = writeln!(
+                s,
+                "{:>7} {:>8} {:>14.1} {:>15.1} {:>15.4} {:>16.4} {:>13.2e} {:>13.2e}",
+                p.stroke,
+                p.removed_cells,
+                p.removed_area_um2,
+                p.removed_volume_um3,
+                p.peak_tip_force_mn,
+                p.peak_input_force_mn,
+                p.equilibrium_residual_rel,
+                p.equilibrium_residual_max_rel
+            );
         }
-        let _ = writeln!(s, "removed area        {:.1} µm² ({:.1} µm³), materials cut: {}", self.removed_area_um2, self.removed_volume_um3, if self.materials_cut.is_empty() { "none".into() } else { self.materials_cut.join(", ") });
+        let _ = writeln!(
+            s,
+            "removed area        {:.1} µm² ({:.1} µm³), materials cut: {}",
+            self.removed_area_um2,
+            self.removed_volume_um3,
+            if self.materials_cut.is_empty() { "none".into() } else { self.materials_cut.join(", ") }
+        );
         let _ = writeln!(s, "peak tip force      {:.4} mN", self.peak_tip_force_mn);
         let _ = writeln!(s, "catheter feed       {:.3} µm", self.feed_um);
         let _ = writeln!(s, "peak input force    {:.4} mN", self.peak_input_force_mn);
         let _ = writeln!(s, "peak link contact   {:.4} mN (links other than the blade and tip touching plaque or wall)", self.peak_link_contact_force_mn);
-        let _ = writeln!(s, "min wall clearance  {:.3} µm at {} (required {:.1} µm: {})", self.min_wall_clearance_um, self.clearance.location, self.clearance.required_margin_um, if self.clearance.passed { "pass" } else { "FAIL" });
-        let _ = writeln!(s, "equilibrium resid.  {:.2e} RMS, {:.2e} peak (of F_sim − F_vw, relative to the stroke's peak F_vw)", self.equilibrium_residual_rel, self.equilibrium_residual_max_rel);
+        let _ = writeln!(
+            s,
+            "min wall clearance  {:.3} µm at {} (required {:.1} µm: {})",
+            self.min_wall_clearance_um,
+            self.clearance.location,
+            self.clearance.required_margin_um,
+            if self.clearance.passed { "pass" } else { "FAIL" }
+        );
+        let _ = writeln!(
+            s,
+            "equilibrium resid.  {:.2e} RMS, {:.2e} peak (of F_sim − F_vw, relative to the stroke's peak F_vw)",
+            self.equilibrium_residual_rel, self.equilibrium_residual_max_rel
+        );
         let m = &self.force_margin;
         let req: Vec<String> = m.required_force_mn.iter().map(|(n, f)| format!("{n} {f:.4} mN")).collect();
-        let _ = writeln!(s, "force margin        {:.3} ({:?}: available tip force {:.3} mN; needed {})", m.margin, m.criterion, m.available_tip_force_mn, if req.is_empty() { "nothing (no plaque)".into() } else { req.join(", ") });
+        let _ = writeln!(
+            s,
+            "force margin        {:.3} ({:?}: available tip force {:.3} mN; needed {})",
+            m.margin,
+            m.criterion,
+            m.available_tip_force_mn,
+            if req.is_empty() { "nothing (no plaque)".into() } else { req.join(", ") }
+        );
         if let Some(r) = &self.recording {
             let _ = writeln!(s, "recording           {r}");
         }
@@ -620,7 +685,24 @@ pub fn samples_csv(samples: &[StepSample]) -> String {
         let _ = writeln!(
             s,
             "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            p.time_s, p.stroke, p.du_command_um, p.du_um, p.input_force_mn, p.virtual_work_force_mn, p.tip_force_mn[0], p.tip_force_mn[1], p.tip_normal_mn, p.tip_tangential_mn, p.contacts, p.removed_area_um2, p.clearance_um, p.tip_um[0], p.tip_um[1], p.rho_k, p.elastic_energy_nj, p.input_work_nj
+            p.time_s,
+            p.stroke,
+            p.du_command_um,
+            p.du_um,
+            p.input_force_mn,
+            p.virtual_work_force_mn,
+            p.tip_force_mn[0],
+            p.tip_force_mn[1],
+            p.tip_normal_mn,
+            p.tip_tangential_mn,
+            p.contacts,
+            p.removed_area_um2,
+            p.clearance_um,
+            p.tip_um[0],
+            p.tip_um[1],
+            p.rho_k,
+            p.elastic_energy_nj,
+            p.input_work_nj
         );
     }
     s

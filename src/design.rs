@@ -228,11 +228,7 @@ struct Checker<'a> {
 impl Checker<'_> {
     fn invalid(&self, key: &str, problem: String, hint: &str) -> InputError {
         InputError::Invalid {
-            at: Location {
-                file: self.path.to_path_buf(),
-                line: locate_key(self.text, self.table, key),
-                key: format!("{}.{}", self.table, key),
-            },
+            at: Location { file: self.path.to_path_buf(), line: locate_key(self.text, self.table, key), key: format!("{}.{}", self.table, key) },
             problem,
             hint: hint.to_string(),
         }
@@ -318,14 +314,7 @@ impl Design {
         let hinges = match (h.k_nm_per_rad, h.length_um) {
             (Some(k), _) => {
                 let k = hin.positive("k_Nm_per_rad", k, "N·m/rad")?;
-                let base = Hinges {
-                    k_mn_um_per_rad: 0.0,
-                    source: StiffnessSource::Given,
-                    width_um: width,
-                    length_um: 0.0,
-                    thickness_um: thickness,
-                    youngs_modulus_mpa: modulus,
-                };
+                let base = Hinges { k_mn_um_per_rad: 0.0, source: StiffnessSource::Given, width_um: width, length_um: 0.0, thickness_um: thickness, youngs_modulus_mpa: modulus };
                 base.with_stiffness(units::nm_per_rad_to_mn_um(k))
             }
             (None, Some(len)) => {
@@ -340,7 +329,11 @@ impl Design {
                 }
             }
             (None, None) => {
-                return Err(hin.invalid("k_Nm_per_rad", "neither `k_Nm_per_rad` nor `length_um` is given".into(), "give the hinge stiffness in N·m/rad, or the beam length in µm for k = E I / L"));
+                return Err(hin.invalid(
+                    "k_Nm_per_rad",
+                    "neither `k_Nm_per_rad` nor `length_um` is given".into(),
+                    "give the hinge stiffness in N·m/rad, or the beam length in µm for k = E I / L",
+                ));
             }
         };
         Ok(Design {

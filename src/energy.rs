@@ -33,7 +33,13 @@ pub fn input_work(linkage: &Linkage, du_um: f64, k_mn_um_per_rad: f64, tip_force
     let h = du_um / n as f64;
     let mut sum = 0.0;
     for i in 0..=n {
-        let w = if i == 0 || i == n { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+        let w = if i == 0 || i == n {
+            1.0
+        } else if i % 2 == 1 {
+            4.0
+        } else {
+            2.0
+        };
         sum += w * virtual_work_input_force(linkage, h * i as f64, k_mn_um_per_rad, tip_force_mn, hinges)?;
     }
     Ok(-sum * h / 3.0)

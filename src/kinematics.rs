@@ -212,15 +212,7 @@ impl Linkage {
                 linkage.orientation_i = oi;
                 linkage.orientation_ii = oii;
             }
-            _ => {
-                return Err(KinematicsError::DoesNotAssemble {
-                    u_um: u0,
-                    du_um: 0.0,
-                    loop_name: if !disc_i { "I" } else { "II" },
-                    du_min_um: 0.0,
-                    du_max_um: 0.0,
-                })
-            }
+            _ => return Err(KinematicsError::DoesNotAssemble { u_um: u0, du_um: 0.0, loop_name: if !disc_i { "I" } else { "II" }, du_min_um: 0.0, du_max_um: 0.0 }),
         }
         linkage.range = linkage.find_range();
         let dirs = linkage.directions_unchecked(u0);
@@ -315,15 +307,7 @@ impl Linkage {
         let (a_p, b_p, disc_ii) = self.loop_ii_root(u, chi, 1.0);
         let (a_m, b_m, _) = self.loop_ii_root(u, chi, -1.0);
         let plus_ii = cross(a_p, b_p) * self.orientation_ii > 0.0;
-        Directions {
-            gamma,
-            delta,
-            chi,
-            alpha: select(plus_ii, a_p, a_m),
-            beta: select(plus_ii, b_p, b_m),
-            disc_i,
-            disc_ii,
-        }
+        Directions { gamma, delta, chi, alpha: select(plus_ii, a_p, a_m), beta: select(plus_ii, b_p, b_m), disc_i, disc_ii }
     }
 
     fn check_finite(du_um: f64) -> Result<(), KinematicsError> {
@@ -347,7 +331,15 @@ impl Linkage {
             return Err(KinematicsError::DoesNotAssemble {
                 u_um: u,
                 du_um,
-                loop_name: if dirs.disc_i < 0.0 { "I" } else if dirs.disc_ii < 0.0 { "II" } else if du_um < 0.0 { self.range.limit_min } else { self.range.limit_max },
+                loop_name: if dirs.disc_i < 0.0 {
+                    "I"
+                } else if dirs.disc_ii < 0.0 {
+                    "II"
+                } else if du_um < 0.0 {
+                    self.range.limit_min
+                } else {
+                    self.range.limit_max
+                },
                 du_min_um: self.range.du_min_um,
                 du_max_um: self.range.du_max_um,
             });
@@ -406,18 +398,7 @@ impl Linkage {
         let b = Point2::new(0.0, u);
         let m = m0 + d.alpha * dz.a_um;
         let f = m + d.beta * dz.b_um;
-        Pose {
-            du_um,
-            u_um: u,
-            angles: angles_of(d),
-            m0,
-            m,
-            f,
-            b,
-            a: b + d.delta * dz.d_um,
-            a0: Point2::new(dz.h_a_um, 0.0),
-            n: m + d.beta * (dz.b_um + self.p_um),
-        }
+        Pose { du_um, u_um: u, angles: angles_of(d), m0, m, f, b, a: b + d.delta * dz.d_um, a0: Point2::new(dz.h_a_um, 0.0), n: m + d.beta * (dz.b_um + self.p_um) }
     }
 
     /// Positions of all joints and of the tip at Δu (eqs. 14-21, 33).
@@ -444,11 +425,7 @@ impl Linkage {
         let dz = &self.design;
         let e_gamma = Vector2::new(pose.angles.gamma.cos(), pose.angles.gamma.sin());
         let e_chi = Vector2::new(pose.angles.chi.cos(), pose.angles.chi.sin());
-        [
-            (pose.a + e_gamma * dz.g_um - pose.a0).norm(),
-            (pose.f + e_chi * dz.c_um - pose.b).norm(),
-            ((pose.f - pose.a).norm() - dz.e_um).abs(),
-        ]
+        [(pose.a + e_gamma * dz.g_um - pose.a0).norm(), (pose.f + e_chi * dz.c_um - pose.b).norm(), ((pose.f - pose.a).norm() - dz.e_um).abs()]
     }
 
     /// Angular rates for slider rate `u_dot` (any time unit), rad per that unit.
@@ -641,13 +618,7 @@ pub fn wrap(angle: f64) -> f64 {
 }
 
 fn angles_of(d: &Directions) -> Angles {
-    Angles {
-        alpha: d.alpha.y.atan2(d.alpha.x),
-        beta: d.beta.y.atan2(d.beta.x),
-        gamma: d.gamma.y.atan2(d.gamma.x),
-        delta: d.delta.y.atan2(d.delta.x),
-        chi: d.chi.y.atan2(d.chi.x),
-    }
+    Angles { alpha: d.alpha.y.atan2(d.alpha.x), beta: d.beta.y.atan2(d.beta.x), gamma: d.gamma.y.atan2(d.gamma.x), delta: d.delta.y.atan2(d.delta.x), chi: d.chi.y.atan2(d.chi.x) }
 }
 
 /// Radicand of eq. (18) in compact form, 4g²(u² + h_a²) − (d² − g² − h_a² − u²)², µm⁴.

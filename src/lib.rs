@@ -25,13 +25,13 @@
 pub mod analysis;
 pub mod clearance;
 pub mod cutting;
-pub mod scene;
-pub mod sim;
 pub mod design;
 pub mod energy;
 pub mod error;
 pub mod kinematics;
 pub mod record;
+pub mod scene;
+pub mod sim;
 pub mod statics;
 pub mod synthesis;
 pub mod topology;

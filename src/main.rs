@@ -11,11 +11,11 @@ use anyhow::{anyhow, Context as _};
 use clap::{Parser, Subcommand, ValueEnum};
 
 use microlancet::analysis::{self, AnalyzeOptions};
+use microlancet::kinematics::Linkage;
 use microlancet::record::{self, RecordTarget, Recorder, RecordingObserver};
 use microlancet::scene::Scene;
-use microlancet::{clearance, cutting};
-use microlancet::kinematics::Linkage;
 use microlancet::units;
+use microlancet::{clearance, cutting};
 
 #[derive(Parser)]
 #[command(name = "microlancet", version, about = "Compliant MEMS micro-lancet for atherectomy: PRBM analysis, Rapier simulation, plaque cutting, wall clearance")]
@@ -199,7 +199,13 @@ fn run(cli: Cli) -> anyhow::Result<Result<(), CheckFailed>> {
         }
         Command::Simulate { scene, format, csv, rec } => simulate(scene.as_deref(), format, csv, rec),
         Command::Clearance { scene, min_margin, dynamic, sweep, monte_carlo, seed, length_tol, width_tol, format } => {
-            let mc = monte_carlo.map(|samples| clearance::ToleranceSpec { samples, seed, link_length_tol_um: length_tol, hinge_width_tol_um: width_tol, ..clearance::ToleranceSpec::default() });
+            let mc = monte_carlo.map(|samples| clearance::ToleranceSpec {
+                samples,
+                seed,
+                link_length_tol_um: length_tol,
+                hinge_width_tol_um: width_tol,
+                ..clearance::ToleranceSpec::default()
+            });
             clearance(scene.as_deref(), min_margin, dynamic, sweep, mc, format)
         }
         Command::Verify { design, k, format } => verify(design.as_deref(), k, format),
@@ -271,7 +277,14 @@ fn simulate(scene_path: Option<&Path>, format: Format, csv: Option<PathBuf>, rec
     Ok(Ok(()))
 }
 
-fn clearance(scene_path: Option<&Path>, min_margin: Option<f64>, dynamic: bool, sweep: Option<PathBuf>, monte_carlo: Option<clearance::ToleranceSpec>, format: Format) -> anyhow::Result<Result<(), CheckFailed>> {
+fn clearance(
+    scene_path: Option<&Path>,
+    min_margin: Option<f64>,
+    dynamic: bool,
+    sweep: Option<PathBuf>,
+    monte_carlo: Option<clearance::ToleranceSpec>,
+    format: Format,
+) -> anyhow::Result<Result<(), CheckFailed>> {
     let mut scene = load_scene(scene_path)?;
     if let Some(m) = min_margin {
         if !m.is_finite() {
@@ -299,7 +312,9 @@ fn clearance(scene_path: Option<&Path>, min_margin: Option<f64>, dynamic: bool, 
     let mut text = match format {
         Format::Json => {
             let v = match &dynamic_report {
-                Some(d) => serde_json::json!({ "min_margin_um": analytic.min_margin_um.min(d.min_margin_um), "where": if d.min_margin_um < analytic.min_margin_um { &d.location } else { &analytic.location }, "du_um": analytic.du_um, "passed": passed, "analytic": analytic, "dynamic": d }),
+                Some(d) => {
+                    serde_json::json!({ "min_margin_um": analytic.min_margin_um.min(d.min_margin_um), "where": if d.min_margin_um < analytic.min_margin_um { &d.location } else { &analytic.location }, "du_um": analytic.du_um, "passed": passed, "analytic": analytic, "dynamic": d })
+                }
                 None => serde_json::to_value(&analytic)?,
             };
             serde_json::to_string_pretty(&v)? + "\n"

@@ -719,7 +719,10 @@ impl Recorder {
         }
         self.log_static(
             paths::ANALYTIC_TIP_PATH,
-            &LineStrips2D::new([f32v(points_um)]).with_colors([Color::from_unmultiplied_rgba(220, 40, 40, 70)]).with_radii([Radius::new_ui_points(3.0)]).with_labels(["analytic tip path"]),
+            &LineStrips2D::new([f32v(points_um)])
+                .with_colors([Color::from_unmultiplied_rgba(220, 40, 40, 70)])
+                .with_radii([Radius::new_ui_points(3.0)])
+                .with_labels(["analytic tip path"]),
         )
     }
 

@@ -164,14 +164,7 @@ fn lu_solve(mat: Mat12, rhs: Vec12, du_um: f64, why: &'static str) -> Result<Vec
 }
 
 fn unpack(x: &Vec12) -> Reactions {
-    Reactions {
-        f12_mn: [x[0], x[1]],
-        f23_mn: [x[2], x[3]],
-        f34_mn: [x[4], x[5]],
-        f46_mn: [x[6], x[7]],
-        f16_mn: [x[8], x[9]],
-        f14x_mn: x[10],
-    }
+    Reactions { f12_mn: [x[0], x[1]], f23_mn: [x[2], x[3]], f34_mn: [x[4], x[5]], f46_mn: [x[6], x[7]], f16_mn: [x[8], x[9]], f14x_mn: x[10] }
 }
 
 /// Inverse static analysis (section 2.11): the stiffness k and the reactions for which the PRBM

@@ -228,11 +228,7 @@ pub fn enumerate_six_link_one_dof_chains() -> Vec<KinematicChain> {
         .into_iter()
         .map(|edges| KinematicChain {
             links: (1..=6).map(|i| i.to_string()).collect(),
-            pairs: edges
-                .iter()
-                .enumerate()
-                .map(|(k, &(a, b))| Pair { name: format!("j{}", k + 1), links: (a, b), kind: PairKind::R })
-                .collect(),
+            pairs: edges.iter().enumerate().map(|(k, &(a, b))| Pair { name: format!("j{}", k + 1), links: (a, b), kind: PairKind::R }).collect(),
         })
         .collect()
 }

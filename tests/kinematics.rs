@@ -2,7 +2,7 @@
 //! accelerations match finite differences of the positions; the seed's printed formulas are
 //! checked term by term against independent computations.
 
-use microlancet::kinematics::{cross, MovingLink, instant_centre_p31, instant_centre_p41, loop_i_discriminant, wrap, Linkage};
+use microlancet::kinematics::{cross, instant_centre_p31, instant_centre_p41, loop_i_discriminant, wrap, Linkage, MovingLink};
 use nalgebra::{Point2, Vector2};
 
 fn interior_samples(l: &Linkage, n: usize) -> Vec<f64> {
@@ -145,16 +145,28 @@ fn printed_radicands_of_eqs_18_and_21_equal_the_compact_forms() {
     for du in [-30.0, -3.71, 0.0, 12.0] {
         let u = dz.u0_um + du;
         let (d, g, h) = (dz.d_um, dz.g_um, dz.h_a_um);
-        let printed18 = -d.powi(4) + 2.0 * d * d * g * g + 2.0 * d * d * h * h + 2.0 * d * d * u * u - g.powi(4) + 2.0 * g * g * h * h + 2.0 * g * g * u * u - h.powi(4) - 2.0 * h * h * u * u - u.powi(4);
+        let printed18 = -d.powi(4) + 2.0 * d * d * g * g + 2.0 * d * d * h * h + 2.0 * d * d * u * u - g.powi(4) + 2.0 * g * g * h * h + 2.0 * g * g * u * u
+            - h.powi(4)
+            - 2.0 * h * h * u * u
+            - u.powi(4);
         let compact = loop_i_discriminant(d, g, h, u);
         assert!((printed18 - compact).abs() < 1e-9 * printed18.abs());
         let chi = l.pose(du).unwrap().angles.chi;
         let (a, b, c, hb) = (dz.a_um, dz.b_um, dz.c_um, dz.h_b_um);
         let (cx, sx) = (chi.cos(), chi.sin());
-        let b21 = 4.0 * c * c * cx * cx * u * u - a.powi(4) - b.powi(4) - c.powi(4) - hb.powi(4) - u.powi(4) + 2.0 * a * a * b * b + 2.0 * a * a * c * c + 2.0 * a * a * hb * hb + 2.0 * a * a * u * u;
-        let b22 = 2.0 * b * b * c * c + 2.0 * b * b * hb * hb + 2.0 * b * b * u * u - 2.0 * c * c * hb * hb - 6.0 * c * c * u * u - 2.0 * hb * hb * u * u - 8.0 * cx * sx * c * c * hb * u;
+        let b21 = 4.0 * c * c * cx * cx * u * u - a.powi(4) - b.powi(4) - c.powi(4) - hb.powi(4) - u.powi(4)
+            + 2.0 * a * a * b * b
+            + 2.0 * a * a * c * c
+            + 2.0 * a * a * hb * hb
+            + 2.0 * a * a * u * u;
+        let b22 = 2.0 * b * b * c * c + 2.0 * b * b * hb * hb + 2.0 * b * b * u * u
+            - 2.0 * c * c * hb * hb
+            - 6.0 * c * c * u * u
+            - 2.0 * hb * hb * u * u
+            - 8.0 * cx * sx * c * c * hb * u;
         let b23 = -4.0 * cx * cx * c * c * hb * hb + 4.0 * cx * c.powi(3) * hb + 4.0 * cx * c * hb.powi(3) + 4.0 * sx * c.powi(3) * u + 4.0 * sx * c * u.powi(3);
-        let b24 = 4.0 * sx * c * hb * hb * u - 4.0 * cx * a * a * c * hb - 4.0 * cx * b * b * c * hb + 4.0 * cx * c * hb * u * u - 4.0 * sx * a * a * c * u - 4.0 * sx * b * b * c * u;
+        let b24 =
+            4.0 * sx * c * hb * hb * u - 4.0 * cx * a * a * c * hb - 4.0 * cx * b * b * c * hb + 4.0 * cx * c * hb * u * u - 4.0 * sx * a * a * c * u - 4.0 * sx * b * b * c * u;
         let (wx, wy) = (hb - c * cx, u - c * sx);
         let w2 = wx * wx + wy * wy;
         let compact21 = 4.0 * b * b * w2 - (a * a - b * b - w2).powi(2);

@@ -17,7 +17,15 @@ fn rows(c: &BTreeMap<String, usize>, entity: &str) -> usize {
 fn a_simulated_scene_round_trips_through_the_decoder() {
     let text: String = DEFAULT_SCENE_TOML
         .lines()
-        .map(|l| if l.starts_with("strokes =") { "strokes = 2".to_string() } else if l.starts_with("steps_per_stroke =") { "steps_per_stroke = 1000".to_string() } else { l.to_string() })
+        .map(|l| {
+            if l.starts_with("strokes =") {
+                "strokes = 2".to_string()
+            } else if l.starts_with("steps_per_stroke =") {
+                "steps_per_stroke = 1000".to_string()
+            } else {
+                l.to_string()
+            }
+        })
         .collect::<Vec<_>>()
         .join("\n");
     let scene = Scene::from_toml_str(&text, Path::new("short.toml")).unwrap();
@@ -32,7 +40,17 @@ fn a_simulated_scene_round_trips_through_the_decoder() {
     let c = entity_row_counts(&path).unwrap();
     let steps = samples.len();
     assert_eq!(steps, 2000);
-    for series in [paths::DU_UM, paths::FORCE_ACTUATOR_MN, paths::FORCE_VIRTUAL_WORK_MN, paths::TIP_FORCE_NORMAL_MN, paths::REMOVED_AREA_UM2, paths::CLEARANCE_UM, paths::RHO, paths::ENERGY_U_R_NJ, paths::ENERGY_EXTERNAL_WORK_NJ] {
+    for series in [
+        paths::DU_UM,
+        paths::FORCE_ACTUATOR_MN,
+        paths::FORCE_VIRTUAL_WORK_MN,
+        paths::TIP_FORCE_NORMAL_MN,
+        paths::REMOVED_AREA_UM2,
+        paths::CLEARANCE_UM,
+        paths::RHO,
+        paths::ENERGY_U_R_NJ,
+        paths::ENERGY_EXTERNAL_WORK_NJ,
+    ] {
         assert_eq!(rows(&c, series), steps, "{series}: {c:?}");
     }
     let frames = steps.div_ceil(DEFAULT_EVERY_N_STEPS as usize);

@@ -95,7 +95,10 @@ fn plaque_outside_the_lumen_is_rejected() {
     let msg = error_of(|t| t.replace("[2050.0, 0.0]", "[5050.0, 0.0]"));
     assert!(msg.contains("plaque[0].profile_um") && msg.contains("outside the lumen"), "{msg}");
     let msg = error_of(|t| {
-        t.replace("kind = \"eccentric\"\nwall = \"right\"\nprofile_um = [[1500.0, 0.0], [1600.0, 200.0], [1950.0, 200.0], [2050.0, 0.0]]", "kind = \"nodule\"\npolygon_um = [[1000.0, 0.0], [1100.0, 0.0], [1100.0, 100.0]]")
+        t.replace(
+            "kind = \"eccentric\"\nwall = \"right\"\nprofile_um = [[1500.0, 0.0], [1600.0, 200.0], [1950.0, 200.0], [2050.0, 0.0]]",
+            "kind = \"nodule\"\npolygon_um = [[1000.0, 0.0], [1100.0, 0.0], [1100.0, 100.0]]",
+        )
     });
     assert!(msg.contains("plaque[0].polygon_um") && msg.contains("outside the lumen"), "{msg}");
 }

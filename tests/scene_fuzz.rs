@@ -25,7 +25,11 @@ fn index(rng: &mut Xoshiro256, n: usize) -> usize {
 
 /// Replaces one number-looking token of a line.
 fn mutate_number(line: &str, rng: &mut Xoshiro256) -> String {
-    let starts: Vec<usize> = line.char_indices().filter(|(i, c)| (c.is_ascii_digit() || *c == '-') && (*i == 0 || !line.as_bytes()[i - 1].is_ascii_alphanumeric() && line.as_bytes()[i - 1] != b'_')).map(|(i, _)| i).collect();
+    let starts: Vec<usize> = line
+        .char_indices()
+        .filter(|(i, c)| (c.is_ascii_digit() || *c == '-') && (*i == 0 || !line.as_bytes()[i - 1].is_ascii_alphanumeric() && line.as_bytes()[i - 1] != b'_'))
+        .map(|(i, _)| i)
+        .collect();
     if starts.is_empty() {
         return line.to_string();
     }

@@ -51,7 +51,12 @@ fn period_us(spring: Spring) -> f64 {
     }
     let t_analytic = std::f64::consts::TAU / omega;
     let n = (4.0 * t_analytic / w.params.dt) as usize;
-    let angles: Vec<f64> = (0..n).map(|_| { w.step(); w.bodies[bar].rotation().angle() }).collect();
+    let angles: Vec<f64> = (0..n)
+        .map(|_| {
+            w.step();
+            w.bodies[bar].rotation().angle()
+        })
+        .collect();
     microlancet::sim::dynamics::zero_crossing_period(&angles, w.params.dt).unwrap()
 }
 

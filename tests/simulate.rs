@@ -57,13 +57,21 @@ fn a_slow_stroke_cuts_fibrous_plaque_and_stays_in_loaded_equilibrium() {
     // The peak input force is the spring force at full stroke, F_m(Δu = −A) by virtual work,
     // plus the cutting load: it must not be below the former.
     let amp = scene.stroke.amplitude_um;
-    let f_springs = microlancet::statics::virtual_work_input_force(&scene.device.linkage, -amp, scene.device.linkage.design.hinges.k_mn_um_per_rad, nalgebra::Vector2::zeros(), microlancet::statics::HingeSet::Six).unwrap();
+    let f_springs = microlancet::statics::virtual_work_input_force(
+        &scene.device.linkage,
+        -amp,
+        scene.device.linkage.design.hinges.k_mn_um_per_rad,
+        nalgebra::Vector2::zeros(),
+        microlancet::statics::HingeSet::Six,
+    )
+    .unwrap();
     assert!(s.peak_input_force_mn >= f_springs * 0.995, "{} vs {f_springs}", s.peak_input_force_mn);
     assert!(samples.iter().all(|p| p.input_force_mn.is_finite() && p.tip_force_mn.iter().all(|v| v.is_finite())));
     // At the deepest pull, U_R from the simulated hinge angles equals the closed-form U_R at that
     // Δu (eq. 4) to the accuracy of the scene's coarser step (2.5 µs, against verify's 0.5 µs).
     let deepest = samples.iter().min_by(|a, b| a.du_um.total_cmp(&b.du_um)).unwrap();
-    let u_closed = microlancet::energy::prbm_energy_at(&scene.device.linkage, deepest.du_um, scene.device.linkage.design.hinges.k_mn_um_per_rad, microlancet::statics::HingeSet::Six).unwrap();
+    let u_closed =
+        microlancet::energy::prbm_energy_at(&scene.device.linkage, deepest.du_um, scene.device.linkage.design.hinges.k_mn_um_per_rad, microlancet::statics::HingeSet::Six).unwrap();
     assert!((deepest.elastic_energy_nj - u_closed).abs() < 5e-3 * u_closed, "{} vs {u_closed}", deepest.elastic_energy_nj);
 }
 

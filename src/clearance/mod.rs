@@ -139,7 +139,14 @@ fn resolve(c: &Candidate, outline: &[OutlinePart], lumen: &Lumen) -> WallGap {
     let op = &outline[c.shape_index];
     let wall = lumen.wall(c.wall);
     let t = wall.tangent(c.segment);
-    let gap = |on_device: Vector, on_wall: Vector| WallGap { margin_um: c.margin_um, part: c.part, wall: c.wall, device_point_um: arr(on_device), wall_point_um: arr(on_wall), wall_tangent: [t.x, t.y] };
+    let gap = |on_device: Vector, on_wall: Vector| WallGap {
+        margin_um: c.margin_um,
+        part: c.part,
+        wall: c.wall,
+        device_point_um: arr(on_device),
+        wall_point_um: arr(on_wall),
+        wall_tangent: [t.x, t.y],
+    };
     if c.margin_um > 0.0 {
         let cp = query::closest_points(&Pose::identity(), &wall.polyline, &op.shape.pose(), op.shape.shape(), c.margin_um * 1.001 + 1e-6);
         if let Ok(ClosestPoints::WithinMargin(on_wall, on_device)) = cp {

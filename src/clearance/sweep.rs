@@ -169,7 +169,17 @@ pub fn sweep(scene: &Scene, spec: &SweepSpec) -> Result<SweepReport, ClearanceEr
         .par_iter()
         .map(|&(p, a)| {
             let (d, x) = pairs[p];
-            let base = SweepRow { diameter_um: d, offset_x_um: x, amplitude_um: a, status: "ok".into(), min_margin_um: None, location: None, du_um: None, passed: false, largest_safe_amplitude_um: safest[p] };
+            let base = SweepRow {
+                diameter_um: d,
+                offset_x_um: x,
+                amplitude_um: a,
+                status: "ok".into(),
+                min_margin_um: None,
+                location: None,
+                du_um: None,
+                passed: false,
+                largest_safe_amplitude_um: safest[p],
+            };
             match evaluate(scene, spec, d, x, a) {
                 Ok(r) => SweepRow { min_margin_um: Some(r.min_margin_um), location: Some(r.location), du_um: Some(r.du_um), passed: r.passed, ..base },
                 Err(why) => SweepRow { status: why, ..base },

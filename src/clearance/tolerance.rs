@@ -187,10 +187,8 @@ pub fn monte_carlo(scene: &Scene, spec: &ToleranceSpec) -> Result<ToleranceRepor
         hinge_width_um: linkage.design.hinges.width_um,
         hinge_k_nm_per_rad: units::mn_um_to_nm_per_rad(linkage.design.hinges.k_mn_um_per_rad),
     };
-    let drawn: Vec<Option<DeviceSample>> = (0..spec.samples as u64)
-        .into_par_iter()
-        .map(|i| draw(linkage, spec, i).and_then(|(l, w)| evaluate(scene, &l, w, spec.clearance_samples)))
-        .collect();
+    let drawn: Vec<Option<DeviceSample>> =
+        (0..spec.samples as u64).into_par_iter().map(|i| draw(linkage, spec, i).and_then(|(l, w)| evaluate(scene, &l, w, spec.clearance_samples))).collect();
     let ok: Vec<DeviceSample> = drawn.iter().flatten().copied().collect();
     let column = |f: fn(&DeviceSample) -> f64| Percentiles::of(&ok.iter().map(f).collect::<Vec<_>>());
     let required = scene.clearance.min_margin_um;

@@ -2,7 +2,7 @@
 //! tip contacts and the time series to a [`Recorder`].
 
 use crate::cutting::{SimObserver, StepSample, TipContact};
-use crate::record::{paths, PlaqueCell, Recorder, RecordError};
+use crate::record::{paths, PlaqueCell, RecordError, Recorder};
 use crate::scene::{JointPoints, Scene};
 use crate::sim::SimError;
 

@@ -8,17 +8,8 @@ use crate::design::line_of_offset;
 use crate::error::{InputError, Location};
 
 /// Unit suffixes a scene key may carry, with what they mean (for hints).
-pub const UNIT_SUFFIXES: [(&str, &str); 9] = [
-    ("_um", "µm"),
-    ("_deg", "degrees"),
-    ("_mN", "mN"),
-    ("_MPa", "MPa"),
-    ("_Hz", "Hz"),
-    ("_s", "seconds"),
-    ("_per_s", "1/s"),
-    ("_J_per_m2", "J/m²"),
-    ("_Nm_per_rad", "N·m/rad"),
-];
+pub const UNIT_SUFFIXES: [(&str, &str); 9] =
+    [("_um", "µm"), ("_deg", "degrees"), ("_mN", "mN"), ("_MPa", "MPa"), ("_Hz", "Hz"), ("_s", "seconds"), ("_per_s", "1/s"), ("_J_per_m2", "J/m²"), ("_Nm_per_rad", "N·m/rad")];
 
 /// A table of the scene file: `[name]`, the `index`-th `[[name]]`, or the top level (`""`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -75,16 +66,14 @@ fn table_at_line(text: &str, line_no: usize) -> (String, Option<usize>) {
     let mut counts: Vec<(String, usize)> = Vec::new();
     for raw in text.lines().take(line_no) {
         if let Some((name, array)) = header_of(raw) {
-            let index = array.then(|| {
-                match counts.iter_mut().find(|(n, _)| *n == name) {
-                    Some((_, c)) => {
-                        *c += 1;
-                        *c - 1
-                    }
-                    None => {
-                        counts.push((name.clone(), 1));
-                        0
-                    }
+            let index = array.then(|| match counts.iter_mut().find(|(n, _)| *n == name) {
+                Some((_, c)) => {
+                    *c += 1;
+                    *c - 1
+                }
+                None => {
+                    counts.push((name.clone(), 1));
+                    0
                 }
             });
             current = (name, index);
@@ -150,10 +139,8 @@ pub fn unknown_key_hint(unknown: &str, expected: &[String]) -> String {
     if let Some((stem, _)) = unknown.rsplit_once('_') {
         stems.push(stem);
     }
-    let with_unit: Vec<&String> = expected
-        .iter()
-        .filter(|e| e.as_str() != unknown && stems.iter().any(|stem| UNIT_SUFFIXES.iter().any(|(s, _)| e.as_str() == format!("{stem}{s}"))))
-        .collect();
+    let with_unit: Vec<&String> =
+        expected.iter().filter(|e| e.as_str() != unknown && stems.iter().any(|stem| UNIT_SUFFIXES.iter().any(|(s, _)| e.as_str() == format!("{stem}{s}")))).collect();
     if let Some(first) = with_unit.first() {
         let unit = UNIT_SUFFIXES.iter().filter(|(s, _)| first.ends_with(s)).max_by_key(|(s, _)| s.len()).map(|(_, u)| *u).unwrap_or("its unit");
         return format!("did you mean `{first}`? every quantity carries its unit in the key name (here {unit})");

@@ -203,7 +203,12 @@ impl<'a> Ctx<'a> {
                 }
             }
             "tapered" => {
-                self.unused_lumen(&c, f, &["diameter_um", "radius_um", "angle_deg", "points_um", "diameters_um"], "by a tapered lumen (give diameter_start_um and diameter_end_um)")?;
+                self.unused_lumen(
+                    &c,
+                    f,
+                    &["diameter_um", "radius_um", "angle_deg", "points_um", "diameters_um"],
+                    "by a tapered lumen (give diameter_start_um and diameter_end_um)",
+                )?;
                 LumenShape::Tapered {
                     start_um: start,
                     length_um: c.positive("length_um", c.required("length_um", f.length_um, "a tapered lumen needs its length")?, "µm")?,
@@ -220,7 +225,11 @@ impl<'a> Ctx<'a> {
                     return Err(c.invalid("angle_deg", format!("must be non-zero and within ±360 deg, got {angle}"), "use shape = \"straight\" for a straight vessel"));
                 }
                 if radius <= 0.5 * diameter {
-                    return Err(c.invalid("radius_um", format!("{radius} µm is not larger than half the diameter ({} µm)", 0.5 * diameter), "the centreline radius must exceed the lumen radius"));
+                    return Err(c.invalid(
+                        "radius_um",
+                        format!("{radius} µm is not larger than half the diameter ({} µm)", 0.5 * diameter),
+                        "the centreline radius must exceed the lumen radius",
+                    ));
                 }
                 LumenShape::Arc { start_um: start, radius_um: radius, angle_rad: angle.to_radians(), diameter_um: diameter }
             }
@@ -231,7 +240,12 @@ impl<'a> Ctx<'a> {
     }
 
     fn polyline_lumen(&self, c: &Checker<'_>, f: &LumenFile) -> Result<LumenShape, InputError> {
-        self.unused_lumen(c, f, &["start_x_um", "start_y_um", "length_um", "diameter_start_um", "diameter_end_um", "radius_um", "angle_deg"], "by a polyline lumen (its vertices are given)")?;
+        self.unused_lumen(
+            c,
+            f,
+            &["start_x_um", "start_y_um", "length_um", "diameter_start_um", "diameter_end_um", "radius_um", "angle_deg"],
+            "by a polyline lumen (its vertices are given)",
+        )?;
         let points = f.points_um.clone().ok_or_else(|| c.invalid("points_um", "missing: a polyline lumen needs its centreline vertices", "add `points_um = [[x, y], ...]`"))?;
         if points.len() < 2 || !points.iter().flatten().all(|v| v.is_finite()) {
             return Err(c.invalid("points_um", format!("needs at least two finite vertices, got {}", points.len()), "give the centreline as [[x, y], ...] in µm"));
@@ -307,7 +321,10 @@ impl<'a> Ctx<'a> {
 
     /// A stenosis profile: stations increasing within the lumen, thickness below `1/share` of the diameter.
     fn profile(&self, c: &Checker<'_>, f: &PlaqueFile, lumen: &Lumen, share: f64) -> Result<Vec<[f64; 2]>, InputError> {
-        let profile = f.profile_um.clone().ok_or_else(|| c.invalid("profile_um", "missing: a stenosis needs its thickness profile", "add `profile_um = [[s_um, thickness_um], ...]` (s along the centreline)"))?;
+        let profile = f
+            .profile_um
+            .clone()
+            .ok_or_else(|| c.invalid("profile_um", "missing: a stenosis needs its thickness profile", "add `profile_um = [[s_um, thickness_um], ...]` (s along the centreline)"))?;
         if profile.len() < 2 {
             return Err(c.invalid("profile_um", format!("needs at least two stations, got {}", profile.len()), "give [[s_um, thickness_um], ...] with s increasing"));
         }
@@ -315,10 +332,18 @@ impl<'a> Ctx<'a> {
         let mut last_s = f64::NEG_INFINITY;
         for [s, t] in &profile {
             if !(s.is_finite() && t.is_finite()) || *t < 0.0 {
-                return Err(c.invalid("profile_um", format!("station ({s}, {t}) µm: values must be finite and thicknesses zero or positive"), "give [[s_um, thickness_um], ...] in µm"));
+                return Err(c.invalid(
+                    "profile_um",
+                    format!("station ({s}, {t}) µm: values must be finite and thicknesses zero or positive"),
+                    "give [[s_um, thickness_um], ...] in µm",
+                ));
             }
             if *s < 0.0 || *s > length {
-                return Err(c.invalid("profile_um", format!("plaque outside the lumen: station s = {s} µm is beyond the centreline [0, {length:.1}] µm"), "s is the arc length along the centreline from its start"));
+                return Err(c.invalid(
+                    "profile_um",
+                    format!("plaque outside the lumen: station s = {s} µm is beyond the centreline [0, {length:.1}] µm"),
+                    "s is the arc length along the centreline from its start",
+                ));
             }
             if *s < last_s {
                 return Err(c.invalid("profile_um", format!("stations must not decrease (s = {s} µm after {last_s} µm)"), "sort the stations by s"));
@@ -341,13 +366,23 @@ impl<'a> Ctx<'a> {
             return Err(c.invalid("polygon_um", format!("needs at least three finite vertices, got {}", polygon.len()), "give [[x, y], ...] in µm"));
         }
         if let Some(p) = polygon.iter().find(|p| lumen.project(nalgebra::Point2::new(p[0], p[1])).beyond_end) {
-            return Err(c.invalid("polygon_um", format!("plaque outside the lumen: vertex ({}, {}) µm lies beyond the end of the vessel", p[0], p[1]), "keep the nodule between the lumen's ends"));
+            return Err(c.invalid(
+                "polygon_um",
+                format!("plaque outside the lumen: vertex ({}, {}) µm lies beyond the end of the vessel", p[0], p[1]),
+                "keep the nodule between the lumen's ends",
+            ));
         }
         Ok(polygon)
     }
 
     fn material(&self, c: &Checker<'_>, f: &PlaqueFile) -> Result<Material, InputError> {
-        let kind = MaterialKind::parse(&f.material).ok_or_else(|| c.invalid("material", format!("unknown material `{}`", f.material), "use \"lipid\", \"fibrous\", \"calcified\" or \"custom\" (with strength_MPa, toughness_J_per_m2, friction)"))?;
+        let kind = MaterialKind::parse(&f.material).ok_or_else(|| {
+            c.invalid(
+                "material",
+                format!("unknown material `{}`", f.material),
+                "use \"lipid\", \"fibrous\", \"calcified\" or \"custom\" (with strength_MPa, toughness_J_per_m2, friction)",
+            )
+        })?;
         let base = Material::preset(kind);
         let pick = |key: &str, given: Option<f64>, preset: Option<f64>, unit: &str| -> Result<f64, InputError> {
             match (given, preset) {
@@ -371,7 +406,11 @@ impl<'a> Ctx<'a> {
                     DepositShape::Nodule { .. } => "polygon_um",
                     _ => "profile_um",
                 };
-                self.at(Table::array("plaque", deposit)).invalid(key, "plaque outside the lumen: no plaque cell lies inside the lumen wall", "move the deposit inside the lumen, or use a smaller cutting.cell_size_um")
+                self.at(Table::array("plaque", deposit)).invalid(
+                    key,
+                    "plaque outside the lumen: no plaque cell lies inside the lumen wall",
+                    "move the deposit inside the lumen, or use a smaller cutting.cell_size_um",
+                )
             }
             plaque::CellError::TooMany { count, .. } => {
                 self.at(Table::plain("cutting")).invalid("cell_size_um", format!("{size} µm cells would make {count} cells (limit {})", plaque::MAX_CELLS), "use larger cells")
@@ -384,7 +423,11 @@ impl<'a> Ctx<'a> {
         let path = self.path.parent().map(|d| d.join(rel)).unwrap_or_else(|| PathBuf::from(rel));
         match Linkage::from_path(&path) {
             Ok(l) => Ok((l, Some(path))),
-            Err(InputError::Io { source, .. }) => Err(c.invalid("design", format!("cannot read design file {}: {source}", path.display()), "the path is relative to the scene file; remove the key for the built-in Table 1 design")),
+            Err(InputError::Io { source, .. }) => Err(c.invalid(
+                "design",
+                format!("cannot read design file {}: {source}", path.display()),
+                "the path is relative to the scene file; remove the key for the built-in Table 1 design",
+            )),
             Err(other) => Err(other),
         }
     }
@@ -407,7 +450,9 @@ impl<'a> Ctx<'a> {
         match (f.hinge_k_nm_per_rad, f.hinge_width_um, f.hinge_length_um) {
             (None, None, None) => Ok(base.clone()),
             (Some(k), None, None) => Ok(base.clone().with_stiffness(units::nm_per_rad_to_mn_um(c.positive("hinge_k_Nm_per_rad", k, "N·m/rad")?))),
-            (Some(_), _, _) => Err(c.invalid("hinge_k_Nm_per_rad", "both a stiffness and a beam geometry are given", "keep either hinge_k_Nm_per_rad or hinge_width_um + hinge_length_um")),
+            (Some(_), _, _) => {
+                Err(c.invalid("hinge_k_Nm_per_rad", "both a stiffness and a beam geometry are given", "keep either hinge_k_Nm_per_rad or hinge_width_um + hinge_length_um"))
+            }
             (None, Some(w), Some(len)) => {
                 let w = c.positive("hinge_width_um", w, "µm")?;
                 let len = c.positive("hinge_length_um", len, "µm")?;
@@ -448,7 +493,10 @@ impl<'a> Ctx<'a> {
         if amplitude > reach {
             return Err(c.invalid(
                 "amplitude_um",
-                format!("the design cannot assemble through this stroke: Δu = −{amplitude} µm is beyond the assembling range [{:.2}, {:.2}] µm (loop {} closes no more)", linkage.range.du_min_um, linkage.range.du_max_um, linkage.range.limit_min),
+                format!(
+                    "the design cannot assemble through this stroke: Δu = −{amplitude} µm is beyond the assembling range [{:.2}, {:.2}] µm (loop {} closes no more)",
+                    linkage.range.du_min_um, linkage.range.du_max_um, linkage.range.limit_min
+                ),
                 format!("use amplitude_um ≤ {:.2}", reach),
             ));
         }

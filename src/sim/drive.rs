@@ -5,8 +5,8 @@
 use rapier2d_f64::prelude::*;
 
 use crate::sim::error::{finite, SimError};
-use crate::sim::state::actuator_force_mn;
 use crate::sim::joints::LancetHandles;
+use crate::sim::state::actuator_force_mn;
 use crate::sim::world::LancetWorld;
 use crate::units;
 

@@ -354,8 +354,17 @@ impl VerifyReport {
     pub fn table(&self) -> String {
         use std::fmt::Write;
         let mut out = String::new();
-        let _ = writeln!(out, "Rapier vs analytic: stroke 0 → −{} µm → 0 in {:.3} ms; dt = {} µs, {} substeps, {} PGS iterations", self.stroke_depth_um, self.stroke_period_s * 1e3, self.step.dt_s * 1e6, self.step.substeps, self.step.pgs_iterations);
-        let _ = writeln!(out, "{:>9} {:>10} {:>10} {:>11} {:>11} {:>11} {:>10} {:>10}", "t [ms]", "Δu [µm]", "tip [µm]", "F_sim [mN]", "F_vw [mN]", "F err [%]", "θ err", "loop [µm]");
+        let _ = writeln!(
+            out,
+            "Rapier vs analytic: stroke 0 → −{} µm → 0 in {:.3} ms; dt = {} µs, {} substeps, {} PGS iterations",
+            self.stroke_depth_um,
+            self.stroke_period_s * 1e3,
+            self.step.dt_s * 1e6,
+            self.step.substeps,
+            self.step.pgs_iterations
+        );
+        let _ =
+            writeln!(out, "{:>9} {:>10} {:>10} {:>11} {:>11} {:>11} {:>10} {:>10}", "t [ms]", "Δu [µm]", "tip [µm]", "F_sim [mN]", "F_vw [mN]", "F err [%]", "θ err", "loop [µm]");
         for s in &self.samples {
             let _ = writeln!(
                 out,
@@ -373,7 +382,8 @@ impl VerifyReport {
         let t = &self.tolerances;
         let mark = |ok: bool| if ok { "ok" } else { "FAIL" };
         let _ = writeln!(out, "max tip error      {:.3e} µm  (≤ {:.0e})  {}", self.max_tip_error_um, t.tip_um, mark(self.max_tip_error_um <= t.tip_um));
-        let _ = writeln!(out, "max force error    {:.4} %    (≤ {:.2} %)  {}", self.max_force_error_rel * 100.0, t.force_rel * 100.0, mark(self.max_force_error_rel <= t.force_rel));
+        let _ =
+            writeln!(out, "max force error    {:.4} %    (≤ {:.2} %)  {}", self.max_force_error_rel * 100.0, t.force_rel * 100.0, mark(self.max_force_error_rel <= t.force_rel));
         let _ = writeln!(out, "max loop residual  {:.3e} µm  (≤ {:.0e})  {}", self.max_loop_residual_um, t.loop_um, mark(self.max_loop_residual_um <= t.loop_um));
         let _ = writeln!(out, "max hinge error    {:.3e} rad (≤ {:.0e})  {}", self.max_hinge_error_rad, t.hinge_rad, mark(self.max_hinge_error_rad <= t.hinge_rad));
         let f = &self.force_driven;
