@@ -16,7 +16,8 @@ use serde::Serialize;
 
 use crate::clearance::{ClearanceReport, ClearanceTracker, Method};
 use crate::kinematics::MovingLink;
-use crate::scene::{CutCriterion, JointPoints as VesselJoints, Material, Scene};
+use crate::kinematics::JointPoints;
+use crate::scene::{CutCriterion, Material, Scene};
 use crate::sim::{self, InputCommand, LancetConfig, LancetHandles, LancetWorld, SimError, StepSettings, SCENE_INTERACTION};
 use crate::statics::{virtual_work_input_force, HingeSet};
 use crate::units;
@@ -158,7 +159,7 @@ pub trait SimObserver {
         Ok(())
     }
     /// After each step: the sample, joint points in the vessel frame, tip contacts, clearance segment.
-    fn step(&mut self, _sample: &StepSample, _joints: &VesselJoints, _contacts: &[TipContact], _clearance: Option<([f64; 2], [f64; 2])>) -> Result<(), SimError> {
+    fn step(&mut self, _sample: &StepSample, _joints: &JointPoints, _contacts: &[TipContact], _clearance: Option<([f64; 2], [f64; 2])>) -> Result<(), SimError> {
         Ok(())
     }
     /// Cells removed at this time (indices into `scene.cells`).
@@ -527,14 +528,13 @@ pub fn simulate(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec
             let q = vessel_pose.inverse().transform_point(Vector::new(p.x, p.y));
             Point2::new(q.x, q.y)
         };
-        let sp = state.points;
-        let joints = VesselJoints { m0: to_v(sp.m0), m: to_v(sp.m), f: to_v(sp.f), b: to_v(sp.b), a: to_v(sp.a), a0: to_v(sp.a0), n: to_v(sp.n) };
+        let joints = state.points.map(to_v);
         let vfs = vessel_pose.inverse();
         let tip_v = linkage.tip_velocity(state.du_um, state.du_rate_um_per_s).ok().map(|v| {
             let q = vfs.transform_vector(Vector::new(v.x, v.y));
             Vector2::new(q.x, q.y)
         });
-        let seed_joints = VesselJoints { m0: sp.m0, m: sp.m, f: sp.f, b: sp.b, a: sp.a, a0: sp.a0, n: sp.n };
+        let seed_joints = state.points;
         tracker.observe(scene, state.time_s, state.du_um, stroke, &seed_joints, &vfs, tip_v);
         let clearance = crate::clearance::clearance_of_pose(&scene.lumen, &seed_joints, &vfs, scene.device.link_width_um, scene.device.tip_radius_um);
         let tip_world = vfs.transform_vector(tip_force_un);

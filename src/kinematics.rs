@@ -107,6 +107,45 @@ pub struct Pose {
     pub n: Point2<f64>,
 }
 
+/// The seven named points of the mechanism (joints and tip) in one frame, µm. Shared by the
+/// closed form ([`Pose`]), the Rapier read-back and the clearance outline.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct JointPoints {
+    /// Frame pivot of link 2.
+    pub m0: Point2<f64>,
+    /// Joint 2-3.
+    pub m: Point2<f64>,
+    /// Joint 3-4.
+    pub f: Point2<f64>,
+    /// Joint 4-5 (slider).
+    pub b: Point2<f64>,
+    /// Joint 4-6.
+    pub a: Point2<f64>,
+    /// Frame pivot of link 6.
+    pub a0: Point2<f64>,
+    /// Tip.
+    pub n: Point2<f64>,
+}
+
+impl From<&Pose> for JointPoints {
+    fn from(p: &Pose) -> Self {
+        JointPoints { m0: p.m0, m: p.m, f: p.f, b: p.b, a: p.a, a0: p.a0, n: p.n }
+    }
+}
+
+impl JointPoints {
+    /// Every point mapped by `f` (e.g. a change of frame).
+    #[must_use]
+    pub fn map(&self, f: impl Fn(Point2<f64>) -> Point2<f64>) -> JointPoints {
+        JointPoints { m0: f(self.m0), m: f(self.m), f: f(self.f), b: f(self.b), a: f(self.a), a0: f(self.a0), n: f(self.n) }
+    }
+
+    /// All seven points, in the order M0, M, F, B, A, A0, N.
+    pub fn all(&self) -> [Point2<f64>; 7] {
+        [self.m0, self.m, self.f, self.b, self.a, self.a0, self.n]
+    }
+}
+
 /// Angular rates of the links for a slider rate u̇, rad per unit of u̇'s time.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Rates {

@@ -66,7 +66,7 @@ use crate::error::StaticsError;
 mod analysis;
 mod read;
 mod sim;
-pub use sim::{mechanism_strips, RecordingObserver, ACTUATOR_ARROW_UM_PER_MN, CONTACT_ARROW_UM_PER_MN};
+pub use sim::{RecordingObserver, ACTUATOR_ARROW_UM_PER_MN, CONTACT_ARROW_UM_PER_MN};
 
 pub use analysis::{mechanism_geometry, record_analysis, AnalysisFigures, AnalysisRecordSummary, Joints, Links, ABS_DU_NM, F_M_UN, PATH_SAMPLE, POSE};
 pub use read::entity_row_counts;

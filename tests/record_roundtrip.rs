@@ -89,7 +89,7 @@ fn simulation_recording_removes_cells_and_decimates_geometry() {
         }
         let du = -0.2 * f64::from(step);
         let pose = linkage.pose(du).expect("pose");
-        let (joints, links) = mechanism_geometry(&pose);
+        let (joints, links) = mechanism_geometry(&microlancet::kinematics::JointPoints::from(&pose));
         rec.log_mechanism(&joints, &links).expect("mechanism");
         rec.log_actuator_force([pose.b.x, pose.b.y], [0.0, -0.3], 20.0).expect("actuator");
         rec.push_tip([pose.n.x, pose.n.y]).expect("tip");

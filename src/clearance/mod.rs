@@ -205,7 +205,7 @@ pub fn clearance_of_pose(lumen: &Lumen, joints_seed: &JointPoints, vessel_from_s
         Point2::new(q.x, q.y)
     };
     let j = joints_seed;
-    let placed = JointPoints { m0: t(j.m0), m: t(j.m), f: t(j.f), b: t(j.b), a: t(j.a), a0: t(j.a0), n: t(j.n) };
+    let placed = j.map(t);
     clearance_of_vessel_joints(lumen, &placed, link_width_um, tip_radius_um)
 }
 
@@ -385,7 +385,7 @@ fn feed_strokes(scene: &Scene) -> u32 {
 /// Observation of the closed-form pose at Δu in stroke `stroke`.
 fn analytic_observation(scene: &Scene, linkage: &Linkage, placement: &Placement, du_um: f64, stroke: u32) -> Result<Option<Observation>, KinematicsError> {
     let pose = linkage.pose(du_um)?;
-    let joints = JointPoints::from(&pose).placed(placement);
+    let joints = placement.place(&JointPoints::from(&pose));
     let Some(clearance) = clearance_of_vessel_joints(&scene.lumen, &joints, scene.device.link_width_um, scene.device.tip_radius_um) else { return Ok(None) };
     let velocity = linkage.tip_velocity(du_um, -1.0).ok().map(|v| placement.vector_to_vessel(v));
     Ok(Some(Observation {

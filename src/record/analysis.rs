@@ -5,7 +5,7 @@ use nalgebra::Vector2;
 
 use super::{layout, paths, RecordError, RecordTarget, Recorder, TimeIndex};
 use crate::analysis::AnalysisReport;
-use crate::kinematics::{Linkage, Pose};
+use crate::kinematics::{JointPoints, Linkage};
 use crate::statics::{self, HingeSet};
 use crate::units;
 
@@ -51,8 +51,9 @@ pub type Joints = Vec<(&'static str, [f64; 2])>;
 pub type Links = Vec<(&'static str, Vec<[f64; 2]>)>;
 
 /// Joints (M0, M, F, B, A, A0, N) and links (2 = M0-M, 3 = M-F-N, 4 = the plate F-B-A, 6 =
-/// A-A0) of a pose, µm, in the form [`Recorder::log_mechanism`] takes.
-pub fn mechanism_geometry(pose: &Pose) -> (Joints, Links) {
+/// A-A0) of a pose or of measured joint points (`&JointPoints::from(&pose)`), µm, in the form
+/// [`Recorder::log_mechanism`] takes.
+pub fn mechanism_geometry(pose: &JointPoints) -> (Joints, Links) {
     let p = |q: nalgebra::Point2<f64>| [q.x, q.y];
     let joints = vec![("M0", p(pose.m0)), ("M", p(pose.m)), ("F", p(pose.f)), ("B", p(pose.b)), ("A", p(pose.a)), ("A0", p(pose.a0)), ("N", p(pose.n))];
     let links = vec![
@@ -149,7 +150,7 @@ pub fn record_analysis(rec: &mut Recorder, linkage: &Linkage, report: &AnalysisR
     for (i, row) in path.iter().enumerate() {
         rec.stream().set_time_sequence(ABS_DU_NM, du_nm[i]);
         rec.stream().set_time_sequence(PATH_SAMPLE, sample[i]);
-        let (joints, links) = mechanism_geometry(&linkage.pose(row.du_um).map_err(crate::error::StaticsError::from)?);
+        let (joints, links) = mechanism_geometry(&JointPoints::from(&linkage.pose(row.du_um).map_err(crate::error::StaticsError::from)?));
         rec.log_mechanism_now(&joints, &links)?;
         rec.push_tip_point(row.tip_um, true)?;
     }
@@ -158,7 +159,7 @@ pub fn record_analysis(rec: &mut Recorder, linkage: &Linkage, report: &AnalysisR
     // Figure 8: poses.
     let mut stack: Vec<Vec<[f32; 2]>> = Vec::new();
     for (i, &du) in figures.figure8_du_um.iter().enumerate() {
-        let (joints, links) = mechanism_geometry(&linkage.pose(du).map_err(crate::error::StaticsError::from)?);
+        let (joints, links) = mechanism_geometry(&JointPoints::from(&linkage.pose(du).map_err(crate::error::StaticsError::from)?));
         rec.stream().set_time_sequence(POSE, i as i64 + 1);
         let labelled: Vec<(String, Vec<[f64; 2]>)> = links.iter().map(|(n, p)| (format!("{n} Δu = {du} µm"), p.clone())).collect();
         let labelled: Vec<(&str, Vec<[f64; 2]>)> = labelled.iter().map(|(n, p)| (n.as_str(), p.clone())).collect();

@@ -2,8 +2,9 @@
 //! tip contacts and the time series to a [`Recorder`].
 
 use crate::cutting::{SimObserver, StepSample, TipContact};
-use crate::record::{paths, PlaqueCell, RecordError, Recorder};
-use crate::scene::{JointPoints, Scene};
+use crate::record::{mechanism_geometry, paths, PlaqueCell, RecordError, Recorder};
+use crate::kinematics::JointPoints;
+use crate::scene::Scene;
 use crate::sim::SimError;
 
 /// Force arrows: µm drawn per mN of contact force.
@@ -36,14 +37,6 @@ impl<'a> RecordingObserver<'a> {
     }
 }
 
-/// Line strips of the links and named joints, vessel frame, µm.
-pub fn mechanism_strips(j: &JointPoints) -> (Vec<(&'static str, [f64; 2])>, Vec<(&'static str, Vec<[f64; 2]>)>) {
-    let p = |q: nalgebra::Point2<f64>| [q.x, q.y];
-    let joints = vec![("M0", p(j.m0)), ("M", p(j.m)), ("F", p(j.f)), ("B", p(j.b)), ("A", p(j.a)), ("A0", p(j.a0)), ("N", p(j.n))];
-    let links = vec![("link2", vec![p(j.m0), p(j.m)]), ("link3", vec![p(j.m), p(j.n)]), ("link4", vec![p(j.a), p(j.b), p(j.f), p(j.a)]), ("link6", vec![p(j.a), p(j.a0)])];
-    (joints, links)
-}
-
 impl SimObserver for RecordingObserver<'_> {
     fn start(&mut self, scene: &Scene, analytic_tip_path_um: &[[f64; 2]]) -> Result<(), SimError> {
         let walls: Vec<Vec<[f64; 2]>> = scene.lumen.walls().iter().map(|w| w.points_um.iter().map(|p| [p.x, p.y]).collect()).collect();
@@ -73,7 +66,7 @@ impl SimObserver for RecordingObserver<'_> {
             self.rec.log_scalar(paths::CLEARANCE_UM, s.clearance_um);
         }
         if frame {
-            let (j, l) = mechanism_strips(joints);
+            let (j, l) = mechanism_geometry(joints);
             self.rec.log_mechanism(&j, &l).map_err(rec_err)?;
             self.rec.push_tip(s.tip_um).map_err(rec_err)?;
             self.rec.log_actuator_force([joints.b.x, joints.b.y], [0.0, -s.input_force_mn], ACTUATOR_ARROW_UM_PER_MN).map_err(rec_err)?;

@@ -171,7 +171,7 @@ impl Scene {
     /// # Errors
     /// [`crate::error::KinematicsError`] outside the assembling range.
     pub fn joints_in_vessel(&self, du_um: f64, placement: &Placement) -> Result<JointPoints, crate::error::KinematicsError> {
-        Ok(JointPoints::from(&self.device.linkage.pose(du_um)?).placed(placement))
+        Ok(placement.place(&JointPoints::from(&self.device.linkage.pose(du_um)?)))
     }
 }
 
@@ -519,7 +519,7 @@ impl<'a> Ctx<'a> {
         for k in 0..FIT_SAMPLES {
             let du = -stroke.amplitude_um * k as f64 / (FIT_SAMPLES - 1) as f64;
             let pose = device.linkage.pose(du).map_err(|e| self.at(Table::plain("stroke")).invalid("amplitude_um", e.to_string(), "reduce the amplitude"))?;
-            let joints = JointPoints::from(&pose).placed(&device.placement);
+            let joints = device.placement.place(&JointPoints::from(&pose));
             if let Err((part, wall)) = outline::fits_inside(&joints, lumen, device.link_width_um, device.tip_radius_um) {
                 let place = match wall {
                     Some(w) => format!("{} touches the {}", part.name(), w.name()),

@@ -11,7 +11,6 @@ use serde::Serialize;
 
 use super::device::Placement;
 use super::lumen::{Lumen, WallSide};
-use crate::kinematics;
 
 /// A named part of the device outline. Order is priority on ties (the tip first).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
@@ -53,42 +52,12 @@ impl Part {
     }
 }
 
-/// Joint points of the mechanism in one frame, µm.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct JointPoints {
-    /// Frame pivot of link 2.
-    pub m0: Point2<f64>,
-    /// Joint 2-3.
-    pub m: Point2<f64>,
-    /// Joint 3-4.
-    pub f: Point2<f64>,
-    /// Joint 4-5 (slider).
-    pub b: Point2<f64>,
-    /// Joint 4-6.
-    pub a: Point2<f64>,
-    /// Frame pivot of link 6.
-    pub a0: Point2<f64>,
-    /// Tip.
-    pub n: Point2<f64>,
-}
+pub use crate::kinematics::JointPoints;
 
-impl From<&kinematics::Pose> for JointPoints {
-    fn from(p: &kinematics::Pose) -> Self {
-        JointPoints { m0: p.m0, m: p.m, f: p.f, b: p.b, a: p.a, a0: p.a0, n: p.n }
-    }
-}
-
-impl JointPoints {
-    /// The points mapped by a placement (seed → vessel).
-    #[must_use]
-    pub fn placed(&self, placement: &Placement) -> JointPoints {
-        let t = |p| placement.point_to_vessel(p);
-        JointPoints { m0: t(self.m0), m: t(self.m), f: t(self.f), b: t(self.b), a: t(self.a), a0: t(self.a0), n: t(self.n) }
-    }
-
-    /// All seven points.
-    pub fn all(&self) -> [Point2<f64>; 7] {
-        [self.m0, self.m, self.f, self.b, self.a, self.a0, self.n]
+impl Placement {
+    /// Joint points mapped seed → vessel.
+    pub fn place(&self, j: &JointPoints) -> JointPoints {
+        j.map(|p| self.point_to_vessel(p))
     }
 }
 

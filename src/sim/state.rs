@@ -10,24 +10,7 @@ use crate::sim::joints::LancetHandles;
 use crate::sim::world::LancetWorld;
 use crate::units;
 
-/// Joint points measured in Rapier, seed frame, µm.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct JointPoints {
-    /// M0 (on link 2).
-    pub m0: Point2<f64>,
-    /// M (on link 2).
-    pub m: Point2<f64>,
-    /// F (on link 3).
-    pub f: Point2<f64>,
-    /// B (on the slider).
-    pub b: Point2<f64>,
-    /// A (on link 4).
-    pub a: Point2<f64>,
-    /// A0 (on link 6).
-    pub a0: Point2<f64>,
-    /// The tip N (on link 3).
-    pub n: Point2<f64>,
-}
+pub use crate::kinematics::JointPoints;
 
 /// A snapshot of the simulated lancet.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
