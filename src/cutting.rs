@@ -15,12 +15,15 @@ use rapier2d_f64::prelude::*;
 use serde::Serialize;
 
 use crate::clearance::{ClearanceReport, ClearanceTracker, Method};
-use crate::kinematics::MovingLink;
 use crate::kinematics::JointPoints;
+use crate::kinematics::MovingLink;
 use crate::scene::{CutCriterion, Material, Scene};
 use crate::sim::{self, InputCommand, LancetConfig, LancetHandles, LancetWorld, SimError, StepSettings, SCENE_INTERACTION};
 use crate::statics::{virtual_work_input_force, HingeSet};
 use crate::units;
+
+/// An actuator force at or above this fraction of the limit counts as force-limited.
+const FORCE_LIMIT_FRACTION: f64 = 0.999;
 
 /// Fraction of a stroke period over which the feed is ramped in.
 const FEED_RAMP_FRACTION: f64 = 0.05;
@@ -50,12 +53,12 @@ pub struct StepSample {
     pub contacts: usize,
     /// Plaque area removed so far, µm².
     pub removed_area_um2: f64,
-    /// Wall clearance of the device at this step, µm.
-    pub clearance_um: f64,
+    /// Wall clearance of the device at this step, µm (`None` if no wall is in reach).
+    pub clearance_um: Option<f64>,
     /// Tip position, vessel frame, µm.
     pub tip_um: [f64; 2],
-    /// ρ_k at the measured Δu (eq. 36).
-    pub rho_k: f64,
+    /// ρ_k at the measured Δu (eq. 36); `None` at a dead centre.
+    pub rho_k: Option<f64>,
     /// Elastic energy of the six hinges at the measured hinge rotations, U_R (eq. 4), nJ.
     pub elastic_energy_nj: f64,
     /// Work done by the actuator so far, ∫ F_m d(−u), nJ.
@@ -92,6 +95,10 @@ pub struct StrokeSummary {
     pub equilibrium_residual_max_rel: f64,
     /// Materials cut.
     pub materials_cut: Vec<String>,
+    /// Deepest Δu the slider reached, µm (the program asks for −amplitude).
+    pub du_reached_um: f64,
+    /// Whether the actuator hit its force limit during the stroke (the stroke then falls short).
+    pub force_limited: bool,
 }
 
 /// Whether this design can cut this plaque at this cable force.
@@ -99,12 +106,18 @@ pub struct StrokeSummary {
 pub struct ForceMargin {
     /// Criterion.
     pub criterion: CutCriterion,
-    /// Largest force the tip can exert with the cable at its limit, ρ_k(0) · F_limit, mN.
+    /// Largest force the tip can exert along its path with the cable at its limit, at the start of
+    /// the stroke (Δu = 0, no spring load): ρ_k(0) · F_limit, mN.
     pub available_tip_force_mn: f64,
+    /// The same at full stroke, ρ_k(−A) (F_limit − F_springs(−A)), mN: what is left once the
+    /// hinges are wound up.
+    pub available_tip_force_full_stroke_mn: f64,
     /// Force needed per material present (name, mN).
     pub required_force_mn: Vec<(String, f64)>,
-    /// Smallest available / required over the materials present (∞ with no plaque).
+    /// Smallest available / required over the materials present, at Δu = 0 (∞ with no plaque).
     pub margin: f64,
+    /// The same at full stroke.
+    pub margin_full_stroke: f64,
 }
 
 /// The summary of `microlancet simulate`.
@@ -184,9 +197,17 @@ pub fn required_cut_force_mn(criterion: CutCriterion, material: &Material, cell_
     }
 }
 
+/// The tip force the cable can deliver along the tip path at Δu by virtual work:
+/// ρ_k(Δu) (F_limit − F_springs(Δu)), mN (zero when the springs alone take the whole limit).
+pub fn available_tip_force_mn(scene: &Scene, du_um: f64) -> Result<f64, SimError> {
+    let l = &scene.device.linkage;
+    let springs = virtual_work_input_force(l, du_um, l.design.hinges.k_mn_um_per_rad, Vector2::zeros(), HingeSet::Six)?;
+    Ok(l.rho_k(du_um)? * (scene.stroke.force_limit_mn - springs).max(0.0))
+}
+
 fn force_margin(scene: &Scene) -> Result<ForceMargin, SimError> {
-    let rho = scene.device.linkage.rho_k(0.0)?;
-    let available = rho * scene.stroke.force_limit_mn;
+    let available = available_tip_force_mn(scene, 0.0)?;
+    let available_full = available_tip_force_mn(scene, -scene.stroke.amplitude_um)?;
     let mut required: Vec<(String, f64)> = Vec::new();
     for d in &scene.deposits {
         let name = format!("{:?}", d.material.kind).to_lowercase();
@@ -196,7 +217,15 @@ fn force_margin(scene: &Scene) -> Result<ForceMargin, SimError> {
         }
     }
     let margin = required.iter().map(|(_, f)| available / f).fold(f64::INFINITY, f64::min);
-    Ok(ForceMargin { criterion: scene.criterion, available_tip_force_mn: available, required_force_mn: required, margin })
+    let margin_full = required.iter().map(|(_, f)| available_full / f).fold(f64::INFINITY, f64::min);
+    Ok(ForceMargin {
+        criterion: scene.criterion,
+        available_tip_force_mn: available,
+        available_tip_force_full_stroke_mn: available_full,
+        required_force_mn: required,
+        margin,
+        margin_full_stroke: margin_full,
+    })
 }
 
 fn seed_from_vessel(scene: &Scene, feed_um: f64) -> Pose {
@@ -445,6 +474,8 @@ pub fn simulate(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec
                 equilibrium_residual_rel: 0.0,
                 equilibrium_residual_max_rel: 0.0,
                 materials_cut: Vec::new(),
+                du_reached_um: 0.0,
+                force_limited: false,
             });
         }
         let t_next = t + dt;
@@ -479,6 +510,10 @@ pub fn simulate(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec
         let tip_force_un = edge.iter().fold(Vector::ZERO, |acc, c| acc + c.force_un);
         let tip_total_mn = units::un_to_mn(tip_force_un.length());
         last_tip_force_mn = tip_total_mn;
+        let tip_resisting_mn = match linkage.tip_velocity(state.du_um, state.du_rate_um_per_s) {
+            Ok(v) if v.norm() > 0.0 => units::un_to_mn((-(tip_force_un.x * v.x + tip_force_un.y * v.y) / v.norm()).max(0.0)),
+            _ => 0.0,
+        };
         let link_force_un = all.iter().filter(|c| !c.cutting).fold(Vector::ZERO, |acc, c| acc + c.force_un);
         peak_link = peak_link.max(units::un_to_mn(link_force_un.length()));
         let force_vw_mn = virtual_work_force_with_contacts(linkage, state.force_du_um, state.k_mn_um_per_rad, &all)?;
@@ -499,7 +534,9 @@ pub fn simulate(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec
             let need = required_cut_force_mn(scene.criterion, &cell.material, cell.size_um, thickness);
             let load = match scene.criterion {
                 CutCriterion::Strength => units::un_to_mn(normal_un),
-                CutCriterion::Toughness => tip_total_mn,
+                // The part of the tip load that resists the tip's motion does the cutting; the
+                // wall-normal part is carried by the structure.
+                CutCriterion::Toughness => tip_resisting_mn,
             };
             if load >= need {
                 cut.push(i);
@@ -552,9 +589,9 @@ pub fn simulate(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec
             tip_tangential_mn: units::un_to_mn(edge.iter().map(|c| c.tangential_un).sum::<f64>()),
             contacts: edge.len(),
             removed_area_um2: removed_total,
-            clearance_um: clearance.map_or(f64::INFINITY, |c| c.nearest.margin_um),
+            clearance_um: clearance.map(|c| c.nearest.margin_um),
             tip_um: [joints.n.x, joints.n.y],
-            rho_k: linkage.rho_k(state.du_um)?,
+            rho_k: linkage.rho_k(state.du_um).ok(),
             elastic_energy_nj: crate::energy::prbm_energy(&state.hinge_rotations_rad, state.k_mn_um_per_rad, HingeSet::Six),
             input_work_nj,
         };
@@ -566,6 +603,8 @@ pub fn simulate(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec
         acc.push(state.actuator_force_mn, force_vw_mn);
         s.peak_tip_force_mn = s.peak_tip_force_mn.max(tip_total_mn);
         s.peak_input_force_mn = s.peak_input_force_mn.max(state.actuator_force_mn);
+        s.du_reached_um = s.du_reached_um.min(state.du_um);
+        s.force_limited |= state.actuator_force_mn >= FORCE_LIMIT_FRACTION * scene.stroke.force_limit_mn;
         peak_tip = peak_tip.max(tip_total_mn);
         peak_in = peak_in.max(state.actuator_force_mn);
         let contacts_v: Vec<TipContact> = all
@@ -619,22 +658,28 @@ impl SimulationSummary {
         let _ = writeln!(s, "Scene `{}`: {} strokes, {} steps, {} plaque cells", self.scene, self.strokes, self.steps, self.cells);
         let _ = writeln!(
             s,
-            "{:>7} {:>8} {:>14} {:>15} {:>15} {:>16} {:>13} {:>13}",
-            "stroke", "cells", "removed [µm²]", "removed [µm³]", "peak tip [mN]", "peak input [mN]", "eq. res. RMS", "eq. res. max"
+            "{:>7} {:>8} {:>14} {:>15} {:>15} {:>16} {:>12} {:>13} {:>13}",
+            "stroke", "cells", "removed [µm²]", "removed [µm³]", "peak tip [mN]", "peak input [mN]", "Δu min [µm]", "eq. res. RMS", "eq. res. max"
         );
         for p in &self.per_stroke {
             let _ = writeln!(
                 s,
-                "{:>7} {:>8} {:>14.1} {:>15.1} {:>15.4} {:>16.4} {:>13.2e} {:>13.2e}",
+                "{:>7} {:>8} {:>14.1} {:>15.1} {:>15.4} {:>16.4} {:>12.3} {:>13.2e} {:>13.2e}{}",
                 p.stroke,
                 p.removed_cells,
                 p.removed_area_um2,
                 p.removed_volume_um3,
                 p.peak_tip_force_mn,
                 p.peak_input_force_mn,
+                p.du_reached_um,
                 p.equilibrium_residual_rel,
-                p.equilibrium_residual_max_rel
+                p.equilibrium_residual_max_rel,
+                if p.force_limited { "  force-limited" } else { "" }
             );
+        }
+        let short: Vec<String> = self.per_stroke.iter().filter(|p| p.force_limited).map(|p| p.stroke.to_string()).collect();
+        if !short.is_empty() {
+            let _ = writeln!(s, "warning: the cable hit its force limit in stroke(s) {}: the slider fell short of the programmed stroke", short.join(", "));
         }
         let _ = writeln!(
             s,
@@ -664,10 +709,12 @@ impl SimulationSummary {
         let req: Vec<String> = m.required_force_mn.iter().map(|(n, f)| format!("{n} {f:.4} mN")).collect();
         let _ = writeln!(
             s,
-            "force margin        {:.3} ({:?}: available tip force {:.3} mN; needed {})",
+            "force margin        {:.3} at Δu = 0, {:.3} at full stroke ({:?}: available tip force {:.3} mN at Δu = 0, {:.3} mN at full stroke; needed {})",
             m.margin,
+            m.margin_full_stroke,
             m.criterion,
             m.available_tip_force_mn,
+            m.available_tip_force_full_stroke_mn,
             if req.is_empty() { "nothing (no plaque)".into() } else { req.join(", ") }
         );
         if let Some(r) = &self.recording {
@@ -697,10 +744,10 @@ pub fn samples_csv(samples: &[StepSample]) -> String {
             p.tip_tangential_mn,
             p.contacts,
             p.removed_area_um2,
-            p.clearance_um,
+            p.clearance_um.map_or(String::new(), |v| v.to_string()),
             p.tip_um[0],
             p.tip_um[1],
-            p.rho_k,
+            p.rho_k.map_or(String::new(), |v| v.to_string()),
             p.elastic_energy_nj,
             p.input_work_nj
         );

@@ -271,11 +271,19 @@ impl Linkage {
     pub fn from_path(path: &std::path::Path) -> Result<Self, InputError> {
         let text = std::fs::read_to_string(path).map_err(|source| InputError::Io { path: path.to_path_buf(), source })?;
         let design = Design::from_toml_str(&text, path)?;
-        Self::new(design).map_err(|e| InputError::Invalid {
+        let linkage = Self::new(design).map_err(|e| InputError::Invalid {
             at: Location { file: path.to_path_buf(), line: locate_key(&text, "geometry", "u0_um"), key: "geometry.u0_um".into() },
             problem: e.to_string(),
             hint: "check the link lengths and u0: loop I needs |d - g| <= |B - A0| <= d + g at u0".into(),
-        })
+        })?;
+        if linkage.p_synthesised && !(linkage.p_um > 0.0) {
+            return Err(InputError::Invalid {
+                at: Location { file: path.to_path_buf(), line: locate_key(&text, "geometry", "assembly_loop_ii"), key: "geometry.assembly_loop_ii".into() },
+                problem: format!("in this assembly mode the wall-parallel tip would sit at FN = {:.3} µm, behind F", linkage.p_um),
+                hint: "choose the other root sign of eq. (18) or (21), or give p_um".into(),
+            });
+        }
+        Ok(linkage)
     }
 
     /// The paper's Table 1 linkage.

@@ -24,11 +24,19 @@ struct Cli {
     command: Command,
 }
 
+/// `analyze` output formats.
 #[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
 enum Format {
     Table,
     Json,
     Csv,
+}
+
+/// Output formats of the reports of `verify`, `simulate` and `clearance`.
+#[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
+enum ReportFormat {
+    Table,
+    Json,
 }
 
 #[derive(Subcommand)]
@@ -57,17 +65,17 @@ enum Command {
         /// Output format.
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
-        /// Write the seed's figures (8, 12, 13, 16) as a Rerun recording to this .rrd file.
-        #[arg(long, value_name = "PATH.rrd")]
-        record: Option<PathBuf>,
+        /// Rerun output of the seed's figures (8, 12, 13, 16); none unless asked for.
+        #[command(flatten)]
+        rec: RecordArgs,
     },
     /// Cutting strokes of a lumen scene in Rapier (default: the bundled scenes/default.toml).
     Simulate {
         /// Scene file (TOML); default: the bundled default scene.
         scene: Option<PathBuf>,
         /// Output format of the summary.
-        #[arg(long, value_enum, default_value_t = Format::Table)]
-        format: Format,
+        #[arg(long, value_enum, default_value_t = ReportFormat::Table)]
+        format: ReportFormat,
         /// Write the per-step time series as CSV to this file.
         #[arg(long, value_name = "FILE.csv")]
         csv: Option<PathBuf>,
@@ -101,8 +109,8 @@ enum Command {
         #[arg(long, value_name = "UM", default_value_t = 0.2)]
         width_tol: f64,
         /// Output format.
-        #[arg(long, value_enum, default_value_t = Format::Table)]
-        format: Format,
+        #[arg(long, value_enum, default_value_t = ReportFormat::Table)]
+        format: ReportFormat,
     },
     /// Rapier multibody against the closed form: a slow 20 µm stroke and a force-driven run.
     Verify {
@@ -112,16 +120,17 @@ enum Command {
         /// Hinge stiffness, N·m/rad (overrides the design file).
         #[arg(long, value_name = "NM_PER_RAD")]
         k: Option<f64>,
-        /// Output format (table or json).
-        #[arg(long, value_enum, default_value_t = Format::Table)]
-        format: Format,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = ReportFormat::Table)]
+        format: ReportFormat,
     },
 }
 
 /// Rerun output options.
 #[derive(clap::Args)]
 struct RecordArgs {
-    /// Write the recording here (default: the scene's `output.recording`, else recordings/<scene>.rrd).
+    /// Write the recording here (simulate's default: the scene's `output.recording`, else
+    /// recordings/<scene>.rrd; analyze records only when asked).
     #[arg(long, value_name = "PATH.rrd")]
     record: Option<PathBuf>,
     /// Start a Rerun viewer and stream to it.
@@ -133,6 +142,23 @@ struct RecordArgs {
     /// No Rerun output.
     #[arg(long)]
     no_record: bool,
+}
+
+impl RecordArgs {
+    /// The Rerun target these flags ask for; `default` when none is given (`None`: no recording).
+    fn target(&self, default: Option<RecordTarget>) -> RecordTarget {
+        if self.no_record {
+            RecordTarget::None
+        } else if self.spawn {
+            RecordTarget::Spawn
+        } else if let Some(url) = &self.connect {
+            RecordTarget::Connect(url.clone())
+        } else if let Some(p) = &self.record {
+            RecordTarget::File(p.clone())
+        } else {
+            default.unwrap_or(RecordTarget::None)
+        }
+    }
 }
 
 /// A failed check (exit 1) as opposed to an error (exit 2).
@@ -172,7 +198,7 @@ fn emit(text: &str) -> anyhow::Result<()> {
 
 fn run(cli: Cli) -> anyhow::Result<Result<(), CheckFailed>> {
     match cli.command {
-        Command::Analyze { design, du_min, du_max, steps, k, isa, format, record } => {
+        Command::Analyze { design, du_min, du_max, steps, k, isa, format, rec } => {
             let linkage = load_linkage(design.as_deref(), k)?;
             if !(du_min.is_finite() && du_max.is_finite()) || du_min > du_max {
                 return Err(anyhow!("--du-min {du_min} --du-max {du_max}: need finite values with du-min <= du-max (µm)"));
@@ -188,11 +214,12 @@ fn run(cli: Cli) -> anyhow::Result<Result<(), CheckFailed>> {
                 Format::Json => serde_json::to_string_pretty(&report)? + "\n",
                 Format::Csv => report.path_csv(),
             };
-            if let Some(path) = record {
+            let target = rec.target(None);
+            if target != RecordTarget::None {
                 let name = design.as_deref().and_then(|p| p.file_stem()).map_or("paper-design".to_string(), |s| s.to_string_lossy().into_owned());
-                let mut rec = Recorder::open_analysis(&RecordTarget::File(path), &name)?;
-                record::record_analysis(&mut rec, &linkage, &report, &record::AnalysisFigures::default())?;
-                rec.finish()?;
+                let mut recorder = Recorder::open_analysis(&target, &name)?;
+                record::record_analysis(&mut recorder, &linkage, &report, &record::AnalysisFigures::default())?;
+                recorder.finish()?;
             }
             emit(&text)?;
             Ok(Ok(()))
@@ -219,14 +246,45 @@ fn load_scene(path: Option<&Path>) -> anyhow::Result<Scene> {
     })
 }
 
-/// Writes `text` to `path` through a temporary file, so a failure leaves nothing half-written.
-fn write_atomically(path: &Path, text: &str) -> anyhow::Result<()> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create directory", dir.display()))?;
+/// An output written under `<path>.tmp`, renamed into place by [`Staged::commit`] once every
+/// output of a run has been written; dropped uncommitted, it removes the temporary file, so a
+/// failed run leaves nothing half-written.
+struct Staged {
+    tmp: PathBuf,
+    path: PathBuf,
+    committed: bool,
+}
+
+impl Staged {
+    fn write(path: &Path, text: &str) -> anyhow::Result<Self> {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create directory", dir.display()))?;
+        }
+        let mut tmp = path.as_os_str().to_owned();
+        tmp.push(".tmp");
+        let tmp = PathBuf::from(tmp);
+        std::fs::write(&tmp, text).with_context(|| format!("{}: cannot write", tmp.display()))?;
+        Ok(Staged { tmp, path: path.to_path_buf(), committed: false })
     }
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, text).with_context(|| format!("{}: cannot write", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot rename into place", path.display()))
+
+    fn commit(mut self) -> anyhow::Result<()> {
+        std::fs::rename(&self.tmp, &self.path).with_context(|| format!("{}: cannot rename into place", self.path.display()))?;
+        self.committed = true;
+        Ok(())
+    }
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+/// Writes `text` to `path` through a temporary file.
+fn write_atomically(path: &Path, text: &str) -> anyhow::Result<()> {
+    Staged::write(path, text)?.commit()
 }
 
 fn progress_bar() -> Option<Box<dyn FnMut(f64)>> {
@@ -243,36 +301,37 @@ fn progress_bar() -> Option<Box<dyn FnMut(f64)>> {
     }))
 }
 
-fn simulate(scene_path: Option<&Path>, format: Format, csv: Option<PathBuf>, rec_args: RecordArgs) -> anyhow::Result<Result<(), CheckFailed>> {
+fn simulate(scene_path: Option<&Path>, format: ReportFormat, csv: Option<PathBuf>, rec_args: RecordArgs) -> anyhow::Result<Result<(), CheckFailed>> {
     let scene = load_scene(scene_path)?;
-    let target = if rec_args.no_record {
-        RecordTarget::None
-    } else if rec_args.spawn {
-        RecordTarget::Spawn
-    } else if let Some(url) = rec_args.connect {
-        RecordTarget::Connect(url)
-    } else if let Some(p) = rec_args.record.or_else(|| scene.outputs.recording.clone()) {
-        RecordTarget::File(p)
-    } else {
-        RecordTarget::default_file(&scene.name)
-    };
+    let target = rec_args.target(Some(scene.outputs.recording.clone().map_or_else(|| RecordTarget::default_file(&scene.name), RecordTarget::File)));
     let mut rec = Recorder::open(&target, &scene.name)?;
     let mut samples = Vec::new();
     let mut summary = {
         let mut observer = RecordingObserver::new(&mut rec, progress_bar());
         cutting::simulate(&scene, &mut observer, &mut samples).with_context(|| scene.source.display().to_string())?
     };
-    summary.recording = rec.finish()?.map(|p| p.display().to_string());
+    summary.recording = match &target {
+        RecordTarget::None => None,
+        RecordTarget::File(p) => Some(p.display().to_string()),
+        RecordTarget::Spawn => Some("spawned Rerun viewer".into()),
+        RecordTarget::Connect(url) => Some(url.clone()),
+    };
+    // Stage every file, then finish the recording, then rename: an error anywhere leaves none.
+    let mut staged = Vec::new();
     if let Some(path) = csv.or_else(|| scene.outputs.csv.clone()) {
-        write_atomically(&path, &cutting::samples_csv(&samples))?;
+        staged.push(Staged::write(&path, &cutting::samples_csv(&samples))?);
     }
     let json = serde_json::to_string_pretty(&summary)? + "\n";
     if let Some(path) = &scene.outputs.summary {
-        write_atomically(path, &json)?;
+        staged.push(Staged::write(path, &json)?);
+    }
+    rec.finish()?;
+    for s in staged {
+        s.commit()?;
     }
     emit(&match format {
-        Format::Json => json,
-        Format::Table | Format::Csv => summary.table(),
+        ReportFormat::Json => json,
+        ReportFormat::Table => summary.table(),
     })?;
     Ok(Ok(()))
 }
@@ -283,12 +342,12 @@ fn clearance(
     dynamic: bool,
     sweep: Option<PathBuf>,
     monte_carlo: Option<clearance::ToleranceSpec>,
-    format: Format,
+    format: ReportFormat,
 ) -> anyhow::Result<Result<(), CheckFailed>> {
     let mut scene = load_scene(scene_path)?;
     if let Some(m) = min_margin {
-        if !m.is_finite() {
-            return Err(anyhow!("--min-margin {m}: give a finite margin in µm"));
+        if !(m.is_finite() && m >= 0.0) {
+            return Err(anyhow!("--min-margin {m}: give the required distance to the wall as a finite number of µm, zero or more"));
         }
     }
     let required = min_margin.unwrap_or(scene.clearance.min_margin_um);
@@ -310,7 +369,7 @@ fn clearance(
     };
     let passed = analytic.passed && dynamic_report.as_ref().is_none_or(|d| d.passed);
     let mut text = match format {
-        Format::Json => {
+        ReportFormat::Json => {
             let v = match &dynamic_report {
                 Some(d) => {
                     serde_json::json!({ "min_margin_um": analytic.min_margin_um.min(d.min_margin_um), "where": if d.min_margin_um < analytic.min_margin_um { &d.location } else { &analytic.location }, "du_um": analytic.du_um, "passed": passed, "analytic": analytic, "dynamic": d })
@@ -319,27 +378,27 @@ fn clearance(
             };
             serde_json::to_string_pretty(&v)? + "\n"
         }
-        Format::Table | Format::Csv => clearance::side_by_side(&analytic, dynamic_report.as_ref()),
+        ReportFormat::Table => clearance::side_by_side(&analytic, dynamic_report.as_ref()),
     };
     if let (Some(path), Some(r)) = (&sweep, &sweep_report) {
         write_atomically(path, &r.to_csv())?;
         match format {
-            Format::Json => {
+            ReportFormat::Json => {
                 let mut v: serde_json::Value = serde_json::from_str(&text)?;
                 v["sweep"] = serde_json::to_value(r)?;
                 text = serde_json::to_string_pretty(&v)? + "\n";
             }
-            Format::Table | Format::Csv => text.push_str(&format!("\n{}", r.table())),
+            ReportFormat::Table => text.push_str(&format!("\n{}", r.table())),
         }
     }
     if let Some(t) = &tolerance {
         match format {
-            Format::Json => {
+            ReportFormat::Json => {
                 let mut v: serde_json::Value = serde_json::from_str(&text)?;
                 v["monte_carlo"] = serde_json::to_value(t)?;
                 text = serde_json::to_string_pretty(&v)? + "\n";
             }
-            Format::Table | Format::Csv => text.push_str(&format!("\n{}", t.table())),
+            ReportFormat::Table => text.push_str(&format!("\n{}", t.table())),
         }
     }
     emit(&text)?;
@@ -350,12 +409,12 @@ fn clearance(
     Ok(if passed { Ok(()) } else { Err(CheckFailed) })
 }
 
-fn verify(design: Option<&Path>, k: Option<f64>, format: Format) -> anyhow::Result<Result<(), CheckFailed>> {
+fn verify(design: Option<&Path>, k: Option<f64>, format: ReportFormat) -> anyhow::Result<Result<(), CheckFailed>> {
     let linkage = load_linkage(design, k)?;
     let report = microlancet::sim::verify(&linkage, &microlancet::sim::VerifyConfig::default())?;
     let text = match format {
-        Format::Json => serde_json::to_string_pretty(&report)? + "\n",
-        Format::Table | Format::Csv => report.table(),
+        ReportFormat::Json => serde_json::to_string_pretty(&report)? + "\n",
+        ReportFormat::Table => report.table(),
     };
     emit(&text)?;
     Ok(if report.passed { Ok(()) } else { Err(CheckFailed) })

@@ -72,6 +72,8 @@ fn bad_design_files_give_one_line_errors() {
     assert_rejected(&write_design("unknown.toml", |t| t.replace("a_um = 256.5", "a_um = 256.5\nlength_a = 3.0")), "length_a");
     assert_rejected(&write_design("noassemble.toml", |t| t.replace("u0_um = 192.5", "u0_um = 900.0")), "geometry.u0_um");
     assert_rejected(&write_design("nok.toml", |t| t.replace("k_Nm_per_rad = 5.65e-7", "")), "hinges.k_Nm_per_rad");
+    // The "-" root of eq. (18) puts the wall-parallel tip behind F (p < 0).
+    assert_rejected(&write_design("mode.toml", |t| t.replace("assembly_loop_i = \"+\"", "assembly_loop_i = \"-\"")), "geometry.assembly_loop_ii");
     // The line number of the offending key is given.
     let p = write_design("line.toml", |t| t.replace("d_um = 122.2", "d_um = 0.0"));
     let out = bin().args(["analyze", "--design"]).arg(&p).output().unwrap();

@@ -66,6 +66,10 @@ fn a_slow_stroke_cuts_fibrous_plaque_and_stays_in_loaded_equilibrium() {
     )
     .unwrap();
     assert!(s.peak_input_force_mn >= f_springs * 0.995, "{} vs {f_springs}", s.peak_input_force_mn);
+    // The slider actually reached the programmed stroke, with the cable below its limit.
+    for st in &s.per_stroke {
+        assert!(st.du_reached_um <= -0.99 * amp && !st.force_limited, "stroke {} reached {} µm", st.stroke, st.du_reached_um);
+    }
     assert!(samples.iter().all(|p| p.input_force_mn.is_finite() && p.tip_force_mn.iter().all(|v| v.is_finite())));
     // At the deepest pull, U_R from the simulated hinge angles equals the closed-form U_R at that
     // Δu (eq. 4) to the accuracy of the scene's coarser step (2.5 µs, against verify's 0.5 µs).

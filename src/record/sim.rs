@@ -2,8 +2,8 @@
 //! tip contacts and the time series to a [`Recorder`].
 
 use crate::cutting::{SimObserver, StepSample, TipContact};
-use crate::record::{mechanism_geometry, paths, PlaqueCell, RecordError, Recorder};
 use crate::kinematics::JointPoints;
+use crate::record::{mechanism_geometry, paths, PlaqueCell, RecordError, Recorder};
 use crate::scene::Scene;
 use crate::sim::SimError;
 
@@ -53,28 +53,30 @@ impl SimObserver for RecordingObserver<'_> {
 
     fn step(&mut self, s: &StepSample, joints: &JointPoints, contacts: &[TipContact], clearance: Option<([f64; 2], [f64; 2])>) -> Result<(), SimError> {
         let frame = self.rec.set_time(s.time_s, s.stroke);
+        self.rec.push_tip(s.tip_um).map_err(rec_err)?;
         self.rec.log_scalar(paths::DU_UM, s.du_um);
         self.rec.log_scalar(paths::FORCE_ACTUATOR_MN, s.input_force_mn);
         self.rec.log_scalar(paths::FORCE_VIRTUAL_WORK_MN, s.virtual_work_force_mn);
         self.rec.log_scalar(paths::TIP_FORCE_NORMAL_MN, s.tip_normal_mn);
         self.rec.log_scalar(paths::TIP_FORCE_TANGENTIAL_MN, s.tip_tangential_mn);
         self.rec.log_scalar(paths::REMOVED_AREA_UM2, s.removed_area_um2);
-        self.rec.log_scalar(paths::RHO, s.rho_k);
+        if let Some(rho) = s.rho_k {
+            self.rec.log_scalar(paths::RHO, rho);
+        }
         self.rec.log_scalar(paths::ENERGY_U_R_NJ, s.elastic_energy_nj);
         self.rec.log_scalar(paths::ENERGY_EXTERNAL_WORK_NJ, s.input_work_nj);
-        if s.clearance_um.is_finite() {
-            self.rec.log_scalar(paths::CLEARANCE_UM, s.clearance_um);
+        if let Some(c) = s.clearance_um {
+            self.rec.log_scalar(paths::CLEARANCE_UM, c);
         }
         if frame {
             let (j, l) = mechanism_geometry(joints);
             self.rec.log_mechanism(&j, &l).map_err(rec_err)?;
-            self.rec.push_tip(s.tip_um).map_err(rec_err)?;
             self.rec.log_actuator_force([joints.b.x, joints.b.y], [0.0, -s.input_force_mn], ACTUATOR_ARROW_UM_PER_MN).map_err(rec_err)?;
             let pts: Vec<[f64; 2]> = contacts.iter().map(|c| c.point_um).collect();
             let fs: Vec<[f64; 2]> = contacts.iter().map(|c| c.force_mn).collect();
             self.rec.log_contacts(&pts, &fs, CONTACT_ARROW_UM_PER_MN).map_err(rec_err)?;
-            if let Some((a, b)) = clearance {
-                self.rec.log_clearance_segment(a, b, s.clearance_um).map_err(rec_err)?;
+            if let (Some((a, b)), Some(margin)) = (clearance, s.clearance_um) {
+                self.rec.log_clearance_segment(a, b, margin).map_err(rec_err)?;
             }
         }
         Ok(())
