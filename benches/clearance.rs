@@ -24,7 +24,7 @@ fn clearance(c: &mut Criterion) {
     let samples = 1001;
     g.throughput(Throughput::Elements((samples * scene.stroke.strokes as usize) as u64));
     g.bench_function("analytic_sweep default scene, 1001 du x 5 feeds", |b| b.iter(|| black_box(analytic_sweep(&scene, linkage, samples).expect("sweep"))));
-    let spec = SweepSpec { diameters_um: vec![1700.0, 1900.0, 2100.0], offsets_x_um: vec![400.0, 462.3], amplitudes_um: vec![10.0, 20.0], samples: 101, required_margin_um: 20.0 };
+    let spec = SweepSpec { diameters_um: vec![1700.0, 1900.0, 2100.0], offsets_x_um: vec![400.0, 462.3], amplitudes_um: vec![10.0, 17.0], samples: 101, required_margin_um: 20.0 };
     g.throughput(Throughput::Elements(12));
     g.sample_size(10);
     g.bench_function("sweep 3 diameters x 2 offsets x 2 amplitudes + largest safe stroke", |b| b.iter(|| black_box(sweep(&scene, &spec).expect("sweep"))));

@@ -304,7 +304,8 @@ fn progress_bar() -> Option<Box<dyn FnMut(f64)>> {
 fn simulate(scene_path: Option<&Path>, format: ReportFormat, csv: Option<PathBuf>, rec_args: RecordArgs) -> anyhow::Result<Result<(), CheckFailed>> {
     let scene = load_scene(scene_path)?;
     let target = rec_args.target(Some(scene.outputs.recording.clone().map_or_else(|| RecordTarget::default_file(&scene.name), RecordTarget::File)));
-    let mut rec = Recorder::open(&target, &scene.name)?;
+    // 100 frames of geometry per 2000-step stroke; every step of the time series is kept.
+    let mut rec = Recorder::open(&target, &scene.name)?.with_every_n_steps(20);
     let mut samples = Vec::new();
     let mut summary = {
         let mut observer = RecordingObserver::new(&mut rec, progress_bar());

@@ -1,7 +1,7 @@
 //! The analytic clearance equals the distance worked out independently from the closed-form
 //! poses for walls parallel to y; a hand-placed mechanism gives its hand-computed margin under
-//! rotation; a margin above the clearance fails and names the binding link; the dynamic hook
-//! reproduces the analytic sweep when fed the same poses.
+//! rotation; a margin above the clearance fails and names the binding link and its 0-based
+//! stroke; the dynamic hook reproduces the analytic sweep when fed the same poses.
 
 use std::path::Path;
 
@@ -114,6 +114,34 @@ fn a_margin_above_the_clearance_fails_and_names_the_binding_link() {
     }
     assert_eq!(json["where"], "link 2 (M0-M)");
     assert!(failed.table().contains("FAIL"));
+    // The text, the table and the JSON all count strokes from 0.
+    let stroke = failed.stroke;
+    assert_eq!(json["stroke"], stroke);
+    assert!(why.contains(&format!(", stroke {stroke}, t =")), "{why}");
+    assert!(failed.table().contains(&format!("(stroke {stroke}, feed")), "{}", failed.table());
+}
+
+#[test]
+fn printed_strokes_count_from_zero() {
+    // No feed: every sample belongs to the first stroke, which is stroke 0 everywhere.
+    let scene = straight_scene(1900.0, 462.3, 20.0, 20.0, 2.0);
+    let report = analytic_sweep(&scene, &scene.device.linkage, 51).expect("sweep").with_required_margin(1e6);
+    assert_eq!(report.stroke, 0);
+    let why = report.violation.clone().expect("violation");
+    assert!(why.contains(", stroke 0, ") && !why.contains("stroke 1"), "{why}");
+    assert!(report.table().contains("(stroke 0, feed") && !report.table().contains("stroke 1"), "{}", report.table());
+    // A tracker whose closest pose is in the third stroke prints stroke 2.
+    let mut tracker = ClearanceTracker::new("t", Method::Dynamic);
+    let transform = scene.vessel_from_seed();
+    for (stroke, shift) in [(0, 0.0), (1, 10.0), (2, 30.0)] {
+        let joints = JointPoints::from(&scene.device.linkage.pose(0.0).expect("pose"));
+        let moved = Pose::translation(shift, 0.0) * transform;
+        tracker.observe(&scene, f64::from(stroke), 0.0, stroke, &joints, &moved, None);
+    }
+    let r = tracker.finish(1e6).expect("report");
+    assert_eq!(r.stroke, 2);
+    assert!(r.violation.clone().expect("violation").contains(", stroke 2, "));
+    assert!(r.table().contains("(stroke 2, feed"));
 }
 
 #[test]

@@ -1,11 +1,14 @@
 //! The sweep's margin never falls as the lumen widens nor rises as the stroke lengthens; the
-//! largest safe stroke never shrinks with the diameter; sweeps and Monte Carlo are
-//! deterministic whatever the thread count.
+//! largest safe stroke never shrinks with the diameter nor with the cable force limit, never
+//! exceeds the force-limited stroke and names what bounds it; sweeps and Monte Carlo are
+//! deterministic whatever the thread count; bad Monte Carlo requests name the CLI flag.
 
 use std::path::Path;
 
-use microlancet::clearance::{monte_carlo, sweep, SweepSpec, ToleranceSpec};
+use microlancet::clearance::{monte_carlo, stroke_cap, sweep, StrokeLimit, SweepSpec, ToleranceSpec};
 use microlancet::scene::Scene;
+use microlancet::statics::{virtual_work_input_force, HingeSet};
+use nalgebra::Vector2;
 
 fn scene(name: &str) -> Scene {
     Scene::from_path(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)).expect("scene")
@@ -17,9 +20,10 @@ fn margin_is_non_decreasing_in_lumen_diameter() {
     let spec = SweepSpec {
         diameters_um: vec![760.0, 780.0, 800.0, 850.0, 900.0, 1000.0, 1200.0],
         offsets_x_um: vec![-20.0, 0.0, 20.0],
-        amplitudes_um: vec![5.0, 20.0, 60.0],
+        // All within the 5.4 mN cable's reach of about 17.2 µm.
+        amplitudes_um: vec![5.0, 10.0, 17.0],
         samples: 101,
-        required_margin_um: 40.0,
+        required_margin_um: 60.0,
     };
     let report = sweep(&s, &spec).expect("sweep");
     assert_eq!(report.rows.len(), 7 * 3 * 3);
@@ -39,6 +43,19 @@ fn margin_is_non_decreasing_in_lumen_diameter() {
     let safest: Vec<f64> = report.largest_safe.iter().map(|l| l.amplitude_um.unwrap_or(0.0)).collect();
     assert!(safest.windows(2).all(|w| w[1] >= w[0] - 0.02), "{safest:?}");
     assert!(safest[0] < safest[6], "{safest:?}");
+    // Narrow lumens are bound by the clearance, wide ones by the cable, never beyond its reach.
+    let cap = report.stroke_cap;
+    assert_eq!(cap.limit, StrokeLimit::CableForce);
+    for l in &report.largest_safe {
+        let (a, limit) = (l.amplitude_um.expect("safe"), l.limit.expect("limit"));
+        assert!(a <= cap.amplitude_um, "{a} beyond the cap {}", cap.amplitude_um);
+        match limit {
+            StrokeLimit::Clearance => assert!(a < cap.amplitude_um, "{l:?}"),
+            _ => assert_eq!((a, limit), (cap.amplitude_um, cap.limit), "{l:?}"),
+        }
+    }
+    assert_eq!(report.largest_safe[0].limit, Some(StrokeLimit::Clearance));
+    assert_eq!(report.largest_safe[6].limit, Some(StrokeLimit::CableForce));
     let csv = report.to_csv();
     assert_eq!(csv.lines().count(), 1 + report.rows.len());
     assert!(csv.starts_with("diameter_um,offset_x_um,amplitude_um,"));
@@ -50,6 +67,9 @@ fn largest_safe_stroke_meets_the_margin_just_barely() {
     let spec = SweepSpec { diameters_um: vec![800.0], offsets_x_um: vec![0.0], amplitudes_um: vec![10.0], samples: 201, required_margin_um: 60.0 };
     let report = sweep(&s, &spec).expect("sweep");
     let a = report.largest_safe[0].amplitude_um.expect("some stroke is safe");
+    assert_eq!(report.largest_safe[0].limit, Some(StrokeLimit::Clearance), "{a}");
+    assert_eq!(report.rows[0].largest_safe_limit, Some(StrokeLimit::Clearance));
+    assert!(a + 0.1 < report.stroke_cap.amplitude_um, "{a}");
     let check = |amp: f64| {
         let one = SweepSpec { amplitudes_um: vec![amp], ..spec.clone() };
         sweep(&s, &one).expect("sweep").rows[0].passed
@@ -61,7 +81,7 @@ fn largest_safe_stroke_meets_the_margin_just_barely() {
 #[test]
 fn sweep_and_monte_carlo_do_not_depend_on_the_thread_count() {
     let s = scene("default.toml");
-    let spec = SweepSpec { diameters_um: vec![1700.0, 1900.0], offsets_x_um: vec![400.0, 462.3], amplitudes_um: vec![10.0, 30.0], samples: 51, required_margin_um: 20.0 };
+    let spec = SweepSpec { diameters_um: vec![1700.0, 1900.0], offsets_x_um: vec![400.0, 462.3], amplitudes_um: vec![10.0, 17.0], samples: 51, required_margin_um: 20.0 };
     let mc = ToleranceSpec { samples: 24, seed: 42, clearance_samples: 21, ..ToleranceSpec::default() };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
     let (sweep_1, mc_1) = pool.install(|| (sweep(&s, &spec).expect("sweep"), monte_carlo(&s, &mc).expect("mc")));
@@ -93,4 +113,104 @@ fn hinge_stiffness_spreads_with_the_cube_of_the_width() {
         assert!((kp - 5.65e-7 * (wp / 5.0).powi(3)).abs() < 1e-15, "{wp} {kp}");
     }
     assert!(w.min >= 4.5 && w.max <= 5.5);
+}
+
+#[test]
+fn the_stroke_cap_is_where_the_six_hinge_springs_need_the_cable_force_limit() {
+    let s = scene("default.toml");
+    let linkage = &s.device.linkage;
+    let k = linkage.design.hinges.k_mn_um_per_rad;
+    let cap = stroke_cap(&s).expect("cap");
+    assert_eq!(cap.limit, StrokeLimit::CableForce);
+    assert_eq!(cap.force_limit_mn, 5.4);
+    // Independently of the bisection inside `equilibrium_displacement`: the spring force rises
+    // through 5.4 mN at the cap, and the scene's 15 µm stroke (4.83 mN, scenes/default.toml)
+    // lies inside it.
+    let force = |a: f64| virtual_work_input_force(linkage, -a, k, Vector2::zeros(), HingeSet::Six).expect("force");
+    assert!((force(cap.amplitude_um) - 5.4).abs() < 1e-6, "{}", force(cap.amplitude_um));
+    assert!(force(cap.amplitude_um - 0.01) < 5.4 && force(cap.amplitude_um + 0.01) > 5.4);
+    assert!((force(15.0) - 4.83).abs() < 0.01, "{}", force(15.0));
+    assert!(cap.amplitude_um > 15.0 && cap.amplitude_um < 0.1 * cap.assembling_limit_um, "{cap:?}");
+
+    // A stronger cable reaches further; one stronger than any pose in the range needs is
+    // stopped by the assembling range instead, just inside it.
+    let mut strong = s.clone();
+    strong.stroke.force_limit_mn = 8.0;
+    let further = stroke_cap(&strong).expect("cap");
+    assert!(further.amplitude_um > cap.amplitude_um && further.limit == StrokeLimit::CableForce, "{further:?}");
+    let reach = -linkage.range.du_min_um;
+    let peak = (1..=2000).map(|i| force(reach * f64::from(i) / 2000.0 - 1e-6)).fold(f64::NEG_INFINITY, f64::max);
+    strong.stroke.force_limit_mn = 2.0 * peak;
+    let unbounded = stroke_cap(&strong).expect("cap");
+    assert_eq!(unbounded.limit, StrokeLimit::Assembly);
+    assert!(unbounded.amplitude_um < reach && reach - unbounded.amplitude_um <= 0.011, "{unbounded:?}");
+    linkage.pose(-unbounded.amplitude_um).expect("the capped stroke assembles");
+}
+
+#[test]
+fn the_default_grid_ends_at_the_cap_and_every_column_is_evaluated() {
+    let s = scene("default.toml");
+    let cap = stroke_cap(&s).expect("cap");
+    let mut spec = SweepSpec::around(&s);
+    assert_eq!(spec.amplitudes_um.len(), 8);
+    assert_eq!(*spec.amplitudes_um.last().expect("some"), cap.amplitude_um);
+    assert!(spec.amplitudes_um.windows(2).all(|w| w[0] < w[1]) && spec.amplitudes_um.iter().all(|&a| a <= cap.amplitude_um));
+    // Two lumens keep the test quick; the full grid is what `clearance --sweep` runs.
+    spec.diameters_um = vec![spec.diameters_um[0], spec.diameters_um[3]];
+    spec.samples = 51;
+    let report = sweep(&s, &spec).expect("sweep");
+    assert!(report.rows.iter().all(|r| r.status == "ok"), "{:?}", report.rows.iter().find(|r| r.status != "ok"));
+    // The nominal 1.9 mm lumen is safe up to the cable's reach.
+    let nominal = &report.largest_safe[1];
+    assert_eq!((nominal.amplitude_um, nominal.limit), (Some(cap.amplitude_um), Some(StrokeLimit::CableForce)), "{nominal:?}");
+    let table = report.table();
+    assert!(table.contains("cable force") && table.contains(&format!("stroke cap {:.3} µm", cap.amplitude_um)), "{table}");
+    let csv = report.to_csv();
+    assert!(csv.lines().next().expect("header").ends_with(",largest_safe_limit"));
+    let json = serde_json::to_value(&report).expect("json");
+    assert_eq!(json["largest_safe"][1]["limit"], "cable force");
+    assert_eq!(json["stroke_cap"]["limit"], "cable force");
+
+    // A stroke beyond the cap is a row with a status, not a clearance.
+    let beyond = SweepSpec { amplitudes_um: vec![cap.amplitude_um + 1.0], diameters_um: vec![1900.0], offsets_x_um: vec![460.3], ..spec };
+    let row = &sweep(&s, &beyond).expect("sweep").rows[0];
+    assert!(row.status.contains("beyond the cable force limit") && row.min_margin_um.is_none() && !row.passed, "{row:?}");
+}
+
+#[test]
+fn largest_safe_stroke_never_shrinks_with_the_cable_force_limit() {
+    let s = scene("tight-concentric-stenosis.toml");
+    let spec = SweepSpec { diameters_um: vec![800.0, 1000.0], offsets_x_um: vec![0.0], amplitudes_um: vec![5.0], samples: 101, required_margin_um: 60.0 };
+    let mut previous = [0.0; 2];
+    let mut limits = vec![];
+    for force_mn in [2.0, 4.0, 5.4, 8.0, 12.0] {
+        let mut strong = s.clone();
+        strong.stroke.force_limit_mn = force_mn;
+        let report = sweep(&strong, &spec).expect("sweep");
+        for (i, l) in report.largest_safe.iter().enumerate() {
+            let a = l.amplitude_um.expect("safe");
+            assert!(a >= previous[i] - 0.02, "{force_mn} mN, lumen {i}: {a} < {}", previous[i]);
+            assert!(a <= report.stroke_cap.amplitude_um);
+            previous[i] = a;
+        }
+        limits.push(report.largest_safe[0].limit.expect("limit"));
+    }
+    // The 0.8 mm lumen: a weak cable binds first, a strong one lets the wall margin bind.
+    assert_eq!(limits.first(), Some(&StrokeLimit::CableForce), "{limits:?}");
+    assert_eq!(limits.last(), Some(&StrokeLimit::Clearance), "{limits:?}");
+}
+
+#[test]
+fn bad_monte_carlo_requests_name_the_flag() {
+    let s = scene("default.toml");
+    let msg = |spec: ToleranceSpec| monte_carlo(&s, &spec).expect_err("rejected").to_string();
+    let m = msg(ToleranceSpec { samples: 0, ..ToleranceSpec::default() });
+    assert!(m.contains("--monte-carlo 0") && m.contains("at least 1"), "{m}");
+    let m = msg(ToleranceSpec { link_length_tol_um: -0.5, ..ToleranceSpec::default() });
+    assert!(m.contains("--length-tol -0.5") && m.contains("≥ 0 µm"), "{m}");
+    let m = msg(ToleranceSpec { hinge_width_tol_um: f64::NAN, ..ToleranceSpec::default() });
+    assert!(m.contains("--width-tol NaN") && m.contains("finite"), "{m}");
+    for m in [m, msg(ToleranceSpec { clearance_samples: 1, ..ToleranceSpec::default() })] {
+        assert!(!m.contains("ToleranceSpec") && !m.contains('{') && !m.contains('\n'), "{m}");
+    }
 }

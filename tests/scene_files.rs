@@ -1,10 +1,12 @@
 //! Every bundled scene loads, and each kind of bad input gives a one-line error naming the
-//! file, the line and the key, with a hint.
+//! file, the line and the key, with a hint; a stroke beyond the assembling range suggests the
+//! limit worked out by hand from the link lengths.
 
 use std::path::Path;
 
 use microlancet::error::InputError;
 use microlancet::scene::{Scene, WallSide, DEFAULT_SCENE_TOML};
+use nalgebra::{Point2, Vector2};
 
 fn scenes_dir() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes")
@@ -112,10 +114,87 @@ fn a_device_that_does_not_fit_is_rejected() {
     assert!(msg.contains("does not fit"), "{msg}");
 }
 
+/// The two intersections of the circles about `p` (radius `r`) and `q` (radius `s`), or
+/// `None` when the circles do not meet.
+fn circle_intersections(p: Point2<f64>, r: f64, q: Point2<f64>, s: f64) -> Option<[Point2<f64>; 2]> {
+    let dist = (q - p).norm();
+    if dist > r + s || dist < (r - s).abs() || dist == 0.0 {
+        return None;
+    }
+    let along = (r * r - s * s + dist * dist) / (2.0 * dist);
+    let across = (r * r - along * along).max(0.0).sqrt();
+    let x = (q - p) / dist;
+    let y = Vector2::new(-x.y, x.x);
+    Some([p + x * along + y * across, p + x * along - y * across])
+}
+
+/// Loop I and the rigid triangle ABF at slider coordinate `u`, by plain geometry on the
+/// design's lengths alone: A on the circles about B (d) and A0 (g), the branch nearest the
+/// previous A; F at |BF| = c, |AF| = e on side `f_side` of line BA. `None` when loop I opens.
+fn a_and_f_by_hand(design: &microlancet::design::Design, u: f64, previous_a: Point2<f64>, f_side: f64) -> Option<(Point2<f64>, Point2<f64>)> {
+    let b = Point2::new(0.0, u);
+    let a0 = Point2::new(design.h_a_um, 0.0);
+    let a = circle_intersections(b, design.d_um, a0, design.g_um)?.into_iter().min_by(|p, q| (p - previous_a).norm().total_cmp(&(q - previous_a).norm()))?;
+    let f = circle_intersections(b, design.c_um, a, design.e_um)?.into_iter().find(|f| (a - b).perp(&(f - b)).signum() == f_side)?;
+    Some((a, f))
+}
+
+/// |F − M0|, the span loop II's dyad M0-M-F (lengths a, b) must bridge.
+fn span_by_hand(design: &microlancet::design::Design, f: Point2<f64>) -> f64 {
+    (f - Point2::new(-design.h_b_um, 0.0)).norm()
+}
+
+/// Whether the whole mechanism closes at `u`: loop I, and a dyad with |a − b| ≤ |F − M0| ≤ a + b.
+fn closes_by_hand(design: &microlancet::design::Design, u: f64, previous_a: Point2<f64>, f_side: f64) -> Option<Point2<f64>> {
+    let (a, f) = a_and_f_by_hand(design, u, previous_a, f_side)?;
+    let span = span_by_hand(design, f);
+    ((design.a_um - design.b_um).abs() <= span && span <= design.a_um + design.b_um).then_some(a)
+}
+
 #[test]
 fn a_stroke_beyond_the_assembling_range_is_rejected() {
     let msg = error_of(|t| t.replace("amplitude_um = 15.0", "amplitude_um = 250.0"));
-    assert!(msg.contains("stroke.amplitude_um") && msg.contains("cannot assemble") && msg.contains("amplitude_um ≤ 204.6"), "{msg}");
+    assert!(msg.contains("stroke.amplitude_um") && msg.contains("cannot assemble"), "{msg}");
+    // The limit the message suggests, worked out here from the design's lengths by circle
+    // intersections (not from the scene validator nor the kinematics' discriminants).
+    let scene = Scene::default_scene();
+    let design = &scene.device.linkage.design;
+    let at_u0 = scene.device.linkage.pose(0.0).expect("assembles at u0");
+    // The pose at u0 only picks the assembly mode; check it is the triangle used here.
+    assert!(((at_u0.f - at_u0.b).norm() - design.c_um).abs() < 1e-9 && ((at_u0.f - at_u0.a).norm() - design.e_um).abs() < 1e-9);
+    let f_side = (at_u0.a - at_u0.b).perp(&(at_u0.f - at_u0.b)).signum();
+    let (mut inside, mut a) = (0.0_f64, at_u0.a);
+    let mut outside = None;
+    for i in 1..=4000 {
+        let du = -0.25 * f64::from(i);
+        match closes_by_hand(design, design.u0_um + du, a, f_side) {
+            Some(next) => (inside, a) = (du, next),
+            None => {
+                outside = Some(du);
+                break;
+            }
+        }
+    }
+    let mut outside = outside.expect("the stroke ends within 1 mm");
+    for _ in 0..60 {
+        let mid = 0.5 * (inside + outside);
+        match closes_by_hand(design, design.u0_um + mid, a, f_side) {
+            Some(next) => (inside, a) = (mid, next),
+            None => outside = mid,
+        }
+    }
+    let limit_um = -inside;
+    // Just inside, the dyad M0-M-F bridges F; just beyond, loop I still closes but F comes
+    // closer to M0 than |a − b| = 63.8 µm and the dyad, folded flat, cannot: loop II ends the stroke.
+    let span_at = |du: f64| span_by_hand(design, a_and_f_by_hand(design, design.u0_um + du, a, f_side).expect("loop I closes").1);
+    let (short, long) = ((design.a_um - design.b_um).abs(), design.a_um + design.b_um);
+    let (before, after) = (span_at(-limit_um + 1e-3), span_at(-limit_um - 1e-3));
+    assert!(before >= short && before <= long && after < short, "|F − M0| = {before} then {after}, dyad [{short}, {long}]");
+    assert!((limit_um - 204.66).abs() < 0.01, "hand-computed limit {limit_um} (README: −204.66 µm)");
+    assert!((limit_um + scene.device.linkage.range.du_min_um).abs() < 1e-6, "{limit_um} vs the linkage's range {:?}", scene.device.linkage.range);
+    let printed: f64 =
+        msg.split("amplitude_um ≤ ").nth(1).and_then(|t| t.split(|c: char| !(c.is_ascii_digit() || c == '.')).next()).and_then(|n| n.parse().ok()).expect("a suggested limit");
+    assert!((printed - limit_um).abs() <= 0.005 + 1e-9, "suggested {printed}, hand-computed {limit_um}: {msg}");
 }
 
 #[test]

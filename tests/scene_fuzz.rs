@@ -1,13 +1,21 @@
 //! Mutated scene texts (deleted lines, numbers turned negative, zero, huge or NaN, renamed
 //! keys, truncations, stray brackets) never make the loader panic, and every error is one line
-//! that names the file.
+//! that names the file; the accepted ones build a Rapier world and step it without a panic,
+//! any error again one line.
 
+use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 
 use microlancet::clearance::rng::Xoshiro256;
+use microlancet::cutting::build_world;
 use microlancet::scene::Scene;
+use microlancet::sim::step_lancet;
 
 const ITERATIONS_PER_SCENE: usize = 150;
+/// Accepted mutants built and stepped, over all scenes (a debug build takes a while per world).
+const WORLDS_BUILT: usize = 40;
+/// Steps of each built world.
+const STEPS: usize = 3;
 const NUMBERS: [&str; 14] = ["-1.0", "0.0", "0", "-0.0", "1e308", "-1e308", "nan", "inf", "-inf", "NaN", "1e-300", "\"12\"", "[]", "99999999999"];
 const JUNK: [&str; 8] = ["[", "]]", "=", "\"", "[[plaque]]", "[lumen]", "µ", "x = "];
 
@@ -91,13 +99,23 @@ fn mutated_scenes_never_panic_and_errors_are_one_line() {
     texts.sort();
     let mut rng = Xoshiro256::from_seed(0x5eed);
     let (mut rejected, mut accepted) = (0, 0);
+    // The first accepted mutants of every scene, spread evenly over the scenes.
+    let per_scene = WORLDS_BUILT.div_ceil(texts.len().max(1));
+    let mut to_build: Vec<(Scene, String)> = vec![];
     for text in &texts {
+        let mut kept = 0;
         for _ in 0..ITERATIONS_PER_SCENE {
             let mutated = mutate(text, &mut rng);
-            let result = std::panic::catch_unwind(|| Scene::from_toml_str(&mutated, Path::new("fuzz/scene.toml")).map(|s| s.cells.len()));
+            let result = catch_unwind(|| Scene::from_toml_str(&mutated, Path::new("fuzz/scene.toml")));
             match result {
                 Err(_) => panic!("the loader panicked on:\n{mutated}"),
-                Ok(Ok(_)) => accepted += 1,
+                Ok(Ok(scene)) => {
+                    accepted += 1;
+                    if kept < per_scene && to_build.len() < WORLDS_BUILT {
+                        kept += 1;
+                        to_build.push((scene, mutated));
+                    }
+                }
                 Ok(Err(e)) => {
                     let msg = e.to_string();
                     assert!(!msg.contains('\n'), "multi-line error {msg:?} for:\n{mutated}");
@@ -109,4 +127,26 @@ fn mutated_scenes_never_panic_and_errors_are_one_line() {
         }
     }
     assert!(rejected > accepted / 4, "mutations too gentle: {rejected} rejected, {accepted} accepted");
+    assert!(to_build.len() >= WORLDS_BUILT.min(accepted) / 2, "only {} accepted mutants to build", to_build.len());
+    let (mut built, mut refused) = (0, 0);
+    for (scene, mutated) in &to_build {
+        match catch_unwind(AssertUnwindSafe(|| build_and_step(scene))) {
+            Err(_) => panic!("building or stepping the world panicked on:\n{mutated}"),
+            Ok(Ok(())) => built += 1,
+            Ok(Err(msg)) => {
+                assert!(!msg.is_empty() && !msg.contains('\n'), "multi-line or empty error {msg:?} for:\n{mutated}");
+                refused += 1;
+            }
+        }
+    }
+    assert!(built > 0, "no accepted mutant built a world ({refused} of {} refused)", to_build.len());
+}
+
+/// Builds the scene's world and steps it [`STEPS`] times; the first error as text.
+fn build_and_step(scene: &Scene) -> Result<(), String> {
+    let mut sw = build_world(scene).map_err(|e| e.to_string())?;
+    for _ in 0..STEPS {
+        step_lancet(&mut sw.world, &sw.lancet).map_err(|e| e.to_string())?;
+    }
+    Ok(())
 }

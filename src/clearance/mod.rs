@@ -27,12 +27,12 @@ use parry2d_f64::query::{self, ClosestPoints};
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::error::KinematicsError;
+use crate::error::{KinematicsError, StaticsError};
 use crate::kinematics::Linkage;
 use crate::scene::outline::{device_outline, JointPoints, OutlinePart, Part};
 use crate::scene::{Lumen, Placement, Scene, WallSide};
 
-pub use sweep::{sweep, LargestSafeStroke, SweepReport, SweepRow, SweepSpec};
+pub use sweep::{stroke_cap, sweep, LargestSafeStroke, StrokeCap, StrokeLimit, SweepReport, SweepRow, SweepSpec};
 pub use tolerance::{monte_carlo, Percentiles, ToleranceReport, ToleranceSpec};
 
 /// Errors of the clearance analyses.
@@ -44,6 +44,9 @@ pub enum ClearanceError {
     /// The mechanism does not assemble somewhere on the stroke.
     #[error(transparent)]
     Kinematics(#[from] KinematicsError),
+    /// The spring force of the stroke cap cannot be evaluated.
+    #[error(transparent)]
+    Statics(#[from] StaticsError),
     /// No pose was observed (empty sweep or dynamic run).
     #[error("no pose was observed")]
     NoSamples,
@@ -287,7 +290,7 @@ pub struct ClearanceReport {
     pub required_margin_um: f64,
     /// `min_margin_um >= required_margin_um`.
     pub passed: bool,
-    /// One line naming the violating place, when not passed.
+    /// One line naming the violating place, when not passed (the stroke 0-based, as `stroke`).
     pub violation: Option<String>,
     /// Poses observed.
     pub samples: usize,
@@ -446,7 +449,7 @@ impl ClearanceReport {
                 self.wall.name(),
                 required_margin_um,
                 self.du_um,
-                self.stroke + 1,
+                self.stroke,
                 self.time_s,
                 self.device_point_um[0],
                 self.device_point_um[1],
@@ -469,7 +472,7 @@ impl ClearanceReport {
             ("minimum margin", format!("{:.3} µm", self.min_margin_um)),
             ("where", format!("{}, {}", self.location, self.wall.name())),
             ("Δu", format!("{:.3} µm", self.du_um)),
-            ("time", format!("{:.4} s (stroke {}, feed {:.2} µm)", self.time_s, self.stroke + 1, self.feed_um)),
+            ("time", format!("{:.4} s (stroke {}, feed {:.2} µm)", self.time_s, self.stroke, self.feed_um)),
             ("device point", format!("({:.2}, {:.2}) µm", self.device_point_um[0], self.device_point_um[1])),
             ("wall point", format!("({:.2}, {:.2}) µm", self.wall_point_um[0], self.wall_point_um[1])),
             ("tip velocity vs wall", fmt_opt_deg(self.tip_wall_angle_deg)),

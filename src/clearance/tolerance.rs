@@ -34,6 +34,39 @@ pub struct ToleranceSpec {
     pub clearance_samples: usize,
 }
 
+impl ToleranceSpec {
+    /// Checks the request, naming the offending field by its command-line flag
+    /// (`--monte-carlo`, `--length-tol`, `--width-tol`).
+    ///
+    /// ```
+    /// use microlancet::clearance::ToleranceSpec;
+    /// let e = ToleranceSpec { link_length_tol_um: -0.5, ..ToleranceSpec::default() }.validate().unwrap_err();
+    /// assert!(e.to_string().contains("--length-tol -0.5"));
+    /// ```
+    ///
+    /// # Errors
+    /// [`ClearanceError::InvalidSpec`] for zero devices, fewer than 2 Δu samples per device, or
+    /// a negative or non-finite tolerance.
+    pub fn validate(&self) -> Result<(), ClearanceError> {
+        let bad = |msg: String| Err(ClearanceError::InvalidSpec(msg));
+        if self.samples == 0 {
+            return bad("--monte-carlo 0: draw at least 1 device".into());
+        }
+        let tol_ok = |t: f64| t.is_finite() && t >= 0.0;
+        if !tol_ok(self.link_length_tol_um) {
+            return bad(format!("--length-tol {}: give a finite link-length tolerance ≥ 0 µm", self.link_length_tol_um));
+        }
+        if !tol_ok(self.hinge_width_tol_um) {
+            return bad(format!("--width-tol {}: give a finite hinge-width tolerance ≥ 0 µm", self.hinge_width_tol_um));
+        }
+        if self.clearance_samples < 2 {
+            // Not a command-line option (the CLI always uses the default of 201).
+            return bad(format!("clearance_samples {}: each device's analytic sweep needs at least 2 Δu samples", self.clearance_samples));
+        }
+        Ok(())
+    }
+}
+
 impl Default for ToleranceSpec {
     /// 500 devices, seed 1, ±0.5 µm on lengths, ±0.2 µm on the hinge width, 201 Δu samples.
     fn default() -> Self {
@@ -173,10 +206,7 @@ fn evaluate(scene: &Scene, linkage: &Linkage, w: f64, samples: usize) -> Option<
 /// [`ClearanceError::InvalidSpec`] for zero samples, fewer than 2 Δu samples or negative or
 /// non-finite tolerances; [`ClearanceError::Kinematics`] when the nominal device itself fails.
 pub fn monte_carlo(scene: &Scene, spec: &ToleranceSpec) -> Result<ToleranceReport, ClearanceError> {
-    let tol_ok = |t: f64| t.is_finite() && t >= 0.0;
-    if spec.samples == 0 || spec.clearance_samples < 2 || !tol_ok(spec.link_length_tol_um) || !tol_ok(spec.hinge_width_tol_um) {
-        return Err(ClearanceError::InvalidSpec(format!("Monte Carlo needs samples ≥ 1, clearance samples ≥ 2 and finite tolerances ≥ 0, got {spec:?}")));
-    }
+    spec.validate()?;
     let linkage = &scene.device.linkage;
     let nominal_report = analytic_sweep(scene, linkage, spec.clearance_samples)?;
     let (travel, lateral) = tip_path(linkage, scene.stroke.amplitude_um, spec.clearance_samples).ok_or(ClearanceError::NoSamples)?;
