@@ -167,6 +167,34 @@ fn unpack(x: &Vec12) -> Reactions {
     Reactions { f12_mn: [x[0], x[1]], f23_mn: [x[2], x[3]], f34_mn: [x[4], x[5]], f46_mn: [x[6], x[7]], f16_mn: [x[8], x[9]], f14x_mn: x[10] }
 }
 
+/// Which of k and F_m the free-body system solves for; the other is given.
+#[derive(Clone, Copy)]
+enum Unknown {
+    /// Solve for k with this input force, mN.
+    Stiffness { input_force_mn: f64 },
+    /// Solve for F_m with this stiffness, mN·µm/rad.
+    InputForce { k_mn_um_per_rad: f64 },
+}
+
+/// The 12 × 12 free-body system at Δu with the 12th column for the unknown.
+fn solve_free_body(linkage: &Linkage, du_um: f64, tip_force_mn: Vector2<f64>, hinges: HingeSet, unknown: Unknown) -> Result<FreeBody, StaticsError> {
+    let pose = linkage.pose(du_um)?;
+    let rot = linkage.hinge_rotations(&pose.angles);
+    let sys = free_body_system(&pose, &rot, hinges, tip_force_mn);
+    let mut mat = Mat12::zeros();
+    mat.fixed_view_mut::<12, 11>(0, 0).copy_from(&sys.reactions);
+    let (column, rhs, why) = match unknown {
+        Unknown::Stiffness { input_force_mn } => (sys.per_k, sys.rhs_tip - sys.per_fm * input_force_mn, "all hinge rotations vanish (neutral pose?)"),
+        Unknown::InputForce { k_mn_um_per_rad } => (sys.per_fm, sys.rhs_tip - sys.per_k * k_mn_um_per_rad, "dead-centre pose"),
+    };
+    mat.set_column(11, &column);
+    let x = lu_solve(mat, rhs, du_um, why)?;
+    Ok(match unknown {
+        Unknown::Stiffness { input_force_mn } => FreeBody { reactions: unpack(&x), k_mn_um_per_rad: x[11], input_force_mn },
+        Unknown::InputForce { k_mn_um_per_rad } => FreeBody { reactions: unpack(&x), k_mn_um_per_rad, input_force_mn: x[11] },
+    })
+}
+
 /// Inverse static analysis (section 2.11): the stiffness k and the reactions for which the PRBM
 /// is in equilibrium at Δu under input force F_m (and an optional tip force).
 ///
@@ -174,15 +202,7 @@ fn unpack(x: &Vec12) -> Reactions {
 /// Outside the assembling range, or at the neutral pose where every Δθ vanishes and k is
 /// undetermined.
 pub fn inverse_static_stiffness(linkage: &Linkage, du_um: f64, input_force_mn: f64, tip_force_mn: Vector2<f64>, hinges: HingeSet) -> Result<FreeBody, StaticsError> {
-    let pose = linkage.pose(du_um)?;
-    let rot = linkage.hinge_rotations(&pose.angles);
-    let sys = free_body_system(&pose, &rot, hinges, tip_force_mn);
-    let mut mat = Mat12::zeros();
-    mat.fixed_view_mut::<12, 11>(0, 0).copy_from(&sys.reactions);
-    mat.set_column(11, &sys.per_k);
-    let rhs = sys.rhs_tip - sys.per_fm * input_force_mn;
-    let x = lu_solve(mat, rhs, du_um, "all hinge rotations vanish (neutral pose?)")?;
-    Ok(FreeBody { reactions: unpack(&x), k_mn_um_per_rad: x[11], input_force_mn })
+    solve_free_body(linkage, du_um, tip_force_mn, hinges, Unknown::Stiffness { input_force_mn })
 }
 
 /// The input force F_m (and reactions) holding the PRBM at Δu for hinge stiffness k, by the
@@ -191,15 +211,7 @@ pub fn inverse_static_stiffness(linkage: &Linkage, du_um: f64, input_force_mn: f
 /// # Errors
 /// Outside the assembling range or at a singular pose.
 pub fn free_body_input_force(linkage: &Linkage, du_um: f64, k_mn_um_per_rad: f64, tip_force_mn: Vector2<f64>, hinges: HingeSet) -> Result<FreeBody, StaticsError> {
-    let pose = linkage.pose(du_um)?;
-    let rot = linkage.hinge_rotations(&pose.angles);
-    let sys = free_body_system(&pose, &rot, hinges, tip_force_mn);
-    let mut mat = Mat12::zeros();
-    mat.fixed_view_mut::<12, 11>(0, 0).copy_from(&sys.reactions);
-    mat.set_column(11, &sys.per_fm);
-    let rhs = sys.rhs_tip - sys.per_k * k_mn_um_per_rad;
-    let x = lu_solve(mat, rhs, du_um, "dead-centre pose")?;
-    Ok(FreeBody { reactions: unpack(&x), k_mn_um_per_rad, input_force_mn: x[11] })
+    solve_free_body(linkage, du_um, tip_force_mn, hinges, Unknown::InputForce { k_mn_um_per_rad })
 }
 
 /// Elastic-energy gradient dU/du = k Σ Δθ_n dΔθ_n/du, mN (mN·µm per µm).
