@@ -112,7 +112,8 @@ enum Command {
         #[arg(long, value_enum, default_value_t = ReportFormat::Table)]
         format: ReportFormat,
     },
-    /// Rapier multibody against the closed form: a slow 20 µm stroke and a force-driven run.
+    /// Rapier multibody against the closed form: a slow 20 µm stroke and a force-driven run
+    /// (tension, step and stroke time scaled to the design's k).
     Verify {
         /// Design file; default: the seed's Table 1.
         #[arg(long, value_name = "FILE")]
@@ -410,9 +411,28 @@ fn clearance(
     Ok(if passed { Ok(()) } else { Err(CheckFailed) })
 }
 
+/// The default verification, scaled to the design's stiffness: the force-driven tension in
+/// proportion to k (1.2 mN at the seed's 5.65e-7 N·m/rad), the step by √(k_seed/k) when stiffer
+/// (the first mode's period shrinks as 1/√k), the stroke lengthened by k_seed/k when softer.
+fn verify_config(linkage: &Linkage) -> microlancet::sim::VerifyConfig {
+    let mut cfg = microlancet::sim::VerifyConfig::default();
+    let ratio = linkage.design.hinges.k_mn_um_per_rad / units::nm_per_rad_to_mn_um(SEED_K_NM_PER_RAD);
+    cfg.force_driven_mn *= ratio;
+    if ratio > 1.0 {
+        cfg.step.dt_s /= ratio.sqrt();
+    } else {
+        // Inertia and the one-step force lag both weigh more against softer springs.
+        cfg.stroke_period_s /= ratio;
+    }
+    cfg
+}
+
+/// The seed's eq. (1) hinge stiffness (Table 4), N·m/rad.
+const SEED_K_NM_PER_RAD: f64 = 5.65e-7;
+
 fn verify(design: Option<&Path>, k: Option<f64>, format: ReportFormat) -> anyhow::Result<Result<(), CheckFailed>> {
     let linkage = load_linkage(design, k)?;
-    let report = microlancet::sim::verify(&linkage, &microlancet::sim::VerifyConfig::default())?;
+    let report = microlancet::sim::verify(&linkage, &verify_config(&linkage))?;
     let text = match format {
         ReportFormat::Json => serde_json::to_string_pretty(&report)? + "\n",
         ReportFormat::Table => report.table(),
