@@ -14,9 +14,9 @@ use nalgebra::{Point2, Vector2};
 use rapier2d_f64::prelude::*;
 use serde::Serialize;
 
-use crate::clearance::{ClearanceReport, ClearanceTracker, Method};
+use crate::clearance::{ClearanceReport, ClearanceTracker, Method, Observation};
 use crate::kinematics::JointPoints;
-use crate::kinematics::MovingLink;
+use crate::kinematics::{point_velocity_at, MovingLink};
 use crate::scene::{CutCriterion, Material, Scene};
 use crate::sim::{self, InputCommand, LancetConfig, LancetHandles, LancetWorld, SimError, StepSettings, SCENE_INTERACTION};
 use crate::statics::{virtual_work_input_force, HingeSet};
@@ -412,8 +412,12 @@ fn mechanism_contacts(sw: &SceneWorld) -> Vec<MechContact> {
 /// F_m = −dU/du + Σ F_c · dP_c/du, mN.
 fn virtual_work_force_with_contacts(linkage: &crate::kinematics::Linkage, du_um: f64, k_mn_um_per_rad: f64, contacts: &[MechContact]) -> Result<f64, SimError> {
     let mut f = virtual_work_input_force(linkage, du_um, k_mn_um_per_rad, Vector2::zeros(), HingeSet::Six)?;
+    if contacts.is_empty() {
+        return Ok(f);
+    }
+    let (pose, rates) = (linkage.pose(du_um)?, linkage.rates(du_um, 1.0)?);
     for c in contacts {
-        let v = linkage.point_velocity(du_um, c.link, Point2::new(c.point.x, c.point.y), 1.0)?;
+        let v = point_velocity_at(&pose, &rates, c.link, Point2::new(c.point.x, c.point.y), 1.0);
         f += units::un_to_mn(c.force_un.x * v.x + c.force_un.y * v.y);
     }
     Ok(f)
@@ -572,8 +576,12 @@ pub fn simulate(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec
             Vector2::new(q.x, q.y)
         });
         let seed_joints = state.points;
-        tracker.observe(scene, state.time_s, state.du_um, stroke, &seed_joints, &vfs, tip_v);
         let clearance = crate::clearance::clearance_of_pose(&scene.lumen, &seed_joints, &vfs, scene.device.link_width_um, scene.device.tip_radius_um);
+        if let Some(c) = clearance {
+            // The feed actually applied, which falls short of the program when the tip is blocked.
+            let tip_wall_angle_deg = tip_v.and_then(|v| crate::clearance::angle_to_wall_deg(v, c.tip.wall_tangent));
+            tracker.push(Observation { time_s: state.time_s, du_um: state.du_um, stroke, feed_um: feed_applied, clearance: c, tip_wall_angle_deg });
+        }
         let tip_world = vfs.transform_vector(tip_force_un);
         input_work_nj += 0.5 * (state.actuator_force_mn + last_input_force_mn) * (last_du_um - state.du_um);
         (last_du_um, last_input_force_mn) = (state.du_um, state.actuator_force_mn);

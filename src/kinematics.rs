@@ -623,16 +623,7 @@ impl Linkage {
     /// # Errors
     /// As [`Linkage::rates`].
     pub fn point_velocity(&self, du_um: f64, link: MovingLink, p_um: Point2<f64>, u_dot: f64) -> Result<Vector2<f64>, KinematicsError> {
-        let pose = self.pose(du_um)?;
-        let r = self.rates(du_um, u_dot)?;
-        let spin = |w: f64, about: Point2<f64>| perp(p_um - about) * w;
-        Ok(match link {
-            MovingLink::Link2 => spin(r.alpha, pose.m0),
-            MovingLink::Link3 => perp(pose.m - pose.m0) * r.alpha + spin(r.beta, pose.m),
-            MovingLink::Link4 => Vector2::new(0.0, u_dot) + spin(r.delta, pose.b),
-            MovingLink::Link6 => spin(r.gamma, pose.a0),
-            MovingLink::Slider => Vector2::new(0.0, u_dot),
-        })
+        Ok(point_velocity_at(&self.pose(du_um)?, &self.rates(du_um, u_dot)?, link, p_um, u_dot))
     }
 
     /// Relative rotations of the six hinges from the neutral pose, rad, in the order
@@ -650,6 +641,19 @@ impl Linkage {
     /// [`Linkage::hinge_rotations`].
     pub fn hinge_rates(r: &Rates) -> [f64; 6] {
         [r.alpha, r.beta - r.alpha, r.delta - r.beta, r.gamma - r.delta, -r.gamma, r.delta]
+    }
+}
+
+/// Velocity of a point fixed on `link`, from a pose and its rates for slider rate `u_dot`
+/// (see [`Linkage::point_velocity`]), µm per unit of u̇'s time.
+pub fn point_velocity_at(pose: &Pose, r: &Rates, link: MovingLink, p_um: Point2<f64>, u_dot: f64) -> Vector2<f64> {
+    let spin = |w: f64, about: Point2<f64>| perp(p_um - about) * w;
+    match link {
+        MovingLink::Link2 => spin(r.alpha, pose.m0),
+        MovingLink::Link3 => perp(pose.m - pose.m0) * r.alpha + spin(r.beta, pose.m),
+        MovingLink::Link4 => Vector2::new(0.0, u_dot) + spin(r.delta, pose.b),
+        MovingLink::Link6 => spin(r.gamma, pose.a0),
+        MovingLink::Slider => Vector2::new(0.0, u_dot),
     }
 }
 
