@@ -207,18 +207,6 @@ pub fn locate_key(text: &str, table: &str, key: &str) -> Option<usize> {
     None
 }
 
-/// 1-based line of a byte offset.
-pub fn line_of_offset(text: &str, offset: usize) -> usize {
-    text[..offset.min(text.len())].matches('\n').count() + 1
-}
-
-/// Converts a `toml` deserialisation error to a one-line [`InputError::Parse`].
-pub fn parse_error(path: &Path, text: &str, err: &toml::de::Error) -> InputError {
-    let line = err.span().map(|s| line_of_offset(text, s.start)).unwrap_or(1);
-    let message = err.message().lines().next().unwrap_or("invalid TOML").to_string();
-    InputError::Parse { path: path.to_path_buf(), line, message }
-}
-
 struct Checker<'a> {
     path: &'a Path,
     text: &'a str,
@@ -266,7 +254,7 @@ impl Design {
     /// # Errors
     /// See [`Design::from_path`].
     pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, InputError> {
-        let file: DesignFile = toml::from_str(text).map_err(|e| parse_error(path, text, &e))?;
+        let file: DesignFile = toml::from_str(text).map_err(|e| crate::input::from_toml_error(path, text, &e))?;
         Self::from_file(&file, text, path)
     }
 

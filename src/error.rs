@@ -26,7 +26,7 @@ impl std::fmt::Display for Location {
 #[derive(Debug, thiserror::Error)]
 pub enum InputError {
     /// The file could not be read.
-    #[error("{path}: cannot read")]
+    #[error("{path}: cannot read; hint: check the path and that the file exists and is readable")]
     Io {
         /// File path.
         path: PathBuf,

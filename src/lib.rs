@@ -28,6 +28,7 @@ pub mod cutting;
 pub mod design;
 pub mod energy;
 pub mod error;
+pub mod input;
 pub mod kinematics;
 pub mod record;
 pub mod scene;

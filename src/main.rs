@@ -141,7 +141,7 @@ struct RecordArgs {
     #[arg(long, value_name = "URL", conflicts_with_all = ["record", "no_record"])]
     connect: Option<String>,
     /// No Rerun output.
-    #[arg(long)]
+    #[arg(long, conflicts_with_all = ["record", "spawn", "connect"])]
     no_record: bool,
 }
 
@@ -207,7 +207,19 @@ fn run(cli: Cli) -> anyhow::Result<Result<(), CheckFailed>> {
             if steps < 2 {
                 return Err(anyhow!("--steps {steps}: need at least 2 samples"));
             }
-            let isa_pairs = if isa.is_empty() { AnalyzeOptions::default().isa_pairs } else { isa.iter().map(|s| parse_isa_pair(s)).collect::<anyhow::Result<_>>()? };
+            let range = linkage.range;
+            let outside = |du: f64| du < range.du_min_um || du > range.du_max_um;
+            let hint = format!("this design assembles for Δu ∈ [{:.3}, {:.3}] µm; hint: choose a slider displacement inside it", range.du_min_um, range.du_max_um);
+            for (flag, du) in [("--du-min", du_min), ("--du-max", du_max)] {
+                if outside(du) {
+                    return Err(anyhow!("{flag} {du}: outside the assembling range: {hint}"));
+                }
+            }
+            let isa_pairs: Vec<(f64, f64)> =
+                if isa.is_empty() { AnalyzeOptions::default().isa_pairs } else { isa.iter().map(|s| parse_isa_pair(s)).collect::<anyhow::Result<_>>()? };
+            if let Some((f, du)) = isa_pairs.iter().find(|(_, du)| outside(*du)) {
+                return Err(anyhow!("--isa {f}:{du}: Δu outside the assembling range: {hint}"));
+            }
             let opts = AnalyzeOptions { du_min_um: du_min, du_max_um: du_max, steps, isa_pairs };
             let report = analysis::analyze(&linkage, &opts)?;
             let text = match format {
@@ -441,14 +453,46 @@ fn verify(design: Option<&Path>, k: Option<f64>, format: ReportFormat) -> anyhow
     Ok(if report.passed { Ok(()) } else { Err(CheckFailed) })
 }
 
+/// The error and its causes on one line, skipping a cause its parent already quotes.
+fn one_line(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string().replace('\n', " ");
+        if !out.contains(&text) {
+            if !out.is_empty() {
+                out.push_str(": ");
+            }
+            out.push_str(&text);
+        }
+    }
+    out
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e)
+            if matches!(
+                e.kind(),
+                clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion | clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            ) =>
+        {
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            // Usage errors on one line too, with the way to more help.
+            let first = e.to_string().lines().next().unwrap_or("invalid arguments").trim_start_matches("error: ").to_string();
+            let values = e.to_string().lines().find(|l| l.trim_start().starts_with("[possible values")).map(|l| format!(" {}", l.trim())).unwrap_or_default();
+            eprintln!("error: {first}{values}; hint: see `microlancet --help`");
+            return ExitCode::from(2);
+        }
+    };
     match run(cli) {
         Ok(Ok(())) => ExitCode::SUCCESS,
         Ok(Err(CheckFailed)) => ExitCode::from(1),
         Err(e) => {
-            let msg = format!("{e:#}").replace('\n', " ");
-            eprintln!("error: {msg}");
+            eprintln!("error: {}", one_line(&e));
             ExitCode::from(2)
         }
     }

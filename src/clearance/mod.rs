@@ -500,11 +500,14 @@ pub fn side_by_side(analytic: &ClearanceReport, dynamic: Option<&ClearanceReport
     let mut s = String::new();
     let col = |r: Option<&ClearanceReport>, f: &dyn Fn(&ClearanceReport) -> String| r.map_or("—".to_string(), f);
     let _ = writeln!(s, "{:<22} {:>28} {:>28}", "", "analytic", "dynamic");
-    let lines: [(&str, &Column); 6] = [
+    let lines: [(&str, &Column); 9] = [
         ("minimum margin (µm)", &|r| format!("{:.3}", r.min_margin_um)),
         ("where", &|r| r.location.clone()),
         ("Δu (µm)", &|r| format!("{:.3}", r.du_um)),
         ("time (s)", &|r| format!("{:.4}", r.time_s)),
+        ("stroke", &|r| r.stroke.to_string()),
+        ("device point (µm)", &|r| format!("({:.2}, {:.2})", r.device_point_um[0], r.device_point_um[1])),
+        ("wall point (µm)", &|r| format!("({:.2}, {:.2})", r.wall_point_um[0], r.wall_point_um[1])),
         ("tip vs wall (deg)", &|r| r.tip_wall_angle_deg.map_or("n/a".into(), |a| format!("{a:.3}"))),
         ("passed", &|r| r.passed.to_string()),
     ];

@@ -12,7 +12,6 @@
 //! Geometry for the simulation: [`Scene::vessel_from_seed`] (a parry `Pose`), the wall
 //! polylines [`lumen::Wall::polyline`] via [`Scene::lumen`], and the plaque [`Scene::cells`].
 
-pub mod check;
 pub mod device;
 pub mod file;
 pub mod lumen;
@@ -29,7 +28,7 @@ use crate::error::InputError;
 use crate::kinematics::Linkage;
 use crate::units;
 
-use check::{from_toml_error, Checker, Table};
+use crate::input::{from_toml_error, Checker, Table};
 pub use device::{CutCriterion, Device, Outputs, Placement, SimSettings, StrokeProgram, Waveform, DEFAULT_FORCE_LIMIT_MN};
 use file::{ClearanceFile, CuttingFile, DeviceFile, LumenFile, OutputFile, PlaqueFile, SceneFile, SimFile, StrokeFile};
 pub use lumen::{Lumen, LumenShape, Wall, WallSide};

@@ -389,7 +389,7 @@ impl VerifyReport {
         let f = &self.force_driven;
         let _ = writeln!(
             out,
-            "force-driven F_m = {} mN: Δu sim {:.5} µm, analytic {:.5} µm (|Δ| {:.2e} µm, force error {:.4} %, tip {:.2e} µm)  {}",
+            "force-driven F_m = {:.4} mN: Δu sim {:.5} µm, analytic {:.5} µm (|Δ| {:.2e} µm, force error {:.4} %, tip {:.2e} µm)  {}",
             f.force_mn,
             f.du_sim_um,
             f.du_analytic_um,

@@ -1,13 +1,17 @@
-//! One-line input errors for scene files: locating a key (also inside `[[plaque]]` arrays),
-//! turning `toml` errors into [`InputError::Invalid`] with a key and a hint, and small value
-//! checks.
+//! One-line input errors for design and scene files: locating a key (also inside `[[plaque]]`
+//! arrays), turning `toml` errors into [`InputError::Invalid`] with a key and a hint, and small
+//! value checks.
 
 use std::path::Path;
 
-use crate::design::line_of_offset;
 use crate::error::{InputError, Location};
 
-/// Unit suffixes a scene key may carry, with what they mean (for hints).
+/// 1-based line of a byte offset.
+pub fn line_of_offset(text: &str, offset: usize) -> usize {
+    text[..offset.min(text.len())].matches('\n').count() + 1
+}
+
+/// Unit suffixes a key may carry, with what they mean (for hints).
 pub const UNIT_SUFFIXES: [(&str, &str); 9] =
     [("_um", "µm"), ("_deg", "degrees"), ("_mN", "mN"), ("_MPa", "MPa"), ("_Hz", "Hz"), ("_s", "seconds"), ("_per_s", "1/s"), ("_J_per_m2", "J/m²"), ("_Nm_per_rad", "N·m/rad")];
 
