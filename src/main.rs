@@ -382,38 +382,34 @@ fn clearance(
         None => None,
     };
     let passed = analytic.passed && dynamic_report.as_ref().is_none_or(|d| d.passed);
-    let mut text = match format {
-        ReportFormat::Json => {
-            let v = match &dynamic_report {
-                Some(d) => {
-                    serde_json::json!({ "min_margin_um": analytic.min_margin_um.min(d.min_margin_um), "where": if d.min_margin_um < analytic.min_margin_um { &d.location } else { &analytic.location }, "du_um": analytic.du_um, "passed": passed, "analytic": analytic, "dynamic": d })
-                }
-                None => serde_json::to_value(&analytic)?,
-            };
-            serde_json::to_string_pretty(&v)? + "\n"
+    // One JSON object (the binding report's fields at top level, the others beside them) or
+    // one table with the optional sections appended.
+    let mut json = match &dynamic_report {
+        Some(d) => {
+            let worst = if d.min_margin_um < analytic.min_margin_um { d } else { &analytic };
+            let mut v = serde_json::to_value(worst)?;
+            v["passed"] = passed.into();
+            v["analytic"] = serde_json::to_value(&analytic)?;
+            v["dynamic"] = serde_json::to_value(d)?;
+            v
         }
-        ReportFormat::Table => clearance::side_by_side(&analytic, dynamic_report.as_ref()),
+        None => serde_json::to_value(&analytic)?,
+    };
+    let mut table = clearance::side_by_side(&analytic, dynamic_report.as_ref());
+    if let Some(r) = &sweep_report {
+        json["sweep"] = serde_json::to_value(r)?;
+        table.push_str(&format!("\n{}", r.table()));
+    }
+    if let Some(t) = &tolerance {
+        json["monte_carlo"] = serde_json::to_value(t)?;
+        table.push_str(&format!("\n{}", t.table()));
+    }
+    let text = match format {
+        ReportFormat::Json => serde_json::to_string_pretty(&json)? + "\n",
+        ReportFormat::Table => table,
     };
     if let (Some(path), Some(r)) = (&sweep, &sweep_report) {
         write_atomically(path, &r.to_csv())?;
-        match format {
-            ReportFormat::Json => {
-                let mut v: serde_json::Value = serde_json::from_str(&text)?;
-                v["sweep"] = serde_json::to_value(r)?;
-                text = serde_json::to_string_pretty(&v)? + "\n";
-            }
-            ReportFormat::Table => text.push_str(&format!("\n{}", r.table())),
-        }
-    }
-    if let Some(t) = &tolerance {
-        match format {
-            ReportFormat::Json => {
-                let mut v: serde_json::Value = serde_json::from_str(&text)?;
-                v["monte_carlo"] = serde_json::to_value(t)?;
-                text = serde_json::to_string_pretty(&v)? + "\n";
-            }
-            ReportFormat::Table => text.push_str(&format!("\n{}", t.table())),
-        }
     }
     emit(&text)?;
     if !passed {

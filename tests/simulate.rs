@@ -155,3 +155,21 @@ fn every_bundled_scene_steps_headless() {
     }
     assert!(n >= 4, "expected the four bundled scenes, found {n}");
 }
+
+#[test]
+fn clearance_json_reports_the_binding_run_consistently() {
+    let dir = std::env::temp_dir().join(format!("microlancet-clrjson-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("short.toml");
+    std::fs::write(&path, short_default(1, 400)).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_microlancet")).args(["clearance", "--dynamic", "--format", "json"]).arg(&path).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let (a, d) = (&v["analytic"], &v["dynamic"]);
+    let binding = if d["min_margin_um"].as_f64().unwrap() < a["min_margin_um"].as_f64().unwrap() { d } else { a };
+    // `where`, `du_um` and the margin at top level all come from the same run.
+    for key in ["min_margin_um", "where", "du_um", "method"] {
+        assert_eq!(v[key], binding[key], "{key}");
+    }
+    assert_eq!(v["passed"].as_bool(), Some(a["passed"].as_bool().unwrap() && d["passed"].as_bool().unwrap()));
+}
