@@ -514,8 +514,10 @@ pub fn simulate(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec
         let tip_force_un = edge.iter().fold(Vector::ZERO, |acc, c| acc + c.force_un);
         let tip_total_mn = units::un_to_mn(tip_force_un.length());
         last_tip_force_mn = tip_total_mn;
-        let tip_resisting_mn = match linkage.tip_velocity(state.du_um, state.du_rate_um_per_s) {
-            Ok(v) if v.norm() > 0.0 => units::un_to_mn((-(tip_force_un.x * v.x + tip_force_un.y * v.y) / v.norm()).max(0.0)),
+        // Tip velocity of the closed form at the measured Δu and rate, seed frame (None at a dead centre).
+        let tip_velocity_seed = linkage.tip_velocity(state.du_um, state.du_rate_um_per_s).ok();
+        let tip_resisting_mn = match tip_velocity_seed {
+            Some(v) if v.norm() > 0.0 => units::un_to_mn((-(tip_force_un.x * v.x + tip_force_un.y * v.y) / v.norm()).max(0.0)),
             _ => 0.0,
         };
         let link_force_un = all.iter().filter(|c| !c.cutting).fold(Vector::ZERO, |acc, c| acc + c.force_un);
@@ -571,7 +573,7 @@ pub fn simulate(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec
         };
         let joints = state.points.map(to_v);
         let vfs = vessel_pose.inverse();
-        let tip_v = linkage.tip_velocity(state.du_um, state.du_rate_um_per_s).ok().map(|v| {
+        let tip_v = tip_velocity_seed.map(|v| {
             let q = vfs.transform_vector(Vector::new(v.x, v.y));
             Vector2::new(q.x, q.y)
         });
