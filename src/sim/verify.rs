@@ -363,8 +363,11 @@ impl VerifyReport {
             self.step.substeps,
             self.step.pgs_iterations
         );
-        let _ =
-            writeln!(out, "{:>9} {:>10} {:>10} {:>11} {:>11} {:>11} {:>10} {:>10}", "t [ms]", "Δu [µm]", "tip [µm]", "F_sim [mN]", "F_vw [mN]", "F err [%]", "θ err", "loop [µm]");
+        let _ = writeln!(
+            out,
+            "{:>9} {:>10} {:>10} {:>11} {:>11} {:>11} {:>10} {:>10}",
+            "t [ms]", "Δu [µm]", "tip [µm]", "F_sim [mN]", "F_vw [mN]", "F err [%]", "θ err [rad]", "loop [µm]"
+        );
         for s in &self.samples {
             let _ = writeln!(
                 out,
