@@ -1,5 +1,6 @@
-//! Cutting simulation speed: one stroke of the default scene (recording off and on) and one
-//! stroke of a scene with about 10,000 plaque cells.
+//! Cutting simulation speed: one stroke of the default scene at the plaque resolutions of the
+//! convergence study (mesh 2, 1 and 0.5 µm), recording off, and at the default resolution with
+//! a recording to file.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -9,17 +10,15 @@ use microlancet::cutting::{self, NoObserver};
 use microlancet::record::{RecordTarget, Recorder, RecordingObserver};
 use microlancet::scene::{Scene, DEFAULT_SCENE_TOML};
 
-fn one_stroke(text: &str, cell_size: Option<f64>) -> Scene {
+/// The default scene cut to one stroke, with no outputs, at plaque resolution `mesh_um`.
+fn one_stroke(mesh_um: f64) -> Scene {
     let mut out = String::new();
-    for line in text.lines() {
+    for line in DEFAULT_SCENE_TOML.lines() {
         let l = line.trim_start();
         if l.starts_with("strokes =") {
             out.push_str("strokes = 1\n");
-        } else if let (true, Some(size)) = (l.starts_with("cell_size_um ="), cell_size) {
-            out.push_str(&format!("cell_size_um = {size}\n"));
-        } else if let (true, Some(size)) = (l.starts_with("offset_x_um ="), cell_size) {
-            // Keep the tip 0.06 µm from the first cell face, which lies half a cell inside the surface.
-            out.push_str(&format!("offset_x_um = {}\n", 460.3 + 0.5 * (4.0 - size)));
+        } else if l.starts_with("mesh_um =") {
+            out.push_str(&format!("mesh_um = {mesh_um}\n"));
         } else if !(l.starts_with("recording =") || l.starts_with("summary =") || l.starts_with("csv =")) {
             out.push_str(line);
             out.push('\n');
@@ -31,32 +30,27 @@ fn one_stroke(text: &str, cell_size: Option<f64>) -> Scene {
 fn cutting_bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("cutting");
     g.sample_size(10);
-    let default = one_stroke(DEFAULT_SCENE_TOML, None);
-    g.bench_function(format!("default scene, one stroke, {} cells, no recording", default.cells.len()), |b| {
-        b.iter(|| {
-            let mut s = Vec::new();
-            black_box(cutting::simulate(&default, &mut NoObserver, &mut s).expect("runs"))
-        })
-    });
+    for mesh in [2.0, 1.0, 0.5] {
+        let scene = one_stroke(mesh);
+        g.bench_function(format!("default scene, one stroke, plaque mesh {mesh} µm, no recording"), |b| {
+            b.iter(|| {
+                let mut s = Vec::new();
+                black_box(cutting::simulate(&scene, &mut NoObserver, &mut s).expect("runs"))
+            })
+        });
+    }
+    let scene = one_stroke(1.0);
     let dir = std::env::temp_dir().join("microlancet-bench");
-    g.bench_function(format!("default scene, one stroke, {} cells, recording to file", default.cells.len()), |b| {
+    g.bench_function("default scene, one stroke, plaque mesh 1 µm, recording to file", |b| {
         b.iter(|| {
             let mut rec = Recorder::open(&RecordTarget::File(dir.join("bench.rrd")), "bench").expect("recorder");
             let mut s = Vec::new();
             let out = {
                 let mut obs = RecordingObserver::new(&mut rec, None);
-                cutting::simulate(&default, &mut obs, &mut s).expect("runs")
+                cutting::simulate(&scene, &mut obs, &mut s).expect("runs")
             };
             rec.finish().expect("finish");
             black_box(out)
-        })
-    });
-    // A finer grid: about 10,000 cells in the same deposit.
-    let fine = one_stroke(DEFAULT_SCENE_TOML, Some(3.0));
-    g.bench_function(format!("default scene, one stroke, {} cells", fine.cells.len()), |b| {
-        b.iter(|| {
-            let mut s = Vec::new();
-            black_box(cutting::simulate(&fine, &mut NoObserver, &mut s).expect("runs"))
         })
     });
     g.finish();

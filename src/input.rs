@@ -136,8 +136,20 @@ fn backticked(message: &str) -> Vec<String> {
     message.split('`').skip(1).step_by(2).map(str::to_string).collect()
 }
 
+/// Keys of earlier scene files and what replaced them.
+pub const RENAMED_KEYS: [(&str, &str); 5] = [
+    ("cell_size_um", "the plaque is a deformable mesh now: give its element size near the tip as `[cutting] mesh_um`"),
+    ("criterion", "cutting is decided by a cut law now: `[cutting] cut_law = \"fracture-energy\"` (or \"none\")"),
+    ("strength_MPa", "materials give their failure stress in kPa: `strength_kPa`"),
+    ("toughness_J_per_m2", "the cut costs the material's fracture energy: `fracture_energy_J_per_m2`"),
+    ("feed_per_stroke_um", "the catheter is force-controlled now: `[feed] preload_mN`, `apposition_stiffness_N_per_m` and `advance_per_stroke_um`"),
+];
+
 /// A hint for an unknown key `unknown` given the keys serde expected.
 pub fn unknown_key_hint(unknown: &str, expected: &[String]) -> String {
+    if let Some((_, why)) = RENAMED_KEYS.iter().find(|(old, _)| *old == unknown) {
+        return format!("`{unknown}` is no longer read: {why}");
+    }
     // Candidate stems: the key itself, and the key without its last `_word` (a wrong unit).
     let mut stems = vec![unknown];
     if let Some((stem, _)) = unknown.rsplit_once('_') {

@@ -79,6 +79,10 @@ enum Command {
         /// Write the per-step time series as CSV to this file.
         #[arg(long, value_name = "FILE.csv")]
         csv: Option<PathBuf>,
+        /// Element size of the plaque mesh where the device reaches, µm (overrides the scene's
+        /// `cutting.mesh_um`: one command per resolution for a convergence study).
+        #[arg(long, value_name = "UM")]
+        mesh_um: Option<f64>,
         #[command(flatten)]
         rec: RecordArgs,
     },
@@ -237,7 +241,7 @@ fn run(cli: Cli) -> anyhow::Result<Result<(), CheckFailed>> {
             emit(&text)?;
             Ok(Ok(()))
         }
-        Command::Simulate { scene, format, csv, rec } => simulate(scene.as_deref(), format, csv, rec),
+        Command::Simulate { scene, format, csv, mesh_um, rec } => simulate(scene.as_deref(), format, csv, mesh_um, rec),
         Command::Clearance { scene, min_margin, dynamic, sweep, monte_carlo, seed, length_tol, width_tol, format } => {
             let mc = monte_carlo.map(|samples| clearance::ToleranceSpec {
                 samples,
@@ -314,8 +318,11 @@ fn progress_bar() -> Option<Box<dyn FnMut(f64)>> {
     }))
 }
 
-fn simulate(scene_path: Option<&Path>, format: ReportFormat, csv: Option<PathBuf>, rec_args: RecordArgs) -> anyhow::Result<Result<(), CheckFailed>> {
-    let scene = load_scene(scene_path)?;
+fn simulate(scene_path: Option<&Path>, format: ReportFormat, csv: Option<PathBuf>, mesh_um: Option<f64>, rec_args: RecordArgs) -> anyhow::Result<Result<(), CheckFailed>> {
+    let mut scene = load_scene(scene_path)?;
+    if let Some(h) = mesh_um {
+        scene.cutting = scene.cutting.with_mesh_um(h).map_err(|why| anyhow!("--mesh-um {h}: {why}"))?;
+    }
     let target = rec_args.target(Some(scene.outputs.recording.clone().map_or_else(|| RecordTarget::default_file(&scene.name), RecordTarget::File)));
     // 100 frames of geometry per 2000-step stroke; every step of the time series is kept.
     let mut rec = Recorder::open(&target, &scene.name)?.with_every_n_steps(20);
@@ -347,7 +354,27 @@ fn simulate(scene_path: Option<&Path>, format: ReportFormat, csv: Option<PathBuf
         ReportFormat::Json => json,
         ReportFormat::Table => summary.table(),
     })?;
-    Ok(Ok(()))
+    if summary.checks.passed() {
+        Ok(Ok(()))
+    } else {
+        eprintln!("check failed: {}", failed_checks(&summary.checks));
+        Ok(Err(CheckFailed))
+    }
+}
+
+/// The failed checks of a simulation, for the one-line message.
+fn failed_checks(c: &cutting::summary::Checks) -> String {
+    let mut out = Vec::new();
+    if !c.clearance_passed {
+        out.push("the device came closer to the healthy wall than the required clearance");
+    }
+    if !c.wall_pressure_passed {
+        out.push("the pressure on the healthy wall exceeded its strength");
+    }
+    if !c.wall_not_cut {
+        out.push("a cut reached the healthy wall layer");
+    }
+    out.join("; ")
 }
 
 fn clearance(

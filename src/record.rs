@@ -16,7 +16,9 @@
 //! | path | archetype | when |
 //! |---|---|---|
 //! | `world/lumen/walls` | `LineStrips2D` | static |
-//! | `world/plaque/cells/<deposit>/t<NNNN>` | `Boxes2D`, one entity per tile of [`CELLS_PER_TILE`] cells | at load; re-logged (or cleared) at the time cells of the tile are cut |
+//! | `world/tissue/d<deposit>` | `LineStrips2D`, the edges of the deformed mesh of each deposit's window, coloured by material | every other frame |
+//! | `world/debris` | `Points2D` labelled with each piece's equivalent diameter, where it broke free | when a piece breaks free |
+//! | `log/debris` | `TextLog` | when a piece breaks free |
 //! | `world/mechanism/links` | `LineStrips2D`, one labelled strip per link | frames |
 //! | `world/mechanism/joints` | `Points2D` labelled M0, M, F, B, A, A0, N | frames |
 //! | `world/mechanism/actuator` | `Arrows2D`, the cable force on B | frames |
@@ -59,7 +61,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use rerun::blueprint::{Blueprint, Horizontal, Spatial2DView, TimePanel, TimeSeriesView, Vertical};
-use rerun::{Arrows2D, Boxes2D, Clear, Color, LineStrips2D, Points2D, Radius, RecordingStream, RecordingStreamBuilder, Scalars, TextDocument, TimeColumn};
+use rerun::{Arrows2D, Clear, Color, LineStrips2D, Points2D, Radius, RecordingStream, RecordingStreamBuilder, Scalars, TextDocument, TimeColumn};
 
 use crate::error::StaticsError;
 
@@ -100,8 +102,12 @@ pub mod paths {
 
     /// Lumen walls.
     pub const WALLS: &str = "world/lumen/walls";
-    /// Parent of the plaque tiles, `world/plaque/cells/<deposit>/t<NNNN>`.
-    pub const PLAQUE_CELLS: &str = "world/plaque/cells";
+    /// Parent of the deformed tissue windows, `world/tissue/d<deposit>` (mesh edges).
+    pub const TISSUE: &str = "world/tissue";
+    /// Debris pieces, drawn where they broke free.
+    pub const DEBRIS: &str = "world/debris";
+    /// A text log of the debris.
+    pub const DEBRIS_LOG: &str = "log/debris";
     /// Links of the mechanism.
     pub const LINKS: &str = "world/mechanism/links";
     /// Joints of the mechanism.
@@ -127,9 +133,6 @@ pub mod paths {
     pub const STROKE: &str = "stroke";
 }
 
-/// Cells per plaque tile entity: a removal re-sends at most this many boxes.
-pub const CELLS_PER_TILE: usize = 256;
-
 /// Points per tip-path segment entity: a frame re-sends at most this many points.
 pub const TIP_SEGMENT_POINTS: usize = 256;
 
@@ -147,7 +150,6 @@ const LIVE_FLUSH_TIMEOUT: Duration = Duration::from_secs(10);
 const APP_ID: &str = "microlancet";
 
 const WALL_COLOR: [u8; 3] = [170, 170, 170];
-const PLAQUE_COLOR: [u8; 3] = [225, 185, 70];
 const LINK_COLOR: [u8; 3] = [40, 110, 220];
 const JOINT_COLOR: [u8; 3] = [20, 20, 20];
 const TIP_COLOR: [u8; 3] = [220, 40, 40];
@@ -275,46 +277,9 @@ pub enum RecordError {
         /// Decoder message.
         message: String,
     },
-    /// Cells were removed from a deposit that was never logged.
-    #[error("plaque deposit `{deposit}` was not logged with log_plaque_cells")]
-    UnknownDeposit {
-        /// Deposit name.
-        deposit: String,
-    },
-    /// A cell index beyond the deposit's cells.
-    #[error("plaque deposit `{deposit}`: cell index {index} out of range (it has {cells} cells)")]
-    CellIndex {
-        /// Deposit name.
-        deposit: String,
-        /// Index given.
-        index: usize,
-        /// Number of cells of the deposit.
-        cells: usize,
-    },
     /// The analytic model failed while computing a figure.
     #[error(transparent)]
     Statics(#[from] StaticsError),
-}
-
-/// One plaque cell as an axis-aligned box, µm in the vessel frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlaqueCell {
-    /// Centre, µm.
-    pub center_um: [f64; 2],
-    /// Half extents, µm.
-    pub half_size_um: [f64; 2],
-}
-
-impl PlaqueCell {
-    /// Area, µm².
-    ///
-    /// ```
-    /// use microlancet::record::PlaqueCell;
-    /// assert_eq!(PlaqueCell { center_um: [0.0, 0.0], half_size_um: [1.0, 2.0] }.area_um2(), 8.0);
-    /// ```
-    pub fn area_um2(&self) -> f64 {
-        4.0 * self.half_size_um[0] * self.half_size_um[1]
-    }
 }
 
 /// One time index column of a batch: a name and one time per row.
@@ -356,14 +321,6 @@ struct SeriesBuffer {
     values: Vec<f64>,
 }
 
-/// One plaque deposit: its cells, which are gone, and its tiles.
-#[derive(Debug)]
-struct Deposit {
-    cells: Vec<PlaqueCell>,
-    removed: Vec<bool>,
-    removed_area_um2: f64,
-}
-
 /// The growing tip path: the current segment and its index.
 #[derive(Debug, Default)]
 struct TipPath {
@@ -386,7 +343,6 @@ pub struct Recorder {
     sim_time_s: f64,
     stroke: i64,
     series: BTreeMap<String, SeriesBuffer>,
-    deposits: BTreeMap<String, Deposit>,
     tip: TipPath,
     force_scale_um_per_mn: Option<f64>,
 }
@@ -397,7 +353,7 @@ impl std::fmt::Debug for Recorder {
     }
 }
 
-fn f32p(p: [f64; 2]) -> [f32; 2] {
+pub(crate) fn f32p(p: [f64; 2]) -> [f32; 2] {
     [p[0] as f32, p[1] as f32]
 }
 
@@ -413,15 +369,9 @@ fn tmp_path(path: &Path) -> PathBuf {
 }
 
 fn simulation_blueprint() -> Blueprint {
-    let plots = [
-        ("Δu [µm]", "/plots/du_um"),
-        ("Actuator force [mN]", "/plots/force_mN"),
-        ("Tip force [mN]", "/plots/tip_force_mN"),
-        ("ρ", "/plots/rho"),
-        ("Energy [nJ]", "/plots/energy_nJ"),
-        ("Wall clearance [µm]", "/plots/clearance_um"),
-        ("Removed area [µm²]", "/plots/removed_area_um2"),
-    ];
+    let roots = crate::cutting::sample::plot_roots();
+    let plots: Vec<(&str, String)> = roots.iter().map(|(root, title)| (title.as_str(), format!("/{root}"))).collect();
+    let plots: Vec<(&str, &str)> = plots.iter().map(|(t, o)| (*t, o.as_str())).collect();
     layout("Vessel (µm)", &plots, paths::SIM_TIME)
 }
 
@@ -484,7 +434,6 @@ impl Recorder {
             sim_time_s: 0.0,
             stroke: 0,
             series: BTreeMap::new(),
-            deposits: BTreeMap::new(),
             tip: TipPath::default(),
             force_scale_um_per_mn: None,
         }
@@ -541,6 +490,17 @@ impl Recorder {
         matches!(self.target, RecordTarget::Spawn | RecordTarget::Connect(_))
     }
 
+    /// Logs `arch` at `entity` at the current time, frame or not (nothing when disabled).
+    ///
+    /// # Errors
+    /// The stream rejects the data.
+    pub fn log_now(&self, entity: &str, arch: &impl rerun::AsComponents) -> Result<(), RecordError> {
+        if !self.is_enabled() {
+            return Ok(());
+        }
+        self.log(entity, arch)
+    }
+
     fn log(&self, entity: &str, arch: &impl rerun::AsComponents) -> Result<(), RecordError> {
         self.stream.log(entity, arch).map_err(|source| RecordError::Log { entity: entity.to_string(), source })
     }
@@ -559,81 +519,6 @@ impl Recorder {
         }
         let strips: Vec<Vec<[f32; 2]>> = walls_um.iter().map(|w| f32v(w)).collect();
         self.log_static(paths::WALLS, &LineStrips2D::new(strips).with_colors([WALL_COLOR]).with_radii([Radius::new_ui_points(1.5)]))
-    }
-
-    /// Logs the cells of plaque deposit `deposit` at the current time, as boxes in tiles of
-    /// [`CELLS_PER_TILE`] cells (`world/plaque/cells/<deposit>/t<NNNN>`). Cells are later named
-    /// by their index in `cells`. Logging a deposit again replaces it.
-    ///
-    /// # Errors
-    /// The stream rejects the data.
-    pub fn log_plaque_cells(&mut self, deposit: &str, cells: &[PlaqueCell]) -> Result<(), RecordError> {
-        if !self.is_enabled() {
-            return Ok(());
-        }
-        self.deposits.insert(deposit.to_string(), Deposit { cells: cells.to_vec(), removed: vec![false; cells.len()], removed_area_um2: 0.0 });
-        for tile in 0..cells.len().div_ceil(CELLS_PER_TILE) {
-            self.log_tile(deposit, tile)?;
-        }
-        Ok(())
-    }
-
-    fn log_tile(&self, deposit: &str, tile: usize) -> Result<(), RecordError> {
-        let Some(dep) = self.deposits.get(deposit) else {
-            return Err(RecordError::UnknownDeposit { deposit: deposit.to_string() });
-        };
-        let entity = format!("{}/{deposit}/t{tile:04}", paths::PLAQUE_CELLS);
-        let lo = tile * CELLS_PER_TILE;
-        let hi = (lo + CELLS_PER_TILE).min(dep.cells.len());
-        let live: Vec<&PlaqueCell> = (lo..hi).filter(|&i| !dep.removed[i]).map(|i| &dep.cells[i]).collect();
-        if live.is_empty() {
-            return self.log(&entity, &Clear::flat());
-        }
-        let centers: Vec<[f32; 2]> = live.iter().map(|c| f32p(c.center_um)).collect();
-        let halves: Vec<[f32; 2]> = live.iter().map(|c| f32p(c.half_size_um)).collect();
-        self.log(&entity, &Boxes2D::from_centers_and_half_sizes(centers, halves).with_colors([PLAQUE_COLOR]).with_radii([Radius::new_ui_points(0.5)]))
-    }
-
-    /// Removes cells (indices into the deposit's `cells`) at the current time: each tile that
-    /// lost a cell is re-logged with its remaining cells, or cleared when empty, so the cells
-    /// disappear at the time they are cut. Indices already removed are ignored. Always logged,
-    /// frame or not. Returns the area removed by this call, µm² (see
-    /// [`Recorder::removed_area_um2`] for the total).
-    ///
-    /// # Errors
-    /// An unknown deposit, an index out of range, or the stream rejects the data.
-    pub fn remove_cells(&mut self, deposit: &str, indices: &[usize]) -> Result<f64, RecordError> {
-        if !self.is_enabled() || indices.is_empty() {
-            return Ok(0.0);
-        }
-        let Some(dep) = self.deposits.get_mut(deposit) else {
-            return Err(RecordError::UnknownDeposit { deposit: deposit.to_string() });
-        };
-        let mut tiles = Vec::new();
-        let mut area = 0.0;
-        for &i in indices {
-            let cells = dep.cells.len();
-            let Some(gone) = dep.removed.get_mut(i) else {
-                return Err(RecordError::CellIndex { deposit: deposit.to_string(), index: i, cells });
-            };
-            if !*gone {
-                *gone = true;
-                area += dep.cells[i].area_um2();
-                tiles.push(i / CELLS_PER_TILE);
-            }
-        }
-        dep.removed_area_um2 += area;
-        tiles.sort_unstable();
-        tiles.dedup();
-        for tile in tiles {
-            self.log_tile(deposit, tile)?;
-        }
-        Ok(area)
-    }
-
-    /// Total area of the cells removed so far over all deposits, µm².
-    pub fn removed_area_um2(&self) -> f64 {
-        self.deposits.values().map(|d| d.removed_area_um2).sum()
     }
 
     /// Logs the mechanism on frames: `links` as labelled line strips (e.g. `("3 (M-F-N)",

@@ -45,6 +45,31 @@ pub const fn mn_per_um2_to_mpa(s: f64) -> f64 {
     s * 1e3
 }
 
+/// MPa → kPa.
+pub const fn mpa_to_kpa(s_mpa: f64) -> f64 {
+    s_mpa * 1e3
+}
+
+/// mg → ng.
+pub const fn mg_to_ng(m_mg: f64) -> f64 {
+    m_mg * 1e6
+}
+
+/// N/m → µN/µm (the same number: 1 N/m = 1e6 µN / 1e6 µm).
+pub const fn n_per_m_to_un_per_um(k_n_per_m: f64) -> f64 {
+    k_n_per_m
+}
+
+/// µN·µm (Rapier work, = pJ) → nJ.
+pub const fn un_um_to_nj(w: f64) -> f64 {
+    w * 1e-3
+}
+
+/// mm³ per minute from µm³ per second (1 mm³ = 1e9 µm³).
+pub const fn um3_per_s_to_mm3_per_min(rate: f64) -> f64 {
+    rate * 60.0 * 1e-9
+}
+
 /// J/m² → mN/µm (toughness times a width gives a force: 1 J/m² = 1 N/m = 1e-3 mN/µm).
 pub const fn j_per_m2_to_mn_per_um(g_j_per_m2: f64) -> f64 {
     g_j_per_m2 * 1e-3

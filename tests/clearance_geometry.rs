@@ -136,7 +136,7 @@ fn printed_strokes_count_from_zero() {
     for (stroke, shift) in [(0, 0.0), (1, 10.0), (2, 30.0)] {
         let joints = JointPoints::from(&scene.device.linkage.pose(0.0).expect("pose"));
         let moved = Pose::translation(shift, 0.0) * transform;
-        tracker.observe(&scene, f64::from(stroke), 0.0, stroke, &joints, &moved, None);
+        tracker.observe(&scene, f64::from(stroke), 0.0, stroke, shift, &joints, &moved, None);
     }
     let r = tracker.finish(1e6).expect("report");
     assert_eq!(r.stroke, 2);
@@ -156,7 +156,7 @@ fn dynamic_hook_reproduces_the_analytic_sweep_on_the_same_poses() {
             let du = -scene.stroke.amplitude_um * k as f64 / (n - 1) as f64;
             let joints = JointPoints::from(&scene.device.linkage.pose(du).expect("pose"));
             let v = scene.device.linkage.tip_velocity(du, -1.0).ok();
-            tracker.observe(&scene, scene.stroke.first_time_at(du, stroke), du, stroke, &joints, &pose, v);
+            tracker.observe(&scene, scene.stroke.first_time_at(du, stroke), du, stroke, scene.feed.shaft_advance_um(stroke), &joints, &pose, v);
         }
     }
     let dynamic = tracker.finish(scene.clearance.min_margin_um).expect("report");

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use microlancet::analysis::{analyze, AnalyzeOptions};
 use microlancet::kinematics::Linkage;
-use microlancet::record::{self, entity_row_counts, mechanism_geometry, paths, AnalysisFigures, PlaqueCell, RecordTarget, Recorder, CELLS_PER_TILE, TIP_SEGMENT_POINTS};
+use microlancet::record::{self, entity_row_counts, mechanism_geometry, paths, AnalysisFigures, RecordTarget, Recorder, TIP_SEGMENT_POINTS};
 
 fn temp_file(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("microlancet-record-{}", std::process::id())).join(name);
@@ -71,22 +71,15 @@ fn analysis_recording_round_trips() {
 }
 
 #[test]
-fn simulation_recording_removes_cells_and_decimates_geometry() {
+fn simulation_recording_decimates_geometry() {
     let linkage = Linkage::paper();
     let path = temp_file("sim");
     let mut rec = Recorder::open(&RecordTarget::File(path.clone()), "roundtrip").expect("open").with_every_n_steps(5);
     rec.log_walls(&[vec![[-500.0, -100.0], [500.0, -100.0]], vec![[-500.0, 600.0], [500.0, 600.0]]]).expect("walls");
-    // 600 cells of 2 µm × 2 µm: tiles of 256, 256 and 88 cells.
-    let cells: Vec<PlaqueCell> = (0..600).map(|i| PlaqueCell { center_um: [f64::from(i % 30) * 2.0, 500.0 + f64::from(i / 30) * 2.0], half_size_um: [1.0, 1.0] }).collect();
-    assert_eq!(cells.len().div_ceil(CELLS_PER_TILE), 3);
     let steps = 50u32;
-    let mut removed = 0.0;
     for step in 0..steps {
         let frame = rec.set_time(f64::from(step) * 1e-4, step / 25);
         assert_eq!(frame, step % 5 == 0);
-        if step == 0 {
-            rec.log_plaque_cells("deposit0", &cells).expect("cells");
-        }
         let du = -0.2 * f64::from(step);
         let pose = linkage.pose(du).expect("pose");
         let (joints, links) = mechanism_geometry(&microlancet::kinematics::JointPoints::from(&pose));
@@ -95,21 +88,10 @@ fn simulation_recording_removes_cells_and_decimates_geometry() {
         rec.push_tip([pose.n.x, pose.n.y]).expect("tip");
         rec.log_contacts(&[[pose.n.x, pose.n.y]], &[[-0.1, 0.05]], 20.0).expect("contacts");
         rec.log_clearance_segment([pose.n.x, pose.n.y], [pose.n.x, -100.0], 10.0).expect("clearance");
-        if step == 20 {
-            removed += rec.remove_cells("deposit0", &(0..10).collect::<Vec<_>>()).expect("cut");
-        }
-        if step == 31 {
-            // Not a frame: removals are logged anyway. The whole last tile goes, plus one repeat.
-            removed += rec.remove_cells("deposit0", &(512..600).chain([3]).collect::<Vec<_>>()).expect("cut");
-        }
         rec.log_scalar(paths::DU_UM, du);
         rec.log_scalar(paths::FORCE_ACTUATOR_MN, 0.3);
-        rec.log_scalar(paths::REMOVED_AREA_UM2, rec.removed_area_um2());
+        rec.log_scalar(paths::REMOVED_AREA_UM2, 0.5 * f64::from(step));
     }
-    assert_eq!(removed, 98.0 * 4.0);
-    assert_eq!(rec.removed_area_um2(), removed);
-    assert!(rec.remove_cells("nope", &[0]).is_err());
-    assert!(rec.remove_cells("deposit0", &[600]).is_err());
     assert!(!path.exists());
     rec.finish().expect("finish");
     assert!(path.exists() && !tmp_of(&path).exists());
@@ -117,10 +99,6 @@ fn simulation_recording_removes_cells_and_decimates_geometry() {
     let c = entity_row_counts(&path).expect("decode");
     let frames = 10;
     assert_eq!(rows(&c, paths::WALLS), 1);
-    // Tile 0 logged then re-logged at the cut; tile 1 untouched; tile 2 logged then cleared.
-    assert_eq!(rows(&c, "world/plaque/cells/deposit0/t0000"), 2, "{c:?}");
-    assert_eq!(rows(&c, "world/plaque/cells/deposit0/t0001"), 1);
-    assert_eq!(rows(&c, "world/plaque/cells/deposit0/t0002"), 2);
     assert_eq!(rows(&c, paths::LINKS), frames);
     assert_eq!(rows(&c, paths::JOINTS), frames);
     assert_eq!(rows(&c, paths::ACTUATOR), frames);
@@ -176,7 +154,6 @@ fn disabled_recorder_writes_nothing() {
     assert!(!rec.set_time(0.0, 0));
     rec.log_scalar(paths::DU_UM, 1.0);
     rec.push_tip([0.0, 0.0]).expect("no-op");
-    assert_eq!(rec.remove_cells("anything", &[1]).expect("no-op"), 0.0);
     assert_eq!(rec.finish().expect("finish"), None);
     assert_eq!(RecordTarget::default_file("a/b"), RecordTarget::File(PathBuf::from("recordings").join("a_b.rrd")));
 }

@@ -33,21 +33,20 @@ fn every_scene_file_loads() {
 fn default_scene_places_the_tip_at_the_plaque_surface() {
     let scene = Scene::default_scene();
     assert_eq!(scene.name, "default");
-    assert!(!scene.cells.is_empty());
     let pose = scene.device.linkage.pose(0.0).expect("assembles at u0");
     let tip = scene.device.placement.point_to_vessel(pose.n);
-    // The plaque surface is at x = 950 − 200 = 750 µm; its first whole cells (centres in the
-    // deposit) reach half a cell beyond it, and the tip ball comes within 0.1 µm of their face.
-    let face = scene.cells.iter().filter(|c| (c.centre_um[1] - tip.y).abs() < scene.cell_size_um).map(|c| c.centre_um[0] - 0.5 * c.size_um).fold(f64::INFINITY, f64::min);
-    assert!((face - (750.0 - 0.5 * scene.cell_size_um)).abs() < 1e-9, "first cell face {face}");
-    let gap = face - (tip.x + scene.device.tip_radius_um);
+    // The plaque surface is at x = 950 − 200 = 750 µm on the right wall of the 1.9 mm lumen,
+    // and the tip ball (radius 2 µm) at x = 462.3 + 285.64 comes within 0.1 µm of it.
+    let layer = &scene.deposits[0].layers(&scene.lumen)[0];
+    assert_eq!(layer.side, WallSide::Right);
+    let s_tip = scene.lumen.project(tip).s_um;
+    let surface = scene.lumen.wall_point(s_tip, WallSide::Right, microlancet::scene::plaque::profile_thickness_um(&layer.profile_um, s_tip));
+    assert!((surface.x - 750.0).abs() < 1e-9, "surface at {}", surface.x);
+    let gap = surface.x - (tip.x + scene.device.tip_radius_um);
     assert!(gap > 0.0 && gap < 0.1, "gap {gap}");
-    // The nearest plaque cell to the tip lies within one cell of it.
-    let nearest = scene.cells.iter().map(|c| ((c.centre_um[0] - tip.x).powi(2) + (c.centre_um[1] - tip.y).powi(2)).sqrt()).fold(f64::INFINITY, f64::min);
-    assert!(nearest < 2.0 + scene.cell_size_um, "nearest cell {nearest}");
-    assert!(scene.cells.iter().all(|c| scene.lumen.contains(nalgebra::Point2::new(c.centre_um[0], c.centre_um[1]))));
     assert_eq!(scene.lumen.wall(WallSide::Right).points_um[0].x, 950.0);
-    assert_eq!(Scene::from_toml_str(DEFAULT_SCENE_TOML, Path::new("x.toml")).expect("loads").cells.len(), scene.cells.len());
+    assert_eq!(scene.deposits[0].material.display_name(), "lipid");
+    assert!(scene.feed.preload_mn > 0.0 && scene.cutting.mesh_um > 0.0);
 }
 
 /// Loads a mutated default scene and returns the error message.
@@ -78,7 +77,7 @@ fn unknown_key_without_unit_suggests_the_suffixed_name() {
     assert!(msg.contains("stroke.frequency") && msg.contains("`frequency_Hz`"), "{msg}");
     let msg = error_of(|t| t.replace("link_width_um", "link_width_mm"));
     assert!(msg.contains("device.link_width_mm") && msg.contains("`link_width_um`"), "{msg}");
-    let msg = error_of(|t| t.replace("material = \"fibrous\"", "material = \"fibrous\"\ncolour = 3"));
+    let msg = error_of(|t| t.replace("material = \"lipid\"", "material = \"lipid\"\ncolour = 3"));
     assert!(msg.contains("plaque[0].colour") && msg.contains("expected one of"), "{msg}");
 }
 
@@ -86,10 +85,52 @@ fn unknown_key_without_unit_suggests_the_suffixed_name() {
 fn non_positive_sizes_are_rejected_with_the_key() {
     let msg = error_of(|t| t.replace("tip_radius_um = 2.0", "tip_radius_um = -2.0"));
     assert!(msg.contains("device.tip_radius_um") && msg.contains("hint:"), "{msg}");
-    let msg = error_of(|t| t.replace("cell_size_um = 4.0", "cell_size_um = 0.0"));
-    assert!(msg.contains("cutting.cell_size_um"), "{msg}");
+    let msg = error_of(|t| t.replace("mesh_um = 1.0", "mesh_um = 0.0"));
+    assert!(msg.contains("cutting.mesh_um") && msg.contains("[0.1, 20]"), "{msg}");
     let msg = error_of(|t| t.replace("length_um = 3000.0", "length_um = nan"));
     assert!(msg.contains("lumen.length_um"), "{msg}");
+}
+
+#[test]
+fn keys_of_the_cell_model_name_what_replaced_them() {
+    let msg = error_of(|t| t.replace("mesh_um = 1.0", "cell_size_um = 4.0"));
+    assert!(msg.contains("cutting.cell_size_um") && msg.contains("mesh_um"), "{msg}");
+    let msg = error_of(|t| t.replace("strokes = 5", "strokes = 5\nfeed_per_stroke_um = 1.0"));
+    assert!(msg.contains("stroke.feed_per_stroke_um") && msg.contains("preload_mN"), "{msg}");
+}
+
+#[test]
+fn non_physical_materials_are_refused_with_the_range() {
+    fn add(line: &'static str) -> impl Fn(&str) -> String {
+        move |t: &str| t.replace("material = \"lipid\"", &format!("material = \"lipid\"\n{line}"))
+    }
+    for (line, key, range) in [
+        ("poisson_ratio = 0.5", "plaque[0].poisson_ratio", "[0, 0.5)"),
+        ("youngs_modulus_MPa = 0.0", "plaque[0].youngs_modulus_MPa", "[0.0001, 100000]"),
+        ("fracture_energy_J_per_m2 = -1.0", "plaque[0].fracture_energy_J_per_m2", "[0, 100000]"),
+        ("failure_strain = 5.0", "plaque[0].failure_strain", "(0, 5)"),
+        ("failure_strain = 0.0", "plaque[0].failure_strain", "(0, 5)"),
+    ] {
+        let msg = error_of(add(line));
+        let at = line_of(&add(line)(DEFAULT_SCENE_TOML), line.split(' ').next().unwrap_or(""));
+        assert!(msg.contains(key) && msg.contains(range) && msg.contains(&format!(":{at}:")), "{line}: {msg}");
+    }
+    let msg = error_of(|t| t.replace("material = \"lipid\"", "material = \"custom\""));
+    assert!(msg.contains("plaque[0].youngs_modulus_MPa") && msg.contains("custom"), "{msg}");
+    let msg = error_of(|t| t.replace("material = \"media\"", "material = \"media\"\npoisson_ratio = 0.7"));
+    assert!(msg.contains("wall.poisson_ratio"), "{msg}");
+}
+
+#[test]
+fn a_preload_the_wall_or_the_cable_cannot_hold_is_refused() {
+    // Through 200 µm of plaque the preload P spreads to 2P/(π t T) on the media (Flamant):
+    // 450 kPa strength × π × 30 µm × 200 µm / 2 = 4.24 mN is the most it bears.
+    let most = 450.0e-3 * std::f64::consts::PI * 30.0 * 200.0 / 2.0 * 1e-3;
+    let msg = error_of(|t| t.replace("preload_mN = 0.45", &format!("preload_mN = {}", 1.05 * most)));
+    assert!(msg.contains("feed.preload_mN") && msg.contains("healthy wall cannot bear"), "{msg}");
+    assert!(Scene::from_toml_str(&DEFAULT_SCENE_TOML.replace("preload_mN = 0.45", &format!("preload_mN = {}", 0.95 * most)), Path::new("x.toml")).is_ok());
+    let msg = error_of(|t| t.replace("preload_mN = 0.45", "preload_mN = 1000.0"));
+    assert!(msg.contains("feed.preload_mN") && msg.contains("cannot"), "{msg}");
 }
 
 #[test]
@@ -107,7 +148,7 @@ fn plaque_outside_the_lumen_is_rejected() {
 
 #[test]
 fn a_device_that_does_not_fit_is_rejected() {
-    let msg = error_of(|t| t.replace("offset_x_um = 460.3", "offset_x_um = 700.0"));
+    let msg = error_of(|t| t.replace("offset_x_um = 462.3", "offset_x_um = 700.0"));
     let line = line_of(DEFAULT_SCENE_TOML, "offset_x_um");
     assert!(msg.contains(&format!(":{line}:")) && msg.contains("device.offset_x_um") && msg.contains("does not fit"), "{msg}");
     let msg = error_of(|t| t.replace("diameter_um = 1900.0", "diameter_um = 1200.0"));
@@ -209,7 +250,9 @@ fn scene_file_round_trips_through_serde() {
     let again = toml::to_string(&file).expect("serialises");
     let a = Scene::from_toml_str(DEFAULT_SCENE_TOML, Path::new("a.toml")).expect("a");
     let b = Scene::from_toml_str(&again, Path::new("b.toml")).expect("b");
-    assert_eq!(a.cells, b.cells);
+    assert_eq!(a.deposits, b.deposits);
+    assert_eq!((a.cutting, a.feed, a.friction), (b.cutting, b.feed, b.friction));
+    assert_eq!(a.wall, b.wall);
     assert_eq!(a.stroke, b.stroke);
     assert_eq!(a.device.placement, b.device.placement);
 }

@@ -7,9 +7,8 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 
 use microlancet::clearance::rng::Xoshiro256;
-use microlancet::cutting::build_world;
+use microlancet::cutting::run_steps;
 use microlancet::scene::Scene;
-use microlancet::sim::step_lancet;
 
 const ITERATIONS_PER_SCENE: usize = 150;
 /// Accepted mutants built and stepped, over all scenes (a debug build takes a while per world).
@@ -144,9 +143,5 @@ fn mutated_scenes_never_panic_and_errors_are_one_line() {
 
 /// Builds the scene's world and steps it [`STEPS`] times; the first error as text.
 fn build_and_step(scene: &Scene) -> Result<(), String> {
-    let mut sw = build_world(scene).map_err(|e| e.to_string())?;
-    for _ in 0..STEPS {
-        step_lancet(&mut sw.world, &sw.lancet).map_err(|e| e.to_string())?;
-    }
-    Ok(())
+    run_steps(scene, STEPS).map(|_| ()).map_err(|e| e.to_string())
 }

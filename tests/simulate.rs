@@ -1,12 +1,13 @@
-//! Cutting strokes: the cut criteria match their closed forms, the loaded equilibrium residual of a
-//! slow stroke is small, the run is deterministic, bad scenes write nothing, and the CLI JSON
-//! carries the documented keys.
+//! Cutting strokes of the deformable plaque: the default scene cuts its lipid plaque with the
+//! actuator force in loaded equilibrium by virtual work and every stroke's energy audit closed,
+//! the fibrous-cap scene does not cut and says where the verdict flips, the run is
+//! deterministic, bad scenes write nothing, and the CLI JSON carries the documented keys.
 
 use std::path::Path;
 use std::process::Command;
 
-use microlancet::cutting::{self, required_cut_force_mn, NoObserver};
-use microlancet::scene::{CutCriterion, Material, Scene, DEFAULT_SCENE_TOML};
+use microlancet::cutting::{self, NoObserver};
+use microlancet::scene::{Scene, DEFAULT_SCENE_TOML};
 
 /// The default scene shortened to `strokes` strokes of `steps` steps.
 fn short_default(strokes: u32, steps: u32) -> String {
@@ -30,53 +31,47 @@ fn scene_from(text: &str) -> Scene {
 }
 
 #[test]
-fn cut_thresholds_follow_their_closed_forms() {
-    // Strength: 0.158 MPa over a 4 µm × 30 µm face = 0.158e6 N/m² × 120e-12 m² = 1.896e-5 N.
-    let f = required_cut_force_mn(CutCriterion::Strength, &Material::FIBROUS, 4.0, 30.0);
-    assert!((f - 0.018_96).abs() < 1e-12, "{f}");
-    // Toughness: 290 J/m² × 30 µm = 8.7e-3 N.
-    let g = required_cut_force_mn(CutCriterion::Toughness, &Material::FIBROUS, 4.0, 30.0);
-    assert!((g - 8.7).abs() < 1e-12, "{g}");
-}
-
-#[test]
-fn a_slow_stroke_cuts_fibrous_plaque_and_stays_in_loaded_equilibrium() {
-    // Two strokes: the path bends away from the wall, so the first stroke only grazes; the
-    // catheter feed brings the tip into the plaque for the second.
+fn a_slow_stroke_cuts_lipid_and_stays_in_loaded_equilibrium() {
     let scene = scene_from(&short_default(2, 2000));
     let mut samples = Vec::new();
     let s = cutting::simulate(&scene, &mut NoObserver, &mut samples).unwrap();
     assert_eq!(samples.len(), 4000);
-    assert!(s.removed_area_um2 > 0.0 && s.materials_cut == vec!["fibrous".to_string()]);
-    // Removed area is whole cells.
-    let cell_area = scene.cell_size_um * scene.cell_size_um;
-    assert!((s.removed_area_um2 / cell_area).fract().abs() < 1e-9);
-    assert!((s.removed_volume_um3 - s.removed_area_um2 * 30.0).abs() < 1e-9);
-    // The actuator force equals the virtual-work force of springs plus measured contacts.
+    assert!(s.verdict.cuts && s.removed_area_um2 > 0.0 && s.materials_cut == vec!["lipid".to_string()], "{:?} {}", s.verdict, s.removed_area_um2);
+    assert!((s.removed_volume_um3 - s.removed_area_um2 * 30.0).abs() < 1e-9 * s.removed_volume_um3.max(1.0));
+    // The actuator force equals the virtual-work force of springs plus every measured contact.
     assert!(s.equilibrium_residual_rel < 5e-3, "RMS residual {}", s.equilibrium_residual_rel);
-    // The peak input force is the spring force at full stroke, F_m(Δu = −A) by virtual work,
-    // plus the cutting load: it must not be below the former.
-    let amp = scene.stroke.amplitude_um;
-    let f_springs = microlancet::statics::virtual_work_input_force(
-        &scene.device.linkage,
-        -amp,
-        scene.device.linkage.design.hinges.k_mn_um_per_rad,
-        nalgebra::Vector2::zeros(),
-        microlancet::statics::HingeSet::Six,
-    )
-    .unwrap();
-    assert!(s.peak_input_force_mn >= f_springs * 0.995, "{} vs {f_springs}", s.peak_input_force_mn);
-    // The slider actually reached the programmed stroke, with the cable below its limit.
+    // Every stroke's energy audit closes: actuator and feed work against hinges, tissue, fracture,
+    // friction, damping and kinetic energy.
     for st in &s.per_stroke {
-        assert!(st.du_reached_um <= -0.99 * amp && !st.force_limited, "stroke {} reached {} µm", st.stroke, st.du_reached_um);
+        assert!(st.energy_audit.residual_rel < 0.02, "stroke {}: {:?}", st.stroke, st.energy_audit);
     }
-    assert!(samples.iter().all(|p| p.input_force_mn.is_finite() && p.tip_force_mn.iter().all(|v| v.is_finite())));
+    // Fracture energy is G_c × width × crack length: at least G_c·t per µm of a cut that removed
+    // material, so it is positive whenever anything was removed.
+    assert!(s.energy_audit.fracture_nj > 0.0);
     // At the deepest pull, U_R from the simulated hinge angles equals the closed-form U_R at that
     // Δu (eq. 4) to the accuracy of the scene's coarser step (2.5 µs, against verify's 0.5 µs).
     let deepest = samples.iter().min_by(|a, b| a.du_um.total_cmp(&b.du_um)).unwrap();
     let u_closed =
         microlancet::energy::prbm_energy_at(&scene.device.linkage, deepest.du_um, scene.device.linkage.design.hinges.k_mn_um_per_rad, microlancet::statics::HingeSet::Six).unwrap();
-    assert!((deepest.elastic_energy_nj - u_closed).abs() < 5e-3 * u_closed, "{} vs {u_closed}", deepest.elastic_energy_nj);
+    assert!((deepest.hinge_energy_nj - u_closed).abs() < 5e-3 * u_closed, "{} vs {u_closed}", deepest.hinge_energy_nj);
+    assert!(samples.iter().all(|p| p.input_force_mn.is_finite() && p.tip_force_mn.iter().all(|v| v.is_finite())));
+}
+
+#[test]
+fn the_fibrous_cap_is_not_cut_and_the_verdict_says_where_it_flips() {
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/fibrous-cap.toml")).unwrap();
+    let short = text.replace("strokes = 5", "strokes = 1");
+    let scene = Scene::from_toml_str(&short, Path::new("fibrous-cap.toml")).unwrap();
+    let mut samples = Vec::new();
+    let s = cutting::simulate(&scene, &mut NoObserver, &mut samples).unwrap();
+    assert!(!s.verdict.cuts && s.removed_area_um2 == 0.0, "{:?}", s.verdict);
+    // By virtual work at Δu = 0 the cable pushes ρ_k(0)·F_limit along the tip's path (the springs
+    // are relaxed), against G_c·t + μ·P: the flip fracture energy is (ρ_k·F_limit − μ·P)/t.
+    let m = &s.force_margin.materials[0];
+    let rho = scene.device.linkage.rho_k(0.0).unwrap();
+    let expected = (rho * scene.stroke.force_limit_mn - 0.2 * scene.feed.preload_mn) * 1e3 / 30.0;
+    assert!((m.flip_fracture_energy_j_per_m2 - expected).abs() < 0.01 * expected, "{} vs {expected}", m.flip_fracture_energy_j_per_m2);
+    assert!(m.margin < 1.0 && s.verdict.reason.contains("flips at G_c"), "{}", s.verdict.reason);
 }
 
 #[test]
@@ -104,7 +99,7 @@ fn a_device_inside_the_plaque_is_refused_and_nothing_is_written() {
     assert!(out.stdout.is_empty());
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
-    assert!(err.contains("overlaps"), "{err}");
+    assert!(err.contains("overlaps the plaque") && err.contains("device.offset_x_um"), "{err}");
     assert!(!rec.exists() && !rec.with_extension("rrd.tmp").exists() && !csv.exists());
 }
 

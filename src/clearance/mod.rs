@@ -328,13 +328,14 @@ impl ClearanceTracker {
     }
 
     /// Measures one simulated pose and adds it: joint points in the seed frame, the device
-    /// transform vessel ← seed, and the tip velocity in the vessel frame (any time unit).
+    /// transform vessel ← seed, the head's feed actually applied (µm), and the tip velocity in
+    /// the vessel frame (any time unit). Returns the pose's clearance (`None`: no wall in reach).
     #[allow(clippy::too_many_arguments)]
-    pub fn observe(&mut self, scene: &Scene, time_s: f64, du_um: f64, stroke: u32, joints_seed: &JointPoints, vessel_from_seed: &Pose, tip_velocity_vessel: Option<Vector2<f64>>) {
-        let Some(clearance) = clearance_of_pose(&scene.lumen, joints_seed, vessel_from_seed, scene.device.link_width_um, scene.device.tip_radius_um) else { return };
-        let feed_um = scene.stroke.feed_of_stroke(stroke);
+    pub fn observe(&mut self, scene: &Scene, time_s: f64, du_um: f64, stroke: u32, feed_um: f64, joints_seed: &JointPoints, vessel_from_seed: &Pose, tip_velocity_vessel: Option<Vector2<f64>>) -> Option<PoseClearance> {
+        let clearance = clearance_of_pose(&scene.lumen, joints_seed, vessel_from_seed, scene.device.link_width_um, scene.device.tip_radius_um)?;
         let tip_wall_angle_deg = tip_velocity_vessel.and_then(|v| angle_to_wall_deg(v, clearance.tip.wall_tangent));
         self.push(Observation { time_s, du_um, stroke, feed_um, clearance, tip_wall_angle_deg });
+        Some(clearance)
     }
 
     /// The report against `required_margin_um`.
@@ -376,9 +377,9 @@ impl ClearanceTracker {
     }
 }
 
-/// Strokes whose feed differs: all of them when the catheter feeds, else only the first.
+/// Strokes whose feed differs: all of them when the catheter shaft advances, else only the first.
 fn feed_strokes(scene: &Scene) -> u32 {
-    if scene.stroke.feed_per_stroke_um > 0.0 {
+    if scene.feed.advance_per_stroke_um > 0.0 {
         scene.stroke.strokes.max(1)
     } else {
         1
@@ -395,7 +396,7 @@ fn analytic_observation(scene: &Scene, linkage: &Linkage, placement: &Placement,
         time_s: scene.stroke.first_time_at(du_um, stroke),
         du_um,
         stroke,
-        feed_um: scene.stroke.feed_of_stroke(stroke),
+        feed_um: scene.feed.shaft_advance_um(stroke),
         clearance,
         tip_wall_angle_deg: velocity.and_then(|v| angle_to_wall_deg(v, clearance.tip.wall_tangent)),
     }))
@@ -422,7 +423,7 @@ pub fn analytic_sweep(scene: &Scene, linkage: &Linkage, samples: usize) -> Resul
             let stroke = (i / samples) as u32;
             // `+ 0.0` turns the −0.0 of the first sample into 0.0 for printing.
             let du = -amplitude * (i % samples) as f64 / (samples - 1) as f64 + 0.0;
-            let placement = scene.device.placement.fed(scene.stroke.feed_of_stroke(stroke));
+            let placement = scene.device.placement.fed(scene.feed.shaft_advance_um(stroke));
             analytic_observation(scene, linkage, &placement, du, stroke)
         })
         .collect::<Result<_, _>>()?;

@@ -1,9 +1,12 @@
 //! The cutting simulation's recording: a [`SimObserver`] that streams the scene, the mechanism,
-//! tip contacts and the time series to a [`Recorder`].
+//! the deforming tissue, the contacts, the debris and every per-step column of
+//! [`crate::cutting::COLUMNS`] to a [`Recorder`].
 
-use crate::cutting::{SimObserver, StepSample, TipContact};
+use rerun::{Color, LineStrips2D, Points2D, Radius, TextLog};
+
+use crate::cutting::{sample, Contact, DebrisPiece, SimObserver, StepSample, TissueFrame};
 use crate::kinematics::JointPoints;
-use crate::record::{mechanism_geometry, paths, PlaqueCell, RecordError, Recorder};
+use crate::record::{f32p, mechanism_geometry, paths, RecordError, Recorder};
 use crate::scene::Scene;
 use crate::sim::SimError;
 
@@ -11,14 +14,34 @@ use crate::sim::SimError;
 pub const CONTACT_ARROW_UM_PER_MN: f64 = 50.0;
 /// Actuator arrow: µm per mN.
 pub const ACTUATOR_ARROW_UM_PER_MN: f64 = 10.0;
+/// The deformed tissue is drawn every this many geometry frames (its mesh is the heaviest entity).
+pub const TISSUE_EVERY_N_FRAMES: u64 = 2;
+
+/// Colour of the plaque by material name, and of the healthy wall layer.
+fn material_color(name: &str) -> [u8; 3] {
+    let base = name.split(' ').next().unwrap_or(name);
+    match base {
+        "fibrous" => [225, 185, 70],
+        "lipid" => [240, 220, 120],
+        "calcified" => [200, 200, 215],
+        "media" => [205, 110, 110],
+        _ => [160, 200, 120],
+    }
+}
 
 /// Streams a simulation into a recorder.
 pub struct RecordingObserver<'a> {
     rec: &'a mut Recorder,
-    /// First global cell index of each deposit.
-    deposit_start: Vec<usize>,
     /// Optional progress callback (fraction 0..1).
     progress: Option<Box<dyn FnMut(f64) + 'a>>,
+    /// Frames seen, to thin out the tissue mesh.
+    frames: u64,
+    /// Whether the step just reported is a frame on which the tissue is drawn.
+    tissue_due: bool,
+    /// Last tip position, where debris is drawn.
+    tip_um: [f64; 2],
+    /// Pieces so far.
+    pieces: usize,
 }
 
 fn rec_err(e: RecordError) -> SimError {
@@ -28,12 +51,7 @@ fn rec_err(e: RecordError) -> SimError {
 impl<'a> RecordingObserver<'a> {
     /// Records into `rec`; `progress` is called with the fraction done.
     pub fn new(rec: &'a mut Recorder, progress: Option<Box<dyn FnMut(f64) + 'a>>) -> Self {
-        RecordingObserver { rec, deposit_start: Vec::new(), progress }
-    }
-
-    fn deposit_of(&self, cell: usize) -> (usize, usize) {
-        let d = self.deposit_start.iter().rposition(|&s| s <= cell).unwrap_or(0);
-        (d, cell - self.deposit_start.get(d).copied().unwrap_or(0))
+        RecordingObserver { rec, progress, frames: 0, tissue_due: false, tip_um: [0.0; 2], pieces: 0 }
     }
 }
 
@@ -43,32 +61,22 @@ impl SimObserver for RecordingObserver<'_> {
         self.rec.log_walls(&walls).map_err(rec_err)?;
         self.rec.log_analytic_tip_path(analytic_tip_path_um).map_err(rec_err)?;
         self.rec.set_time(0.0, 0);
-        self.deposit_start = (0..scene.deposits.len()).map(|d| scene.cells.iter().position(|c| c.deposit == d).unwrap_or(scene.cells.len())).collect();
-        for d in 0..scene.deposits.len() {
-            let cells: Vec<PlaqueCell> = scene.cells.iter().filter(|c| c.deposit == d).map(|c| PlaqueCell { center_um: c.centre_um, half_size_um: [0.5 * c.size_um; 2] }).collect();
-            self.rec.log_plaque_cells(&format!("d{d}"), &cells).map_err(rec_err)?;
-        }
         Ok(())
     }
 
-    fn step(&mut self, s: &StepSample, joints: &JointPoints, contacts: &[TipContact], clearance: Option<([f64; 2], [f64; 2])>) -> Result<(), SimError> {
+    fn step(&mut self, s: &StepSample, joints: &JointPoints, contacts: &[Contact], clearance: Option<([f64; 2], [f64; 2])>) -> Result<(), SimError> {
         let frame = self.rec.set_time(s.time_s, s.stroke);
+        self.tip_um = s.tip_um;
         self.rec.push_tip(s.tip_um).map_err(rec_err)?;
-        self.rec.log_scalar(paths::DU_UM, s.du_um);
-        self.rec.log_scalar(paths::FORCE_ACTUATOR_MN, s.input_force_mn);
-        self.rec.log_scalar(paths::FORCE_VIRTUAL_WORK_MN, s.virtual_work_force_mn);
-        self.rec.log_scalar(paths::TIP_FORCE_NORMAL_MN, s.tip_normal_mn);
-        self.rec.log_scalar(paths::TIP_FORCE_TANGENTIAL_MN, s.tip_tangential_mn);
-        self.rec.log_scalar(paths::REMOVED_AREA_UM2, s.removed_area_um2);
-        if let Some(rho) = s.rho_k {
-            self.rec.log_scalar(paths::RHO, rho);
+        for c in sample::recorded_columns() {
+            if let Some(v) = (c.get)(s) {
+                self.rec.log_scalar(c.path, v);
+            }
         }
-        self.rec.log_scalar(paths::ENERGY_U_R_NJ, s.elastic_energy_nj);
-        self.rec.log_scalar(paths::ENERGY_EXTERNAL_WORK_NJ, s.input_work_nj);
-        if let Some(c) = s.clearance_um {
-            self.rec.log_scalar(paths::CLEARANCE_UM, c);
-        }
+        self.tissue_due = false;
         if frame {
+            self.frames += 1;
+            self.tissue_due = self.frames % TISSUE_EVERY_N_FRAMES == 1 || TISSUE_EVERY_N_FRAMES == 1;
             let (j, l) = mechanism_geometry(joints);
             self.rec.log_mechanism(&j, &l).map_err(rec_err)?;
             self.rec.log_actuator_force([joints.b.x, joints.b.y], [0.0, -s.input_force_mn], ACTUATOR_ARROW_UM_PER_MN).map_err(rec_err)?;
@@ -82,17 +90,38 @@ impl SimObserver for RecordingObserver<'_> {
         Ok(())
     }
 
-    fn cells_removed(&mut self, _time_s: f64, cells: &[usize]) -> Result<(), SimError> {
-        let mut by_deposit: Vec<(usize, Vec<usize>)> = Vec::new();
-        for &c in cells {
-            let (d, i) = self.deposit_of(c);
-            match by_deposit.iter_mut().find(|(dd, _)| *dd == d) {
-                Some((_, v)) => v.push(i),
-                None => by_deposit.push((d, vec![i])),
-            }
+    fn wants_tissue_frame(&self) -> bool {
+        self.tissue_due && self.rec.is_enabled()
+    }
+
+    fn tissue(&mut self, frame: &TissueFrame<'_>) -> Result<(), SimError> {
+        for w in &frame.windows {
+            let nodes = w.mesh.nodes_um;
+            // Each interior edge belongs to two triangles: draw it once.
+            let mut edges: Vec<(u32, u32)> = w.mesh.triangles.iter().flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])]).map(|(a, b)| (a.min(b), a.max(b))).collect();
+            edges.sort_unstable();
+            edges.dedup();
+            let segments: Vec<[[f32; 2]; 2]> = edges.iter().filter_map(|&(a, b)| Some([f32p(*nodes.get(a as usize)?), f32p(*nodes.get(b as usize)?)])).collect();
+            let entity = format!("{}/d{}", paths::TISSUE, w.deposit);
+            let color = material_color(&w.material);
+            self.rec
+                .log_now(&entity, &LineStrips2D::new(segments).with_colors([Color::from_rgb(color[0], color[1], color[2])]).with_radii([Radius::new_ui_points(0.4)]))
+                .map_err(rec_err)?;
         }
-        for (d, idx) in by_deposit {
-            self.rec.remove_cells(&format!("d{d}"), &idx).map_err(rec_err)?;
+        Ok(())
+    }
+
+    fn debris(&mut self, time_s: f64, pieces: &[DebrisPiece]) -> Result<(), SimError> {
+        if pieces.is_empty() || !self.rec.is_enabled() {
+            return Ok(());
+        }
+        let _ = time_s;
+        self.pieces += pieces.len();
+        let labels: Vec<String> = pieces.iter().map(|p| format!("debris {:.1} µm", p.diameter_um)).collect();
+        let points = vec![f32p(self.tip_um); pieces.len()];
+        self.rec.log_now(paths::DEBRIS, &Points2D::new(points).with_labels(labels.clone()).with_colors([Color::from_rgb(120, 60, 20)]).with_radii([Radius::new_ui_points(5.0)])).map_err(rec_err)?;
+        for l in labels {
+            self.rec.log_now(paths::DEBRIS_LOG, &TextLog::new(format!("{l} broke free ({} pieces so far)", self.pieces))).map_err(rec_err)?;
         }
         Ok(())
     }

@@ -96,8 +96,6 @@ pub struct StrokeProgram {
     pub frequency_hz: f64,
     /// Number of strokes.
     pub strokes: u32,
-    /// Catheter advance before each stroke after the first, µm.
-    pub feed_per_stroke_um: f64,
     /// Cable force limit, mN.
     pub force_limit_mn: f64,
 }
@@ -151,11 +149,6 @@ impl StrokeProgram {
         }
     }
 
-    /// Catheter feed applied during stroke `stroke`, µm.
-    pub fn feed_of_stroke(&self, stroke: u32) -> f64 {
-        f64::from(stroke) * self.feed_per_stroke_um
-    }
-
     /// First time in stroke `stroke` at which the pull reaches Δu (−amplitude ≤ Δu ≤ 0), s.
     pub fn first_time_at(&self, du_um: f64, stroke: u32) -> f64 {
         let q = if self.amplitude_um > 0.0 { (-du_um / self.amplitude_um).clamp(0.0, 1.0) } else { 0.0 };
@@ -166,16 +159,6 @@ impl StrokeProgram {
         };
         (f64::from(stroke) + x) * self.period_s()
     }
-}
-
-/// Cut criterion the simulation applies to plaque cells.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum CutCriterion {
-    /// Contact stress over the cell face (with the device thickness) against the strength.
-    Strength,
-    /// Tip force against toughness times the cut width.
-    Toughness,
 }
 
 /// Integration settings.
@@ -207,7 +190,7 @@ mod tests {
     use super::*;
 
     fn program(waveform: Waveform) -> StrokeProgram {
-        StrokeProgram { waveform, amplitude_um: 10.0, frequency_hz: 2.0, strokes: 3, feed_per_stroke_um: 1.0, force_limit_mn: 5.4 }
+        StrokeProgram { waveform, amplitude_um: 10.0, frequency_hz: 2.0, strokes: 3, force_limit_mn: 5.4 }
     }
 
     #[test]

@@ -24,10 +24,19 @@ pub struct SceneFile {
     /// Plaque deposits, `[[plaque]]`.
     #[serde(default)]
     pub plaque: Vec<PlaqueFile>,
+    /// The healthy wall layer under the plaque.
+    #[serde(default)]
+    pub wall: Option<WallFile>,
     /// The lancet and its placement.
     pub device: DeviceFile,
     /// The stroke program.
     pub stroke: StrokeFile,
+    /// The catheter's apposition: how the device is pressed toward the plaque.
+    #[serde(default)]
+    pub feed: Option<FeedFile>,
+    /// Friction of the device against plaque and wall.
+    #[serde(default)]
+    pub friction: Option<FrictionFile>,
     /// Simulation settings.
     #[serde(default)]
     pub sim: Option<SimFile>,
@@ -77,16 +86,16 @@ pub struct LumenFile {
     pub diameters_um: Option<Vec<f64>>,
 }
 
-/// `[cutting]`: how plaque is discretised and which cut criterion the simulation applies.
+/// `[cutting]`: the resolution of the deformable plaque and the cut law.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CuttingFile {
-    /// Edge of a square plaque cell, µm (default 4).
+    /// Element size of the plaque mesh where the device can reach, µm (default 1).
     #[serde(default)]
-    pub cell_size_um: Option<f64>,
-    /// `strength` (contact stress vs ultimate strength) or `toughness` (force vs toughness × width).
+    pub mesh_um: Option<f64>,
+    /// How material separates: `fracture-energy` (default) or `none`.
     #[serde(default)]
-    pub criterion: Option<String>,
+    pub cut_law: Option<String>,
 }
 
 /// One `[[plaque]]` deposit.
@@ -105,15 +114,60 @@ pub struct PlaqueFile {
     /// Nodule: polygon `[[x, y], ...]` in the vessel frame, µm.
     #[serde(default)]
     pub polygon_um: Option<Vec<[f64; 2]>>,
-    /// `lipid`, `fibrous`, `calcified` or `custom`.
+    /// A preset (`fibrous`, `lipid`, `calcified`, `media`) or `custom`.
     pub material: String,
-    /// Ultimate strength, MPa (overrides the preset; required for `custom`).
-    #[serde(default, rename = "strength_MPa")]
-    pub strength_mpa: Option<f64>,
-    /// Fracture toughness for blade cutting, J/m² (overrides; required for `custom`).
-    #[serde(default, rename = "toughness_J_per_m2")]
-    pub toughness_j_per_m2: Option<f64>,
-    /// Coulomb friction coefficient against silicon, dimensionless (overrides; required for `custom`).
+    /// Young's modulus, MPa (overrides the preset; required for `custom`).
+    #[serde(default, rename = "youngs_modulus_MPa")]
+    pub youngs_modulus_mpa: Option<f64>,
+    /// Poisson's ratio (overrides; required for `custom`).
+    #[serde(default)]
+    pub poisson_ratio: Option<f64>,
+    /// Density, kg/m³ (overrides; required for `custom`).
+    #[serde(default)]
+    pub density_kg_per_m3: Option<f64>,
+    /// Failure strain (overrides; required for `custom`).
+    #[serde(default)]
+    pub failure_strain: Option<f64>,
+    /// Failure stress, kPa (overrides; required for `custom`).
+    #[serde(default, rename = "strength_kPa")]
+    pub strength_kpa: Option<f64>,
+    /// Fracture energy, J/m² (overrides; required for `custom`).
+    #[serde(default, rename = "fracture_energy_J_per_m2")]
+    pub fracture_energy_j_per_m2: Option<f64>,
+    /// Coulomb friction coefficient against silicon (overrides; required for `custom`).
+    #[serde(default)]
+    pub friction: Option<f64>,
+}
+
+/// `[wall]`: the healthy wall layer (media) under the plaque, deformable where the device reaches.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallFile {
+    /// Thickness of the deformable wall layer under the plaque, µm (default 200).
+    #[serde(default)]
+    pub media_thickness_um: Option<f64>,
+    /// A preset (default `media`) or `custom`.
+    #[serde(default)]
+    pub material: Option<String>,
+    /// Young's modulus, MPa (overrides the preset).
+    #[serde(default, rename = "youngs_modulus_MPa")]
+    pub youngs_modulus_mpa: Option<f64>,
+    /// Poisson's ratio (overrides).
+    #[serde(default)]
+    pub poisson_ratio: Option<f64>,
+    /// Density, kg/m³ (overrides).
+    #[serde(default)]
+    pub density_kg_per_m3: Option<f64>,
+    /// Failure strain (overrides).
+    #[serde(default)]
+    pub failure_strain: Option<f64>,
+    /// Failure stress, kPa: the contact pressure the wall bears before the run is flagged (overrides).
+    #[serde(default, rename = "strength_kPa")]
+    pub strength_kpa: Option<f64>,
+    /// Fracture energy, J/m² (overrides).
+    #[serde(default, rename = "fracture_energy_J_per_m2")]
+    pub fracture_energy_j_per_m2: Option<f64>,
+    /// Coulomb friction coefficient against silicon (overrides).
     #[serde(default)]
     pub friction: Option<f64>,
 }
@@ -160,15 +214,45 @@ pub struct StrokeFile {
     pub frequency_hz: f64,
     /// Number of strokes.
     pub strokes: u32,
-    /// Catheter advance toward the tip side (+x of the seed frame) after each stroke, µm.
-    #[serde(default)]
-    pub feed_per_stroke_um: Option<f64>,
     /// Cable force limit, mN (default 5.4, the seed's maximum input force).
     #[serde(default, rename = "force_limit_mN")]
     pub force_limit_mn: Option<f64>,
     /// Trapezoid only: fraction of the period spent on each of the pull and release ramps.
     #[serde(default)]
     pub ramp_fraction: Option<f64>,
+}
+
+/// `[feed]`: the catheter presses the device toward the plaque through a spring.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FeedFile {
+    /// Force of the apposition spring at the start, mN (toward the plaque, along the seed's +x).
+    #[serde(rename = "preload_mN")]
+    pub preload_mn: f64,
+    /// Stiffness of the apposition spring, N/m.
+    #[serde(rename = "apposition_stiffness_N_per_m")]
+    pub apposition_stiffness_n_per_m: f64,
+    /// Advance of the spring's far end (the catheter shaft) after each stroke, µm (default 0).
+    #[serde(default)]
+    pub advance_per_stroke_um: Option<f64>,
+    /// Mass of the catheter head carrying the device, mg (default 1).
+    #[serde(default, rename = "catheter_mass_mg")]
+    pub catheter_mass_mg: Option<f64>,
+    /// Damping ratio of the head on its spring (default 1, critical).
+    #[serde(default)]
+    pub damping_ratio: Option<f64>,
+}
+
+/// `[friction]`: Coulomb coefficients of the device (silicon) against the tissues.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrictionFile {
+    /// Device against plaque, for every deposit (default: each deposit material's `friction`).
+    #[serde(default)]
+    pub device_plaque: Option<f64>,
+    /// Device against the healthy wall (default: the wall material's `friction`).
+    #[serde(default)]
+    pub device_wall: Option<f64>,
 }
 
 /// `[sim]`: integration settings.

@@ -10,13 +10,21 @@
 //! which the tip moves, is parallel to a straight vessel's wall (seed section 2.8).
 //!
 //! Geometry for the simulation: [`Scene::vessel_from_seed`] (a parry `Pose`), the wall
-//! polylines [`lumen::Wall::polyline`] via [`Scene::lumen`], and the plaque [`Scene::cells`].
+//! polylines [`lumen::Wall::polyline`] via [`Scene::lumen`], and the plaque deposits as layers
+//! on the walls ([`plaque::Deposit::layers`]), meshed by the deformable plaque of
+//! [`crate::plaque`] at the resolution [`tissue::Cutting::mesh_um`].
+//!
+//! The tissue side (materials, cut law, the healthy wall layer, friction, the catheter's
+//! apposition) is validated in `check_tissue.rs`; materials are presets of [`material`].
 
+pub mod check_tissue;
 pub mod device;
 pub mod file;
 pub mod lumen;
+pub mod material;
 pub mod outline;
 pub mod plaque;
+pub mod tissue;
 
 use std::path::{Path, PathBuf};
 
@@ -29,18 +37,18 @@ use crate::kinematics::Linkage;
 use crate::units;
 
 use crate::input::{from_toml_error, Checker, Table};
-pub use device::{CutCriterion, Device, Outputs, Placement, SimSettings, StrokeProgram, Waveform, DEFAULT_FORCE_LIMIT_MN};
-use file::{ClearanceFile, CuttingFile, DeviceFile, LumenFile, OutputFile, PlaqueFile, SceneFile, SimFile, StrokeFile};
+pub use device::{Device, Outputs, Placement, SimSettings, StrokeProgram, Waveform, DEFAULT_FORCE_LIMIT_MN};
+use file::{ClearanceFile, DeviceFile, LumenFile, OutputFile, PlaqueFile, SceneFile, SimFile, StrokeFile};
 pub use lumen::{Lumen, LumenShape, Wall, WallSide};
+pub use material::{Material, MaterialPreset, MaterialProperties};
 pub use outline::{device_outline, JointPoints, OutlinePart, Part};
-pub use plaque::{Cell, Deposit, DepositShape, Material, MaterialKind};
+pub use plaque::{Deposit, DepositShape, Layer};
+pub use tissue::{CutLawKind, Cutting, FeedProgram, Friction, WallLayer};
 
 /// The bundled default scene: the paper's device in a distal coronary lumen with an eccentric
 /// fibrous plaque at the tip (`scenes/default.toml`).
 pub const DEFAULT_SCENE_TOML: &str = include_str!("../../scenes/default.toml");
 
-/// Default plaque cell edge, µm.
-pub const DEFAULT_CELL_SIZE_UM: f64 = 4.0;
 /// Default steps per stroke period.
 pub const DEFAULT_STEPS_PER_STROKE: u32 = 2000;
 /// Default solver substeps.
@@ -72,16 +80,18 @@ pub struct Scene {
     pub lumen: Lumen,
     /// Plaque deposits, in file order.
     pub deposits: Vec<Deposit>,
-    /// Plaque cell edge, µm.
-    pub cell_size_um: f64,
-    /// Plaque cells: deposit, then row, then column.
-    pub cells: Vec<Cell>,
-    /// Cut criterion.
-    pub criterion: CutCriterion,
+    /// Plaque resolution and cut law.
+    pub cutting: Cutting,
+    /// The healthy wall layer under the plaque.
+    pub wall: WallLayer,
+    /// Friction of the device against plaque and wall.
+    pub friction: Friction,
     /// The lancet.
     pub device: Device,
     /// The cable program.
     pub stroke: StrokeProgram,
+    /// The catheter's apposition.
+    pub feed: FeedProgram,
     /// Integration settings.
     pub sim: SimSettings,
     /// Output paths.
@@ -129,30 +139,41 @@ impl Scene {
             return Err(ctx.at(Table::plain("")).invalid("name", "must not be empty", "give the scene a name"));
         }
         let lumen = ctx.lumen(&file.lumen)?;
-        let (cell_size_um, criterion) = ctx.cutting(file.cutting.as_ref())?;
+        let cutting = ctx.cutting(file.cutting.as_ref())?;
         let deposits = file.plaque.iter().enumerate().map(|(i, p)| ctx.deposit(i, p, &lumen)).collect::<Result<Vec<_>, _>>()?;
-        let cells = ctx.cells(&lumen, &deposits, cell_size_um)?;
+        let wall = ctx.wall(file.wall.as_ref())?;
+        let friction = ctx.friction(file.friction.as_ref(), &wall)?;
         let device = ctx.device(&file.device)?;
         let stroke = ctx.stroke(&file.stroke, &device.linkage)?;
+        let feed = ctx.feed(file.feed.as_ref())?;
         ctx.check_fit(&device, &stroke, &lumen)?;
         let sim = ctx.sim(file.sim.as_ref(), &stroke)?;
         let outputs = ctx.outputs(file.output.as_ref());
         let clearance = ctx.clearance(file.clearance.as_ref())?;
-        Ok(Scene {
+        let scene = Scene {
             name: file.name.clone(),
             description: file.description.clone(),
             source: path.to_path_buf(),
             lumen,
             deposits,
-            cell_size_um,
-            cells,
-            criterion,
+            cutting,
+            wall,
+            friction,
             device,
             stroke,
+            feed,
             sim,
             outputs,
             clearance,
-        })
+        };
+        ctx.check_apposition(&scene)?;
+        ctx.check_device_clear_of_plaque(&scene)?;
+        Ok(scene)
+    }
+
+    /// Steps of the whole program.
+    pub fn total_steps(&self) -> usize {
+        self.stroke.strokes as usize * self.sim.steps_per_stroke as usize
     }
 
     /// The transform vessel ← seed of the device at its initial placement.
@@ -160,9 +181,10 @@ impl Scene {
         self.device.placement.vessel_from_seed()
     }
 
-    /// The device transform vessel ← seed during stroke `stroke` (after its feed).
+    /// The device transform vessel ← seed during stroke `stroke` with the catheter shaft's
+    /// programmed advance (the head's actual place depends on the contact loads).
     pub fn vessel_from_seed_at_stroke(&self, stroke: u32) -> Pose {
-        self.device.placement.fed(self.stroke.feed_of_stroke(stroke)).vessel_from_seed()
+        self.device.placement.fed(self.feed.shaft_advance_um(stroke)).vessel_from_seed()
     }
 
     /// Joint points of the device in the vessel frame at Δu, with placement `placement`.
@@ -279,17 +301,6 @@ impl<'a> Ctx<'a> {
         Ok(())
     }
 
-    fn cutting(&self, f: Option<&CuttingFile>) -> Result<(f64, CutCriterion), InputError> {
-        let c = self.at(Table::plain("cutting"));
-        let size = c.positive("cell_size_um", f.and_then(|f| f.cell_size_um).unwrap_or(DEFAULT_CELL_SIZE_UM), "µm")?;
-        let criterion = match f.and_then(|f| f.criterion.as_deref()).unwrap_or("strength") {
-            "strength" => CutCriterion::Strength,
-            "toughness" => CutCriterion::Toughness,
-            other => return Err(c.invalid("criterion", format!("unknown cut criterion `{other}`"), "use \"strength\" or \"toughness\"")),
-        };
-        Ok((size, criterion))
-    }
-
     fn deposit(&self, index: usize, f: &PlaqueFile, lumen: &Lumen) -> Result<Deposit, InputError> {
         let c = self.at(Table::array("plaque", index));
         let shape = match f.kind.as_str() {
@@ -315,7 +326,12 @@ impl<'a> Ctx<'a> {
             }
             other => return Err(c.invalid("kind", format!("unknown plaque kind `{other}`"), "use \"eccentric\", \"concentric\" or \"nodule\"")),
         };
-        Ok(Deposit { shape, material: self.material(&c, f)? })
+        let deposit = Deposit { shape, material: self.plaque_material(&c, f)? };
+        if deposit.layers(lumen).iter().all(|l| l.profile_um.iter().all(|p| p[1] <= 0.0)) {
+            let key = if matches!(deposit.shape, DepositShape::Nodule { .. }) { "polygon_um" } else { "profile_um" };
+            return Err(c.invalid(key, "plaque outside the lumen: no part of it lies on the lumen side of the wall", "move the deposit so that it grows from a wall into the lumen"));
+        }
+        Ok(deposit)
     }
 
     /// A stenosis profile: stations increasing within the lumen, thickness below `1/share` of the diameter.
@@ -372,49 +388,6 @@ impl<'a> Ctx<'a> {
             ));
         }
         Ok(polygon)
-    }
-
-    fn material(&self, c: &Checker<'_>, f: &PlaqueFile) -> Result<Material, InputError> {
-        let kind = MaterialKind::parse(&f.material).ok_or_else(|| {
-            c.invalid(
-                "material",
-                format!("unknown material `{}`", f.material),
-                "use \"lipid\", \"fibrous\", \"calcified\" or \"custom\" (with strength_MPa, toughness_J_per_m2, friction)",
-            )
-        })?;
-        let base = Material::preset(kind);
-        let pick = |key: &str, given: Option<f64>, preset: Option<f64>, unit: &str| -> Result<f64, InputError> {
-            match (given, preset) {
-                (Some(v), _) => c.positive(key, v, unit),
-                (None, Some(v)) => Ok(v),
-                (None, None) => Err(c.invalid(key, "missing: a custom material needs strength_MPa, toughness_J_per_m2 and friction", format!("add `{key} = ...`"))),
-            }
-        };
-        Ok(Material {
-            kind,
-            strength_mpa: pick("strength_MPa", f.strength_mpa, base.map(|m| m.strength_mpa), "MPa")?,
-            toughness_j_per_m2: pick("toughness_J_per_m2", f.toughness_j_per_m2, base.map(|m| m.toughness_j_per_m2), "J/m²")?,
-            friction: pick("friction", f.friction, base.map(|m| m.friction), "")?,
-        })
-    }
-
-    fn cells(&self, lumen: &Lumen, deposits: &[Deposit], size: f64) -> Result<Vec<Cell>, InputError> {
-        plaque::discretise(lumen, deposits, size).map_err(|e| match e {
-            plaque::CellError::Empty { deposit } => {
-                let key = match deposits[deposit].shape {
-                    DepositShape::Nodule { .. } => "polygon_um",
-                    _ => "profile_um",
-                };
-                self.at(Table::array("plaque", deposit)).invalid(
-                    key,
-                    "plaque outside the lumen: no plaque cell lies inside the lumen wall",
-                    "move the deposit inside the lumen, or use a smaller cutting.cell_size_um",
-                )
-            }
-            plaque::CellError::TooMany { count, .. } => {
-                self.at(Table::plain("cutting")).invalid("cell_size_um", format!("{size} µm cells would make {count} cells (limit {})", plaque::MAX_CELLS), "use larger cells")
-            }
-        })
     }
 
     fn linkage(&self, c: &Checker<'_>, f: &DeviceFile) -> Result<(Linkage, Option<PathBuf>), InputError> {
@@ -507,7 +480,6 @@ impl<'a> Ctx<'a> {
             amplitude_um: amplitude,
             frequency_hz: c.positive("frequency_Hz", f.frequency_hz, "Hz")?,
             strokes: f.strokes,
-            feed_per_stroke_um: c.non_negative("feed_per_stroke_um", f.feed_per_stroke_um.unwrap_or(0.0), "µm")?,
             force_limit_mn: c.positive("force_limit_mN", f.force_limit_mn.unwrap_or(DEFAULT_FORCE_LIMIT_MN), "mN")?,
         })
     }

@@ -1,92 +1,20 @@
-//! Plaque deposits, their materials, and their discretisation into square cells.
+//! Plaque deposits: where they sit on the walls and what they are made of.
 //!
-//! Material presets (sources; friction coefficients are assumptions of this crate):
-//!
-//! | preset | ultimate strength | toughness | friction |
-//! |---|---|---|---|
-//! | `lipid` | 0.069 MPa, lipid core (Teng et al., J Biomech 2015) | 290 J/m² | 0.05 (assumed) |
-//! | `fibrous` | 0.158 MPa, fibrous cap (Teng et al., J Biomech 2015) | 290 J/m² | 0.15 (assumed) |
-//! | `calcified` | 0.179 MPa, fracture stress of calcification (Holzapfel et al., J Biomech Eng 2004) | 290 J/m² | 0.30 (assumed) |
-//!
-//! The toughness, 290 J/m², is the blade-cutting toughness of arterial tissue from a review
-//! (Chin J Mech Eng 2022); no per-material value was found, so all presets share it.
+//! Every deposit is a layer on a wall in the wall's coordinates (s, n): s the arc length of the
+//! centreline, n the depth from the wall toward the lumen centre, so the point (s, n) of the
+//! wall on `side` is [`Lumen::wall_point`]`(s, side, n)`. A stenosis gives its thickness profile
+//! t(s) directly; a nodule polygon is turned into the profile of its lumen-side outline along
+//! the wall it grows from ([`Deposit::layers`]). The deformable plaque (`crate::plaque`) meshes
+//! these layers; nothing here is discretised.
 
-use std::collections::HashSet;
-
-use nalgebra::{Point2, Vector2};
+use nalgebra::Point2;
 use serde::Serialize;
 
 use super::lumen::{Lumen, WallSide};
+pub use super::material::{Material, MaterialPreset, MaterialProperties};
 
-/// Most cells a scene may hold.
-pub const MAX_CELLS: usize = 2_000_000;
-/// Most grid positions a deposit's bounding box may cover.
-const MAX_SCANNED: u64 = 50_000_000;
-
-/// Which preset a material came from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum MaterialKind {
-    /// Lipid core.
-    Lipid,
-    /// Fibrous cap.
-    Fibrous,
-    /// Calcification.
-    Calcified,
-    /// Values given in the file.
-    Custom,
-}
-
-impl MaterialKind {
-    /// Parses `lipid` / `fibrous` / `calcified` / `custom`.
-    pub fn parse(name: &str) -> Option<Self> {
-        match name {
-            "lipid" => Some(MaterialKind::Lipid),
-            "fibrous" => Some(MaterialKind::Fibrous),
-            "calcified" => Some(MaterialKind::Calcified),
-            "custom" => Some(MaterialKind::Custom),
-            _ => None,
-        }
-    }
-}
-
-/// A plaque material.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Material {
-    /// Preset it came from (`custom` when any value was given in full).
-    pub kind: MaterialKind,
-    /// Ultimate (or fracture) strength, MPa.
-    pub strength_mpa: f64,
-    /// Blade-cutting fracture toughness, J/m².
-    pub toughness_j_per_m2: f64,
-    /// Coulomb friction coefficient against silicon, dimensionless.
-    pub friction: f64,
-}
-
-/// Blade-cutting toughness of arterial tissue, J/m² (review, Chin J Mech Eng 2022).
-pub const ARTERIAL_CUTTING_TOUGHNESS_J_PER_M2: f64 = 290.0;
-
-impl Material {
-    /// Lipid core: ultimate strength 0.069 MPa (Teng et al., J Biomech 2015); friction 0.05 is
-    /// an assumption (a lubricious, near-fluid core).
-    pub const LIPID: Material = Material { kind: MaterialKind::Lipid, strength_mpa: 0.069, toughness_j_per_m2: ARTERIAL_CUTTING_TOUGHNESS_J_PER_M2, friction: 0.05 };
-    /// Fibrous cap: ultimate strength 0.158 MPa (Teng et al., J Biomech 2015); friction 0.15 is
-    /// an assumption (wet soft tissue on silicon).
-    pub const FIBROUS: Material = Material { kind: MaterialKind::Fibrous, strength_mpa: 0.158, toughness_j_per_m2: ARTERIAL_CUTTING_TOUGHNESS_J_PER_M2, friction: 0.15 };
-    /// Calcification: fracture stress 0.179 MPa (Holzapfel et al., J Biomech Eng 2004); friction
-    /// 0.30 is an assumption (a hard, rough mineral surface).
-    pub const CALCIFIED: Material = Material { kind: MaterialKind::Calcified, strength_mpa: 0.179, toughness_j_per_m2: ARTERIAL_CUTTING_TOUGHNESS_J_PER_M2, friction: 0.30 };
-
-    /// The preset of `kind`; `None` for [`MaterialKind::Custom`].
-    pub fn preset(kind: MaterialKind) -> Option<Material> {
-        match kind {
-            MaterialKind::Lipid => Some(Material::LIPID),
-            MaterialKind::Fibrous => Some(Material::FIBROUS),
-            MaterialKind::Calcified => Some(Material::CALCIFIED),
-            MaterialKind::Custom => None,
-        }
-    }
-}
+/// Station spacing used to turn a nodule polygon into a thickness profile, µm.
+const NODULE_PROFILE_STEP_UM: f64 = 0.5;
 
 /// Where a deposit sits.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -190,78 +118,87 @@ impl Deposit {
     }
 }
 
-/// One square plaque cell.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Cell {
-    /// Centre in the vessel frame, µm.
-    pub centre_um: [f64; 2],
-    /// Edge length, µm.
-    pub size_um: f64,
-    /// Material.
-    pub material: Material,
-    /// Index of the deposit in the scene's list.
-    pub deposit: usize,
+/// One deposit as a layer on one wall: the thickness profile t(s) in µm at centreline stations.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Layer {
+    /// The wall it grows on.
+    pub side: WallSide,
+    /// `(s, thickness)` pairs, µm, increasing s, zero outside.
+    pub profile_um: Vec<[f64; 2]>,
 }
 
-/// Why a deposit could not be discretised.
-#[derive(Debug, Clone, PartialEq)]
-pub enum CellError {
-    /// The deposit has no cell inside the lumen.
-    Empty {
-        /// Deposit index.
-        deposit: usize,
-    },
-    /// Too many cells for the chosen size.
-    TooMany {
-        /// Deposit index.
-        deposit: usize,
-        /// Cells (or grid positions) it would need.
-        count: u64,
-    },
-}
-
-/// Cells of every deposit on a grid of `size_um` squares aligned with the vessel axes (origin
-/// at the vessel-frame origin). A cell belongs to the first deposit that contains its centre,
-/// and only centres inside the lumen count. Order: deposit, then row (y), then column (x).
-///
-/// # Errors
-/// [`CellError`] when a deposit has no cell, or when the count exceeds [`MAX_CELLS`].
-pub fn discretise(lumen: &Lumen, deposits: &[Deposit], size_um: f64) -> Result<Vec<Cell>, CellError> {
-    let mut claimed: HashSet<(i64, i64)> = HashSet::new();
-    let mut cells = Vec::new();
-    for (index, deposit) in deposits.iter().enumerate() {
-        let (min, max) = deposit.bbox(lumen);
-        // Count in floating point first, so that a huge box cannot overflow the grid indices.
-        let span = |lo: f64, hi: f64| (hi / size_um).ceil() - (lo / size_um).floor() + 1.0;
-        let scanned = span(min.x, max.x) * span(min.y, max.y);
-        if !(scanned.is_finite() && scanned <= MAX_SCANNED as f64) {
-            return Err(CellError::TooMany { deposit: index, count: if scanned.is_finite() { scanned as u64 } else { u64::MAX } });
-        }
-        let (i0, i1) = ((min.x / size_um).floor() as i64, (max.x / size_um).ceil() as i64);
-        let (j0, j1) = ((min.y / size_um).floor() as i64, (max.y / size_um).ceil() as i64);
-        let before = cells.len();
-        for j in j0..=j1 {
-            for i in i0..=i1 {
-                let centre = Point2::new((i as f64 + 0.5) * size_um, (j as f64 + 0.5) * size_um);
-                if deposit.contains(lumen, centre) && claimed.insert((i, j)) {
-                    cells.push(Cell { centre_um: [centre.x, centre.y], size_um, material: deposit.material, deposit: index });
-                }
+impl Deposit {
+    /// The deposit as layers on the walls: one for an eccentric stenosis or a nodule, two for a
+    /// concentric stenosis.
+    pub fn layers(&self, lumen: &Lumen) -> Vec<Layer> {
+        match &self.shape {
+            DepositShape::Eccentric { wall, profile_um } => vec![Layer { side: *wall, profile_um: profile_um.clone() }],
+            DepositShape::Concentric { profile_um } => {
+                [WallSide::Left, WallSide::Right].into_iter().map(|side| Layer { side, profile_um: profile_um.clone() }).collect()
             }
-            if cells.len() > MAX_CELLS {
-                return Err(CellError::TooMany { deposit: index, count: cells.len() as u64 });
-            }
-        }
-        if cells.len() == before {
-            return Err(CellError::Empty { deposit: index });
+            DepositShape::Nodule { polygon_um } => vec![nodule_layer(lumen, polygon_um)],
         }
     }
-    Ok(cells)
 }
 
-/// Unit vector from a wall point toward the lumen centre (used to place deposits), vessel frame.
-pub fn inward_normal(lumen: &Lumen, s_um: f64, wall: WallSide) -> Vector2<f64> {
-    let (_, t) = lumen.centre_at(s_um);
-    Vector2::new(t.y, -t.x) * (-wall.sign())
+/// The wall a nodule grows from: the one nearer to its centroid.
+fn nodule_wall(lumen: &Lumen, polygon_um: &[[f64; 2]]) -> WallSide {
+    let n = polygon_um.len().max(1) as f64;
+    let c = polygon_um.iter().fold([0.0, 0.0], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n]);
+    if lumen.project(Point2::new(c[0], c[1])).lateral_um >= 0.0 {
+        WallSide::Right
+    } else {
+        WallSide::Left
+    }
+}
+
+/// Thickness of a polygon along the inward normal of the wall at station s: the largest depth n
+/// such that the segment from the wall (n = 0) to n lies inside the polygon, µm (0 if the wall
+/// point itself is outside).
+fn polygon_depth_at(lumen: &Lumen, polygon_um: &[[f64; 2]], side: WallSide, s_um: f64) -> f64 {
+    let reach = 0.5 * lumen.diameter_at(s_um);
+    let steps = (reach / NODULE_PROFILE_STEP_UM).ceil() as usize;
+    let inside = |n: f64| {
+        let p = lumen.wall_point(s_um, side, n);
+        polygon_contains(polygon_um, p)
+    };
+    if !inside(0.0) {
+        return 0.0;
+    }
+    let mut depth = 0.0;
+    for k in 1..=steps {
+        let n = k as f64 * NODULE_PROFILE_STEP_UM;
+        if !inside(n) {
+            // Refine the crossing between the last inside and this outside station.
+            let (mut lo, mut hi) = (depth, n);
+            for _ in 0..30 {
+                let mid = 0.5 * (lo + hi);
+                if inside(mid) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            return lo;
+        }
+        depth = n;
+    }
+    depth
+}
+
+/// A nodule polygon as a thickness profile on the wall it grows from.
+fn nodule_layer(lumen: &Lumen, polygon_um: &[[f64; 2]]) -> Layer {
+    let side = nodule_wall(lumen, polygon_um);
+    let stations: Vec<f64> = polygon_um.iter().map(|p| lumen.project(Point2::new(p[0], p[1])).s_um).collect();
+    let (s0, s1) = stations.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &s| (a.min(s), b.max(s)));
+    let n = ((s1 - s0) / NODULE_PROFILE_STEP_UM).ceil().max(1.0) as usize;
+    let profile_um = (0..=n)
+        .map(|k| {
+            let s = s0 + (s1 - s0) * k as f64 / n as f64;
+            [s, polygon_depth_at(lumen, polygon_um, side, s)]
+        })
+        .collect();
+    Layer { side, profile_um }
 }
 
 #[cfg(test)]
@@ -270,13 +207,15 @@ mod tests {
     use crate::scene::lumen::LumenShape;
 
     #[test]
-    fn eccentric_cells_lie_in_the_band() {
-        let lumen = Lumen::new(LumenShape::Straight { start_um: [0.0, 0.0], length_um: 100.0, diameter_um: 100.0 }).unwrap();
-        let d = Deposit { shape: DepositShape::Eccentric { wall: WallSide::Right, profile_um: vec![[20.0, 10.0], [60.0, 10.0]] }, material: Material::FIBROUS };
-        let cells = discretise(&lumen, &[d], 2.0).unwrap();
-        // Band x ∈ [40, 50), y ∈ [20, 60]: centres at x = 41..49 (5), y = 21..59 (20).
-        assert_eq!(cells.len(), 100);
-        assert!(cells.iter().all(|c| c.centre_um[0] > 40.0 && c.centre_um[0] < 50.0));
+    fn a_nodule_becomes_the_profile_of_its_outline() {
+        // A right-wall lumen of radius 100: a 20 µm deep, 40 µm long rectangle rooted in the wall.
+        let lumen = Lumen::new(LumenShape::Straight { start_um: [0.0, 0.0], length_um: 200.0, diameter_um: 200.0 }).unwrap();
+        let polygon = vec![[110.0, 80.0], [80.0, 80.0], [80.0, 120.0], [110.0, 120.0]];
+        let layer = nodule_layer(&lumen, &polygon);
+        assert_eq!(layer.side, WallSide::Right);
+        let mid = profile_thickness_um(&layer.profile_um, 100.0);
+        assert!((mid - 20.0).abs() < 1e-6, "depth {mid}");
+        assert_eq!(profile_thickness_um(&layer.profile_um, 60.0), 0.0);
     }
 
     #[test]

@@ -1,0 +1,366 @@
+//! The bridge to the deformable plaque ([`crate::plaque`]): one window per deposit layer, built
+//! from the scene; the device's colliders as rigid tools; the loads the tissue returns, applied
+//! to the Rapier bodies one step later.
+//!
+//! A window spans the deposit's extent along its wall, plaque on the healthy wall layer. Its fine
+//! zone (element size `cutting.mesh_um`) covers the stretch of wall the tip can reach over the
+//! stroke at any feed the scene can produce; a window the tip never faces is meshed 4× coarser
+//! (only links can touch it).
+
+use nalgebra::{Point2, Vector2};
+use rapier2d_f64::prelude::*;
+
+use crate::cutting::contacts::{Contact, ContactTarget, DevicePart};
+use crate::cutting::cut_law::CutLaw;
+use crate::cutting::world::{SceneWorld, WindowSpan};
+use crate::plaque::{LayerWindow, MeshSpec, PlaqueSolid, SolidEnergies, SolidMaterial, TimeSpec, Tool, ToolShape};
+use crate::scene::{MaterialProperties, Scene, WallSide};
+use crate::sim::SimError;
+use crate::units;
+
+/// Element size of a window the tip never faces, as a multiple of `cutting.mesh_um`.
+const COARSE_WINDOW_FACTOR: f64 = 4.0;
+/// Growth of the element size away from the fine zone, per element.
+const MESH_GROWTH: f64 = 1.3;
+/// Most elements one window may hold (≈ 1 GB of state and scratch at the finest).
+pub const MAX_WINDOW_ELEMENTS: usize = 4_000_000;
+/// Largest Mach number of a tool against the tissue's (mass-scaled) wave speed.
+const MAX_TOOL_MACH: f64 = 0.05;
+/// Station spacing of a window's wall polyline, µm.
+const WALL_STATION_UM: f64 = 1.0;
+/// Margin of the fine zone beyond the tip's reach, µm.
+const FINE_ZONE_MARGIN_UM: f64 = 20.0;
+
+/// One deformable window.
+struct Window {
+    solid: PlaqueSolid,
+    span: WindowSpan,
+    deposit: usize,
+    material_name: String,
+    friction: f64,
+}
+
+/// Every deformable window of a scene.
+pub struct DeformableTissue {
+    windows: Vec<Window>,
+}
+
+/// What the tissue did in one step, vessel frame.
+#[derive(Debug, Clone, Default)]
+pub struct TissueStep {
+    /// Contacts on the device (forces of the tissue on the device), mN.
+    pub contacts: Vec<Contact>,
+    /// Loads to apply to the Rapier bodies in the next step: part, force (µN) and point (µm),
+    /// both in the vessel frame, and a torque about that point (µN·µm).
+    pub loads: Vec<(DevicePart, Vector2<f64>, Point2<f64>, f64)>,
+    /// Area removed this step, µm².
+    pub removed_area_um2: f64,
+    /// Areas of the pieces that broke free this step, µm², with the material's name.
+    pub debris: Vec<(f64, String)>,
+    /// Depth of the deepest open cut, µm.
+    pub depth_of_cut_um: f64,
+    /// Whether an edge is cutting.
+    pub cutting: bool,
+    /// Materials cut this step.
+    pub materials_cut: Vec<String>,
+    /// Largest pressure on the healthy wall, kPa.
+    pub wall_pressure_kpa: f64,
+    /// Whether a cut reached the healthy wall layer.
+    pub cut_into_media: bool,
+}
+
+fn solid_material(m: &MaterialProperties, law: &dyn CutLaw) -> SolidMaterial {
+    SolidMaterial {
+        youngs_modulus_mpa: m.youngs_modulus_mpa,
+        poisson_ratio: m.poisson_ratio,
+        density_kg_per_m3: m.density_kg_per_m3,
+        // The solid ties a crack tip to the edge up to G_c × width; a law that never cuts gives
+        // no tool the right to cut (see `tools`), so the value is then irrelevant.
+        fracture_energy_j_per_m2: law.cutting_force_per_width_n_per_m(m).unwrap_or(m.fracture_energy_j_per_m2),
+    }
+}
+
+/// The s-range of the wall the tip can reach: the closed-form tip path over the stroke at the
+/// initial placement and advanced by the largest feed the run can reach, projected on the lumen.
+fn tip_reach_s_um(scene: &Scene) -> Option<(f64, f64, WallSide)> {
+    let l = &scene.device.linkage;
+    let steps = 40;
+    let feed_max = scene.feed.shaft_advance_um(scene.stroke.strokes) + units::mn_to_un(scene.feed.preload_mn) / units::n_per_m_to_un_per_um(scene.feed.stiffness_n_per_m);
+    let mut range: Option<(f64, f64)> = None;
+    let mut lateral = 0.0;
+    for i in 0..=steps {
+        let du = -scene.stroke.amplitude_um * i as f64 / steps as f64;
+        let tip = l.pose(du).ok()?.n;
+        for feed in [0.0, feed_max] {
+            let q = scene.lumen.project(scene.device.placement.fed(feed).point_to_vessel(tip));
+            lateral = q.lateral_um;
+            range = Some(range.map_or((q.s_um, q.s_um), |(a, b)| (a.min(q.s_um), b.max(q.s_um))));
+        }
+    }
+    let side = if lateral >= 0.0 { WallSide::Right } else { WallSide::Left };
+    range.map(|(a, b)| (a - FINE_ZONE_MARGIN_UM, b + FINE_ZONE_MARGIN_UM, side))
+}
+
+/// A deposit layer's extent along the centreline: where its thickness is positive.
+fn layer_extent(profile_um: &[[f64; 2]]) -> Option<(f64, f64)> {
+    let first = profile_um.windows(2).find(|w| w[0][1] > 0.0 || w[1][1] > 0.0).map(|w| if w[0][1] > 0.0 { w[0][0] } else { w[0][0] })?;
+    let last = profile_um.windows(2).rev().find(|w| w[0][1] > 0.0 || w[1][1] > 0.0).map(|w| w[1][0])?;
+    Some((first, last))
+}
+
+/// The wall polyline, inward normals and profile of a window, in the window's own arc length.
+fn window_geometry(scene: &Scene, side: WallSide, profile_um: &[[f64; 2]], s0: f64, s1: f64) -> (Vec<[f64; 2]>, Vec<[f64; 2]>, Vec<[f64; 2]>) {
+    let n = ((s1 - s0) / WALL_STATION_UM).ceil().max(1.0) as usize;
+    let mut stations: Vec<f64> = (0..=n).map(|i| s0 + (s1 - s0) * i as f64 / n as f64).collect();
+    stations.extend(profile_um.iter().map(|p| p[0]).filter(|s| *s > s0 && *s < s1));
+    stations.sort_by(f64::total_cmp);
+    stations.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    let mut wall = Vec::with_capacity(stations.len());
+    let mut normals = Vec::with_capacity(stations.len());
+    let mut profile = Vec::with_capacity(stations.len());
+    let mut arc = 0.0;
+    let mut last: Option<Point2<f64>> = None;
+    for &s in &stations {
+        let w = scene.lumen.wall_point(s, side, 0.0);
+        let inward = (scene.lumen.wall_point(s, side, 1.0) - w).try_normalize(1e-12).unwrap_or(Vector2::x());
+        if let Some(prev) = last {
+            arc += (w - prev).norm();
+        }
+        last = Some(w);
+        wall.push([w.x, w.y]);
+        normals.push([inward.x, inward.y]);
+        profile.push([arc, crate::scene::plaque::profile_thickness_um(profile_um, s)]);
+    }
+    (wall, normals, profile)
+}
+
+impl DeformableTissue {
+    /// The windows of every deposit layer of the scene, and their spans for the rigid world.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidConfig`] naming `cutting.mesh_um` when a window cannot be meshed
+    /// within the budget, or the plaque solid's own validation error.
+    pub fn build(scene: &Scene) -> Result<(DeformableTissue, Vec<WindowSpan>), SimError> {
+        let law = scene.cutting.cut_law;
+        let reach = tip_reach_s_um(scene);
+        let mut windows = Vec::new();
+        let mut spans = Vec::new();
+        let media = solid_material(&scene.wall.material.properties, &law);
+        for (deposit, d) in scene.deposits.iter().enumerate() {
+            for layer in d.layers(&scene.lumen) {
+                let Some((s0, s1)) = layer_extent(&layer.profile_um) else { continue };
+                let faces_tip = reach.is_some_and(|(a, b, side)| side == layer.side && b > s0 && a < s1);
+                let h = if faces_tip { scene.cutting.mesh_um } else { COARSE_WINDOW_FACTOR * scene.cutting.mesh_um };
+                let (wall_um, inward_normals, plaque_profile_um) = window_geometry(scene, layer.side, &layer.profile_um, s0, s1);
+                let arc_of = |s: f64| {
+                    let (a, b) = (s.clamp(s0, s1), s0);
+                    (a - b).max(0.0) * plaque_profile_um.last().map_or(1.0, |p| p[0] / (s1 - s0).max(1e-9))
+                };
+                let fine = match reach {
+                    Some((a, b, _)) if faces_tip => [arc_of(a), arc_of(b)],
+                    _ => [0.0, plaque_profile_um.last().map_or(0.0, |p| p[0])],
+                };
+                let window = LayerWindow {
+                    wall_um,
+                    inward_normals,
+                    s_range_um: [0.0, plaque_profile_um.last().map_or(0.0, |p| p[0])],
+                    plaque_profile_um,
+                    plaque: solid_material(&d.material.properties, &law),
+                    media,
+                    media_thickness_um: scene.wall.media_thickness_um,
+                    fine_zone_s_um: fine,
+                    fine_depth_um: (5.0 * h).max(10.0),
+                };
+                let mesh = MeshSpec { h_um: h, growth: MESH_GROWTH, max_cells: MAX_WINDOW_ELEMENTS };
+                let time = TimeSpec { dt_us: units::s_to_us(scene.sim.dt_s), substeps: None, max_mach: MAX_TOOL_MACH, mass_scale: None };
+                let solid = PlaqueSolid::new(&window, &mesh, &time, units::DEVICE_THICKNESS_UM)
+                    .map_err(|e| SimError::InvalidConfig { field: "cutting.mesh_um", problem: format!("deposit {deposit} ({} wall): {e}", layer.side.name()) })?;
+                let span = WindowSpan { side: layer.side, s_start_um: s0, s_end_um: s1, backstop_depth_um: scene.wall.media_thickness_um };
+                spans.push(span);
+                windows.push(Window {
+                    solid,
+                    span,
+                    deposit,
+                    material_name: d.material.display_name(),
+                    friction: scene.friction.device_plaque.unwrap_or(d.material.properties.friction_on_silicon),
+                });
+            }
+        }
+        Ok((DeformableTissue { windows }, spans))
+    }
+
+    /// The deformed windows, for drawing.
+    pub fn frame(&self) -> crate::cutting::TissueFrame<'_> {
+        crate::cutting::TissueFrame {
+            windows: self.windows.iter().map(|w| crate::cutting::TissueWindowView { deposit: w.deposit, material: w.material_name.clone(), mesh: w.solid.mesh_view() }).collect(),
+        }
+    }
+
+    /// Number of windows.
+    pub fn len(&self) -> usize {
+        self.windows.len()
+    }
+
+    /// Whether there is no window.
+    pub fn is_empty(&self) -> bool {
+        self.windows.is_empty()
+    }
+
+    /// Nodes and elements of every window.
+    pub fn mesh_size(&self) -> (usize, usize) {
+        self.windows.iter().map(|w| w.solid.diagnostics()).fold((0, 0), |(n, e), d| (n + d.nodes, e + d.elements))
+    }
+
+    /// The sum of the windows' energy accounts, nJ.
+    pub fn energies(&self) -> SolidEnergies {
+        self.windows.iter().map(|w| w.solid.energies()).fold(SolidEnergies::default(), |a, e| SolidEnergies {
+            elastic_nj: a.elastic_nj + e.elastic_nj,
+            kinetic_nj: a.kinetic_nj + e.kinetic_nj,
+            fracture_nj: a.fracture_nj + e.fracture_nj,
+            friction_nj: a.friction_nj + e.friction_nj,
+            damping_nj: a.damping_nj + e.damping_nj,
+            tool_work_nj: a.tool_work_nj + e.tool_work_nj,
+            removed_elastic_nj: a.removed_elastic_nj + e.removed_elastic_nj,
+        })
+    }
+
+    /// Closes every open cut (at the end of a stroke): the areas of the pieces that broke free, µm².
+    pub fn finish_cuts(&mut self) -> Vec<(f64, String)> {
+        let mut out = Vec::new();
+        for w in &mut self.windows {
+            for piece in w.solid.finish_cut() {
+                out.push((piece.area_um2, w.material_name.clone()));
+            }
+        }
+        out
+    }
+
+    /// One step of every window against the device's tools.
+    pub fn step(&mut self, tools: &[DeviceTool], can_cut: bool) -> TissueStep {
+        let mut out = TissueStep::default();
+        for w in &mut self.windows {
+            let plaque_tools: Vec<Tool> = tools
+                .iter()
+                .enumerate()
+                .map(|(i, t)| Tool { id: i as u32, shape: t.shape.clone(), pose_start: t.pose_start, pose_end: t.pose_end, friction: w.friction, cuts: can_cut && t.part.cuts() })
+                .collect();
+            let report = w.solid.step(&plaque_tools);
+            for load in &report.loads {
+                let Some(tool) = tools.get(load.tool as usize) else { continue };
+                let force = Vector2::new(load.force_un[0], load.force_un[1]);
+                let origin = Point2::new(tool.pose_end.translation.x, tool.pose_end.translation.y);
+                out.loads.push((tool.part, force, origin, load.torque_un_um));
+                let per_point = load.contacts.len().max(1) as f64;
+                for c in &load.contacts {
+                    let f = Vector2::new(c.force_un[0], c.force_un[1]);
+                    out.contacts.push(Contact {
+                        part: tool.part,
+                        target: ContactTarget::Plaque { deposit: w.deposit },
+                        point_um: c.point_um,
+                        force_mn: [units::un_to_mn(f.x), units::un_to_mn(f.y)],
+                        normal_mn: units::un_to_mn(load.normal_un / per_point),
+                        tangential_mn: units::un_to_mn(load.tangential_un / per_point),
+                    });
+                }
+            }
+            if report.removed_area_um2 > 0.0 {
+                out.removed_area_um2 += report.removed_area_um2;
+                if !out.materials_cut.contains(&w.material_name) {
+                    out.materials_cut.push(w.material_name.clone());
+                }
+            }
+            out.debris.extend(report.debris.iter().map(|p| (p.area_um2, w.material_name.clone())));
+            out.depth_of_cut_um = out.depth_of_cut_um.max(report.depth_of_cut_um);
+            out.cutting |= report.cutting;
+            out.wall_pressure_kpa = out.wall_pressure_kpa.max(report.wall_pressure_kpa);
+            out.cut_into_media |= report.cut_into_media;
+            let _ = &w.span;
+        }
+        out
+    }
+}
+
+/// A device collider as a rigid tool for the tissue, vessel frame.
+#[derive(Debug, Clone)]
+pub struct DeviceTool {
+    /// Part.
+    pub part: DevicePart,
+    /// Shape in its own frame.
+    pub shape: ToolShape,
+    /// Pose at the start of the step.
+    pub pose_start: Pose,
+    /// Pose at the end of the step.
+    pub pose_end: Pose,
+}
+
+/// The shape of a device collider as a tool shape.
+fn tool_shape(collider: &Collider) -> Option<ToolShape> {
+    let shape = collider.shape();
+    if let Some(b) = shape.as_ball() {
+        return Some(ToolShape::Ball { radius_um: b.radius });
+    }
+    if let Some(c) = shape.as_cuboid() {
+        let h = c.half_extents;
+        return Some(ToolShape::Convex { points_um: vec![[-h.x, -h.y], [h.x, -h.y], [h.x, h.y], [-h.x, h.y]] });
+    }
+    if let Some(t) = shape.as_triangle() {
+        return Some(ToolShape::Convex { points_um: vec![[t.a.x, t.a.y], [t.b.x, t.b.y], [t.c.x, t.c.y]] });
+    }
+    shape.as_convex_polygon().map(|p| ToolShape::Convex { points_um: p.points().iter().map(|q| [q.x, q.y]).collect() })
+}
+
+/// World (seed-frame) poses of the device's colliders now.
+pub fn device_collider_poses(sw: &SceneWorld) -> Vec<Pose> {
+    sw.device_colliders.iter().map(|d| sw.world.colliders.get(d.handle).map_or(Pose::identity(), |c| *c.position())).collect()
+}
+
+/// The device's tools for a step whose colliders moved from `start` to `end` (seed frame) while
+/// the vessel moved from `vessel_from_seed_start` to `vessel_from_seed_end`.
+pub fn device_tools(sw: &SceneWorld, start: &[Pose], end: &[Pose], vessel_from_seed_start: &Pose, vessel_from_seed_end: &Pose) -> Vec<DeviceTool> {
+    sw.device_colliders
+        .iter()
+        .zip(start.iter().zip(end))
+        // The slider rides inside the catheter head; its forces are the drive's (see `apply_loads`).
+        .filter(|(d, _)| d.part != DevicePart::Slider)
+        .filter_map(|(d, (s, e))| {
+            let shape = tool_shape(sw.world.colliders.get(d.handle)?)?;
+            Some(DeviceTool { part: d.part, shape, pose_start: *vessel_from_seed_start * *s, pose_end: *vessel_from_seed_end * *e })
+        })
+        .collect()
+}
+
+/// The body a part's loads act on.
+pub fn body_of(sw: &SceneWorld, part: DevicePart) -> RigidBodyHandle {
+    let l = &sw.lancet;
+    match part {
+        DevicePart::Tip | DevicePart::Blade | DevicePart::Link3 => l.link3,
+        DevicePart::Link2 => l.link2,
+        DevicePart::Link4 => l.link4,
+        DevicePart::Link6 => l.link6,
+        DevicePart::Slider => l.slider,
+    }
+}
+
+/// Applies the tissue's loads (vessel frame) to the mechanism's bodies for the next step.
+/// Forces on the links other than the slider are reset first (the drive owns the slider's).
+///
+/// # Errors
+/// [`SimError::MissingHandle`] for a body that is gone.
+pub fn apply_loads(sw: &mut SceneWorld, loads: &[(DevicePart, Vector2<f64>, Point2<f64>, f64)], seed_from_vessel: &Pose) -> Result<(), SimError> {
+    let l = &sw.lancet;
+    for b in [l.link2, l.link3, l.link4, l.link6] {
+        let rb = sw.world.bodies.get_mut(b).ok_or(SimError::MissingHandle { what: "link body" })?;
+        // `reset_forces` leaves user torques in place: both must go.
+        rb.reset_forces(true);
+        rb.reset_torques(true);
+    }
+    for &(part, force, point, torque) in loads {
+        let f = seed_from_vessel.transform_vector(Vector::new(force.x, force.y));
+        let p = seed_from_vessel.transform_point(Vector::new(point.x, point.y));
+        let body = body_of(sw, part);
+        let rb = sw.world.bodies.get_mut(body).ok_or(SimError::MissingHandle { what: "link body" })?;
+        rb.add_force_at_point(f, p, true);
+        rb.add_torque(torque, true);
+    }
+    Ok(())
+}

@@ -1,0 +1,164 @@
+//! Measurements accumulated over a stroke and over the run: peaks, removal, debris, the
+//! quasi-static equilibrium residual and the energy ledger.
+
+use crate::cutting::summary::{DebrisPiece, DebrisReport, EnergyAudit, StrokeSummary};
+use crate::units;
+
+/// Running RMS and peak of F_sim − F_vw over a stroke.
+#[derive(Debug, Default, Clone)]
+pub struct ResidualAccumulator {
+    sum_sq: f64,
+    n: usize,
+    peak_residual: f64,
+    peak_force: f64,
+}
+
+impl ResidualAccumulator {
+    /// Adds one step: simulated and virtual-work force, mN.
+    pub fn push(&mut self, sim_mn: f64, vw_mn: f64) {
+        let r = sim_mn - vw_mn;
+        self.sum_sq += r * r;
+        self.n += 1;
+        self.peak_residual = self.peak_residual.max(r.abs());
+        self.peak_force = self.peak_force.max(vw_mn.abs());
+    }
+
+    /// (RMS / peak force, peak residual / peak force). The floor of 1 µN keeps an idle stroke
+    /// finite.
+    pub fn relative(&self) -> (f64, f64) {
+        let scale = self.peak_force.max(1e-3);
+        ((self.sum_sq / self.n.max(1) as f64).sqrt() / scale, self.peak_residual / scale)
+    }
+}
+
+/// Cumulative energy accounts of the whole system, nJ (states are current values).
+#[derive(Debug, Default, Clone, Copy, PartialEq)]
+pub struct Ledger {
+    /// ∫ F_m d(−u).
+    pub actuator_work: f64,
+    /// The positive part of it: the energy the cable put in.
+    pub actuator_gross_work: f64,
+    /// Work of the apposition spring on the head.
+    pub feed_spring_work: f64,
+    /// Hinge energy U_R (state).
+    pub hinge_energy: f64,
+    /// Tissue elastic energy (state).
+    pub tissue_elastic: f64,
+    /// Elastic energy carried away by removed material.
+    pub removed_elastic: f64,
+    /// Fracture energy.
+    pub fracture: f64,
+    /// Friction.
+    pub friction: f64,
+    /// Damping: medium, tissue, head.
+    pub damping: f64,
+    /// Kinetic energy of mechanism, tissue and head (state).
+    pub kinetic: f64,
+}
+
+impl Ledger {
+    /// The audit of the change from `start` to `self`.
+    pub fn audit_since(&self, start: &Ledger) -> EnergyAudit {
+        EnergyAudit {
+            actuator_work_nj: self.actuator_work - start.actuator_work,
+            actuator_gross_work_nj: self.actuator_gross_work - start.actuator_gross_work,
+            feed_spring_work_nj: self.feed_spring_work - start.feed_spring_work,
+            hinge_energy_change_nj: self.hinge_energy - start.hinge_energy,
+            tissue_elastic_change_nj: self.tissue_elastic - start.tissue_elastic,
+            removed_elastic_nj: self.removed_elastic - start.removed_elastic,
+            fracture_nj: self.fracture - start.fracture,
+            friction_nj: self.friction - start.friction,
+            damping_nj: self.damping - start.damping,
+            kinetic_change_nj: self.kinetic - start.kinetic,
+            residual_rel: 0.0,
+        }
+        .closed()
+    }
+}
+
+/// What one stroke accumulates as it runs.
+#[derive(Debug, Clone)]
+pub struct StrokeAccumulator {
+    /// 0-based stroke.
+    pub stroke: u32,
+    /// Simulated time at its start, s.
+    pub start_time_s: f64,
+    /// Ledger at its start.
+    pub start_ledger: Ledger,
+    /// Area removed, µm².
+    pub removed_area_um2: f64,
+    /// Deepest cut, µm.
+    pub depth_of_cut_um: f64,
+    /// Pieces that broke free.
+    pub debris: Vec<DebrisPiece>,
+    /// Peaks, mN and kPa.
+    pub peak_tip_mn: f64,
+    /// Peak blade force, mN.
+    pub peak_blade_mn: f64,
+    /// Peak actuator force, mN.
+    pub peak_input_mn: f64,
+    /// Peak wall pressure, kPa.
+    pub peak_wall_kpa: f64,
+    /// Equilibrium residual.
+    pub residual: ResidualAccumulator,
+    /// Materials cut.
+    pub materials_cut: Vec<String>,
+    /// Deepest Δu reached, µm.
+    pub du_reached_um: f64,
+    /// Whether the cable hit its limit.
+    pub force_limited: bool,
+}
+
+impl StrokeAccumulator {
+    /// A stroke starting at `time_s` with the ledger at `ledger`.
+    pub fn new(stroke: u32, time_s: f64, ledger: Ledger) -> StrokeAccumulator {
+        StrokeAccumulator {
+            stroke,
+            start_time_s: time_s,
+            start_ledger: ledger,
+            removed_area_um2: 0.0,
+            depth_of_cut_um: 0.0,
+            debris: Vec::new(),
+            peak_tip_mn: 0.0,
+            peak_blade_mn: 0.0,
+            peak_input_mn: 0.0,
+            peak_wall_kpa: 0.0,
+            residual: ResidualAccumulator::default(),
+            materials_cut: Vec::new(),
+            du_reached_um: 0.0,
+            force_limited: false,
+        }
+    }
+
+    /// Notes that `material` was cut.
+    pub fn cut(&mut self, material: &str) {
+        if !self.materials_cut.iter().any(|m| m == material) {
+            self.materials_cut.push(material.to_string());
+        }
+    }
+
+    /// The stroke's summary, closed at `time_s` with the ledger at `ledger`.
+    pub fn finish(&self, time_s: f64, ledger: &Ledger, width_um: f64) -> StrokeSummary {
+        let (rms, max) = self.residual.relative();
+        let duration_s = (time_s - self.start_time_s).max(f64::MIN_POSITIVE);
+        let volume = self.removed_area_um2 * width_um;
+        StrokeSummary {
+            stroke: self.stroke,
+            removed_area_um2: self.removed_area_um2,
+            removed_volume_um3: volume,
+            depth_of_cut_um: self.depth_of_cut_um,
+            removal_rate_mm3_per_min: units::um3_per_s_to_mm3_per_min(volume / duration_s),
+            debris: DebrisReport::of(&self.debris),
+            peak_tip_force_mn: self.peak_tip_mn,
+            peak_blade_force_mn: self.peak_blade_mn,
+            peak_input_force_mn: self.peak_input_mn,
+            wall_pressure_peak_kpa: self.peak_wall_kpa,
+            equilibrium_residual_rel: rms,
+            equilibrium_residual_max_rel: max,
+            energy_audit: ledger.audit_since(&self.start_ledger),
+            materials_cut: self.materials_cut.clone(),
+            du_reached_um: self.du_reached_um,
+            force_limited: self.force_limited,
+        }
+    }
+}

@@ -1,0 +1,510 @@
+//! The stroke loop: one Rapier step of the mechanism, one step of the deformable tissue, one step
+//! of the catheter head, and the measurements, in named stages.
+//!
+//! Order within a step (t → t + dt):
+//! 1. [`Run::begin_stroke_if_due`] closes the previous stroke (its open cuts become debris);
+//! 2. [`Run::advance_head`]: the head on its spring, pushed back by the last step's contacts;
+//!    the vessel body is moved to the new relative pose;
+//! 3. [`Run::drive_and_load`]: the cable command, and the tissue's last loads on the links;
+//! 4. [`Run::step_mechanism`]: Rapier's step plus the medium damping, with its energy;
+//! 5. [`Run::step_tissue`]: the tissue against the device's colliders over the same interval;
+//! 6. [`Run::measure`]: contacts, forces, equilibrium, clearance, energies → a [`StepSample`].
+//!
+//! The tissue's loads reach the mechanism one step late (explicit coupling); the step is chosen
+//! so that the coupling stiffness is resolved (see `deformable`).
+
+use std::collections::BTreeSet;
+
+use nalgebra::{Point2, Vector2};
+use rapier2d_f64::prelude::*;
+
+use crate::clearance::{ClearanceReport, ClearanceTracker, Method, PoseClearance};
+use crate::cutting::contacts::{rigid_contacts_seed, to_vessel_contact, Contact, DevicePart};
+use crate::cutting::deformable::{apply_loads, device_collider_poses, device_tools, DeformableTissue, TissueStep};
+use crate::cutting::feed::ApposedHead;
+use crate::cutting::margin::{force_margin, ForceMargin};
+use crate::cutting::measure::{Ledger, StrokeAccumulator};
+use crate::cutting::sample::StepSample;
+use crate::cutting::summary::{Checks, DebrisPiece, DebrisReport, SimulationSummary, StrokeSummary, Verdict};
+use crate::cutting::world::{build_world, SceneWorld};
+use crate::cutting::{SimObserver, TissueFrame};
+use crate::kinematics::{point_velocity_at, JointPoints};
+use crate::scene::{CutLawKind, Scene};
+use crate::sim::{self, InputCommand, LancetState, SimError};
+use crate::statics::{virtual_work_input_force, HingeSet};
+use crate::units;
+
+/// An actuator force at or above this fraction of the limit counts as force-limited.
+const FORCE_LIMIT_FRACTION: f64 = 0.999;
+
+/// Everything a run carries from step to step.
+pub(crate) struct Run<'a> {
+    scene: &'a Scene,
+    sw: SceneWorld,
+    tissue: DeformableTissue,
+    head: ApposedHead,
+    margin: ForceMargin,
+    tracker: ClearanceTracker,
+    strokes: Vec<StrokeSummary>,
+    current: StrokeAccumulator,
+    debris: Vec<DebrisPiece>,
+    materials_cut: BTreeSet<String>,
+    ledger: Ledger,
+    /// The tissue's loads of the last step, to apply in this one (vessel frame).
+    pending_loads: Vec<(DevicePart, Vector2<f64>, Point2<f64>, f64)>,
+    /// The same loads as contacts, for the virtual-work force of the step they act in.
+    applied_contacts: Vec<Contact>,
+    /// Force of every contact on the device along the feed direction, last step, µN.
+    last_feed_contact_un: f64,
+    /// Damping of the medium and of the head so far, nJ (the tissue keeps its own).
+    mechanism_damping_nj: f64,
+    /// Kinetic energy of the mechanism after the medium damping, nJ.
+    mechanism_kinetic_nj: f64,
+    removed_um2: f64,
+    peaks: Peaks,
+    checks: Checks,
+}
+
+#[derive(Default)]
+struct Peaks {
+    tip_mn: f64,
+    blade_mn: f64,
+    input_mn: f64,
+    link_mn: f64,
+    wall_kpa: f64,
+    depth_um: f64,
+}
+
+/// What one step measured, for the observer.
+pub(crate) struct StepOutput {
+    pub(crate) sample: StepSample,
+    pub(crate) joints: JointPoints,
+    pub(crate) contacts: Vec<Contact>,
+    pub(crate) clearance: Option<([f64; 2], [f64; 2])>,
+    pub(crate) removed_debris: Vec<DebrisPiece>,
+}
+
+fn vessel_from_seed(scene: &Scene, advance_um: f64) -> Pose {
+    scene.device.placement.fed(advance_um).vessel_from_seed()
+}
+
+impl<'a> Run<'a> {
+    pub(crate) fn new(scene: &'a Scene) -> Result<Run<'a>, SimError> {
+        let (tissue, spans) = DeformableTissue::build(scene)?;
+        let sw = build_world(scene, &spans, vessel_from_seed(scene, 0.0).inverse())?;
+        let run = Run {
+            scene,
+            sw,
+            tissue,
+            head: ApposedHead::new(&scene.feed),
+            margin: force_margin(scene)?,
+            tracker: ClearanceTracker::new(&scene.name, Method::Dynamic),
+            strokes: Vec::new(),
+            current: StrokeAccumulator::new(0, 0.0, Ledger::default()),
+            debris: Vec::new(),
+            materials_cut: BTreeSet::new(),
+            ledger: Ledger::default(),
+            pending_loads: Vec::new(),
+            applied_contacts: Vec::new(),
+            last_feed_contact_un: 0.0,
+            mechanism_damping_nj: 0.0,
+            mechanism_kinetic_nj: 0.0,
+            removed_um2: 0.0,
+            peaks: Peaks::default(),
+            checks: Checks { clearance_passed: true, wall_pressure_passed: true, wall_not_cut: true },
+        };
+        Ok(run)
+    }
+
+    /// The deformed tissue, for drawing.
+    pub(crate) fn tissue_frame(&self) -> TissueFrame<'_> {
+        self.tissue.frame()
+    }
+
+    /// One whole step.
+    pub(crate) fn step(&mut self, step: usize) -> Result<StepOutput, SimError> {
+        let dt = self.scene.sim.dt_s;
+        let t_next = (step + 1) as f64 * dt;
+        let stroke = self.scene.stroke.stroke_at(step as f64 * dt);
+        let mut closed = self.begin_stroke_if_due(stroke, step as f64 * dt);
+        let (from_before, from_after) = self.advance_head(stroke)?;
+        self.drive_and_load(t_next, &from_before)?;
+        let poses_start = device_collider_poses(&self.sw);
+        let state = self.step_mechanism()?;
+        let poses_end = device_collider_poses(&self.sw);
+        let tools = device_tools(&self.sw, &poses_start, &poses_end, &from_before, &from_after);
+        let can_cut = self.scene.cutting.cut_law != CutLawKind::None;
+        let tissue = self.tissue.step(&tools, can_cut);
+        let mut out = self.measure(stroke, t_next, &state, &from_after, tissue)?;
+        closed.append(&mut out.removed_debris);
+        out.removed_debris = closed;
+        Ok(out)
+    }
+
+    /// Stage 1: a new stroke closes the last one's open cuts and its summary.
+    fn begin_stroke_if_due(&mut self, stroke: u32, t_s: f64) -> Vec<DebrisPiece> {
+        if stroke == self.current.stroke {
+            return Vec::new();
+        }
+        let pieces = self.close_cuts();
+        let summary = self.current.finish(t_s, &self.ledger, units::DEVICE_THICKNESS_UM);
+        self.strokes.push(summary);
+        self.current = StrokeAccumulator::new(stroke, t_s, self.ledger);
+        pieces
+    }
+
+    /// The open cuts of every window become debris of the current stroke.
+    fn close_cuts(&mut self) -> Vec<DebrisPiece> {
+        let pieces: Vec<DebrisPiece> = self.tissue.finish_cuts().into_iter().map(|(area, _)| DebrisPiece::new(self.current.stroke, area, units::DEVICE_THICKNESS_UM)).collect();
+        self.current.debris.extend(pieces.iter().copied());
+        self.debris.extend(pieces.iter().copied());
+        pieces
+    }
+
+    /// Stage 2: the head advances on its spring; the vessel body moves to the new relative pose.
+    /// Returns vessel ← seed before and after.
+    fn advance_head(&mut self, stroke: u32) -> Result<(Pose, Pose), SimError> {
+        let before = vessel_from_seed(self.scene, self.head.advance_um());
+        let shaft = self.scene.feed.shaft_advance_um(stroke);
+        let e0 = self.head.energy();
+        self.head.step(shaft, self.last_feed_contact_un, units::s_to_us(self.scene.sim.dt_s));
+        let e1 = self.head.energy();
+        self.ledger.feed_spring_work += units::un_um_to_nj(e1.spring_work - e0.spring_work);
+        self.mechanism_damping_nj += units::un_um_to_nj(e1.damping - e0.damping);
+        let after = vessel_from_seed(self.scene, self.head.advance_um());
+        let body = self.sw.world.bodies.get_mut(self.sw.vessel).ok_or(SimError::MissingHandle { what: "vessel body" })?;
+        body.set_next_kinematic_position(after.inverse());
+        Ok((before, after))
+    }
+
+    /// Stage 3: the cable command, and the tissue's loads of the last step on the links.
+    fn drive_and_load(&mut self, t_next: f64, vessel_from_seed_now: &Pose) -> Result<(), SimError> {
+        let p = &self.scene.stroke;
+        let dt = self.scene.sim.dt_s;
+        let du_cmd = p.du_at(t_next);
+        let rate = (p.du_at(t_next + 0.5 * dt) - p.du_at(t_next - 0.5 * dt)) / dt;
+        sim::apply_input(&mut self.sw.world, &self.sw.lancet, InputCommand::Displacement { du_um: du_cmd, rate_um_per_s: rate }, self.sw.config.drive_stiffness_n_per_m, p.force_limit_mn)?;
+        let loads = std::mem::take(&mut self.pending_loads);
+        apply_loads(&mut self.sw, &loads, &vessel_from_seed_now.inverse())?;
+        Ok(())
+    }
+
+    /// Kinetic energy of the mechanism's moving bodies, µN·µm.
+    fn mechanism_kinetic_energy(&self) -> f64 {
+        let l = &self.sw.lancet;
+        [l.link2, l.link3, l.link4, l.link6, l.slider]
+            .iter()
+            .zip(l.bodies.iter())
+            .filter_map(|(h, b)| self.sw.world.bodies.get(*h).map(|rb| 0.5 * b.mass.mass_ng * rb.linvel().length_squared() + 0.5 * b.mass.inertia_ng_um2 * rb.angvel() * rb.angvel()))
+            .sum()
+    }
+
+    /// Stage 4: Rapier's step, then the medium damping; the energy the damping takes.
+    fn step_mechanism(&mut self) -> Result<LancetState, SimError> {
+        let du_before = sim::measured_du_um(&self.sw.world, &self.sw.lancet)?;
+        self.sw.world.step();
+        let kinetic_stepped = self.mechanism_kinetic_energy();
+        sim::state::apply_medium_damping(&mut self.sw.world, &self.sw.lancet)?;
+        // The damping scales every generalised velocity by s (the bodies' velocities follow at the
+        // next step), so it takes (1 − s²) of the kinetic energy.
+        let s = 1.0 / (1.0 + self.sw.lancet.medium_damping_per_us * self.sw.world.params.dt);
+        let kinetic_after = kinetic_stepped * s * s;
+        self.mechanism_damping_nj += units::un_um_to_nj(kinetic_stepped - kinetic_after);
+        self.mechanism_kinetic_nj = units::un_um_to_nj(kinetic_after);
+        let mut state = sim::read_state(&self.sw.world, &self.sw.lancet)?;
+        state.force_du_um = du_before;
+        Ok(state)
+    }
+
+    /// Stage 6: what this step measured.
+    fn measure(&mut self, stroke: u32, t_next: f64, state: &LancetState, vessel_from_seed_now: &Pose, tissue: TissueStep) -> Result<StepOutput, SimError> {
+        let scene = self.scene;
+        let linkage = &scene.device.linkage;
+        let rigid: Vec<Contact> = rigid_contacts_seed(&self.sw.world.narrow_phase, &self.sw.world.colliders, self.sw.world.params.dt, &self.sw.device_colliders, &self.sw.scene_colliders)
+            .into_iter()
+            .map(|c| to_vessel_contact(vessel_from_seed_now, c.part, c.target, c.point_um, c.force_un, c.normal_un, c.tangential_un))
+            .collect();
+        // The virtual-work force of this step uses the loads that acted in it: the rigid
+        // contacts now, and the tissue's loads of the last step.
+        let mut acting: Vec<Contact> = rigid.clone();
+        acting.extend(self.applied_contacts.iter().copied());
+        let force_vw_mn = virtual_work_force_with_contacts(linkage, state.force_du_um, state.k_mn_um_per_rad, &acting, &vessel_from_seed_now.inverse())?;
+        self.current.residual.push(state.actuator_force_mn, force_vw_mn);
+
+        let mut contacts = rigid;
+        contacts.extend(tissue.contacts.iter().copied());
+        let sum_of = |part: DevicePart| crate::cutting::contacts::total_force_mn(&contacts, |c| c.part == part);
+        let tip = sum_of(DevicePart::Tip);
+        let blade = sum_of(DevicePart::Blade);
+        let links = crate::cutting::contacts::total_force_mn(&contacts, |c| !c.part.cuts());
+        let feed_dir = scene.device.placement.feed_direction();
+        let all = crate::cutting::contacts::total_force_mn(&contacts, |_| true);
+        self.last_feed_contact_un = units::mn_to_un(all.dot(&feed_dir));
+        self.pending_loads = tissue.loads.clone();
+        self.applied_contacts = tissue.contacts.clone();
+
+        let removed_debris = self.account_tissue(&tissue);
+        let energies = self.tissue.energies();
+        self.ledger.tissue_elastic = energies.elastic_nj;
+        self.ledger.fracture = energies.fracture_nj;
+        self.ledger.friction = energies.friction_nj;
+        self.ledger.removed_elastic = energies.removed_elastic_nj;
+        self.ledger.hinge_energy = crate::energy::prbm_energy(&state.hinge_rotations_rad, state.k_mn_um_per_rad, HingeSet::Six);
+        self.ledger.damping = self.mechanism_damping_nj + energies.damping_nj;
+        self.ledger.kinetic = self.mechanism_kinetic_nj + units::un_um_to_nj(self.head.kinetic_energy()) + energies.kinetic_nj;
+        // Rapier applies the joint impulse it reports as a constant force over the step, from the
+        // step's start (`force_du_um`) to its end: that product is the work of the step.
+        let work = state.actuator_force_mn * (state.force_du_um - state.du_um);
+        self.ledger.actuator_work += work;
+        self.ledger.actuator_gross_work += work.max(0.0);
+
+        let joints = state.points.map(|p| {
+            let q = vessel_from_seed_now.transform_point(Vector::new(p.x, p.y));
+            Point2::new(q.x, q.y)
+        });
+        let clearance = self.track_clearance(state, stroke, vessel_from_seed_now);
+        let tip_mn = tip.norm();
+        let blade_mn = blade.norm();
+        self.update_peaks(state, tip_mn, blade_mn, links.norm(), &tissue);
+        let sample = StepSample {
+            time_s: t_next,
+            stroke,
+            du_command_um: scene.stroke.du_at(t_next),
+            du_um: state.du_um,
+            input_force_mn: state.actuator_force_mn,
+            virtual_work_force_mn: force_vw_mn,
+            tip_force_mn: [tip.x, tip.y],
+            tip_normal_mn: contacts.iter().filter(|c| c.part == DevicePart::Tip).map(|c| c.normal_mn).sum(),
+            tip_tangential_mn: contacts.iter().filter(|c| c.part == DevicePart::Tip).map(|c| c.tangential_mn).sum(),
+            blade_force_mn: [blade.x, blade.y],
+            link_contact_force_mn: links.norm(),
+            contacts: contacts.len(),
+            cutting: tissue.cutting,
+            removed_area_um2: self.removed_um2,
+            removed_volume_um3: self.removed_um2 * units::DEVICE_THICKNESS_UM,
+            depth_of_cut_um: tissue.depth_of_cut_um,
+            wall_pressure_kpa: tissue.wall_pressure_kpa,
+            clearance_um: clearance.map(|c| c.nearest.margin_um),
+            tip_um: [joints.n.x, joints.n.y],
+            rho_k: linkage.rho_k(state.du_um).ok(),
+            hinge_energy_nj: self.ledger.hinge_energy,
+            input_work_nj: self.ledger.actuator_work,
+            tissue_elastic_nj: self.ledger.tissue_elastic,
+            fracture_nj: self.ledger.fracture,
+            friction_nj: self.ledger.friction,
+            damping_nj: self.ledger.damping,
+            kinetic_nj: self.ledger.kinetic,
+            feed_um: self.head.advance_um(),
+            feed_force_mn: units::un_to_mn(self.head.spring_force_un(scene.feed.shaft_advance_um(stroke))),
+        };
+        check_finite(&sample)?;
+        Ok(StepOutput { sample, joints, contacts, clearance: clearance.map(|c| (c.nearest.device_point_um, c.nearest.wall_point_um)), removed_debris })
+    }
+
+    /// Removal, debris and the wall checks of one tissue step.
+    fn account_tissue(&mut self, tissue: &TissueStep) -> Vec<DebrisPiece> {
+        self.removed_um2 += tissue.removed_area_um2;
+        self.current.removed_area_um2 += tissue.removed_area_um2;
+        self.current.depth_of_cut_um = self.current.depth_of_cut_um.max(tissue.depth_of_cut_um);
+        for m in &tissue.materials_cut {
+            self.current.cut(m);
+            self.materials_cut.insert(m.clone());
+        }
+        let pieces: Vec<DebrisPiece> = tissue.debris.iter().map(|(area, _)| DebrisPiece::new(self.current.stroke, *area, units::DEVICE_THICKNESS_UM)).collect();
+        self.current.debris.extend(pieces.iter().copied());
+        self.debris.extend(pieces.iter().copied());
+        if tissue.wall_pressure_kpa > self.scene.wall.material.properties.strength_kpa {
+            self.checks.wall_pressure_passed = false;
+        }
+        if tissue.cut_into_media {
+            self.checks.wall_not_cut = false;
+        }
+        pieces
+    }
+
+    fn track_clearance(&mut self, state: &LancetState, stroke: u32, vessel_from_seed_now: &Pose) -> Option<PoseClearance> {
+        let scene = self.scene;
+        let tip_v = scene.device.linkage.tip_velocity(state.du_um, state.du_rate_um_per_s).ok().map(|v| {
+            let q = vessel_from_seed_now.transform_vector(Vector::new(v.x, v.y));
+            Vector2::new(q.x, q.y)
+        });
+        self.tracker.observe(scene, state.time_s, state.du_um, stroke, self.head.advance_um(), &state.points, vessel_from_seed_now, tip_v)
+    }
+
+    fn update_peaks(&mut self, state: &LancetState, tip_mn: f64, blade_mn: f64, link_mn: f64, tissue: &TissueStep) {
+        let s = &mut self.current;
+        s.peak_tip_mn = s.peak_tip_mn.max(tip_mn);
+        s.peak_blade_mn = s.peak_blade_mn.max(blade_mn);
+        s.peak_input_mn = s.peak_input_mn.max(state.actuator_force_mn);
+        s.peak_wall_kpa = s.peak_wall_kpa.max(tissue.wall_pressure_kpa);
+        s.du_reached_um = s.du_reached_um.min(state.du_um);
+        s.force_limited |= state.actuator_force_mn >= FORCE_LIMIT_FRACTION * self.scene.stroke.force_limit_mn;
+        let p = &mut self.peaks;
+        p.tip_mn = p.tip_mn.max(tip_mn);
+        p.blade_mn = p.blade_mn.max(blade_mn);
+        p.input_mn = p.input_mn.max(state.actuator_force_mn);
+        p.link_mn = p.link_mn.max(link_mn);
+        p.wall_kpa = p.wall_kpa.max(tissue.wall_pressure_kpa);
+        p.depth_um = p.depth_um.max(tissue.depth_of_cut_um);
+    }
+
+    /// Closes the last stroke and builds the summary.
+    pub(crate) fn finish(mut self) -> Result<(SimulationSummary, Vec<DebrisPiece>), SimError> {
+        let end_s = self.scene.stroke.duration_s();
+        let pieces = self.close_cuts();
+        let last = self.current.finish(end_s, &self.ledger, units::DEVICE_THICKNESS_UM);
+        self.strokes.push(last);
+        let clearance: ClearanceReport = self.tracker.finish(self.scene.clearance.min_margin_um).map_err(|_| SimError::MissingHandle { what: "clearance observations" })?;
+        self.checks.clearance_passed = clearance.passed;
+        let width = units::DEVICE_THICKNESS_UM;
+        let volume = self.removed_um2 * width;
+        let (nodes, elements) = self.tissue.mesh_size();
+        let audit = self.ledger.audit_since(&Ledger::default());
+        let verdict = verdict(&self.margin, self.removed_um2, &self.strokes);
+        let summary = SimulationSummary {
+            scene: self.scene.name.clone(),
+            strokes: self.scene.stroke.strokes,
+            steps: self.scene.total_steps(),
+            mesh_um: self.scene.cutting.mesh_um,
+            mesh_nodes: nodes,
+            mesh_elements: elements,
+            removed_area_um2: self.removed_um2,
+            removed_volume_um3: volume,
+            depth_of_cut_um: self.peaks.depth_um,
+            removal_rate_mm3_per_min: units::um3_per_s_to_mm3_per_min(volume / end_s.max(f64::MIN_POSITIVE)),
+            debris: DebrisReport::of(&self.debris),
+            peak_tip_force_mn: self.peaks.tip_mn,
+            peak_blade_force_mn: self.peaks.blade_mn,
+            peak_input_force_mn: self.peaks.input_mn,
+            peak_link_contact_force_mn: self.peaks.link_mn,
+            wall_pressure_peak_kpa: self.peaks.wall_kpa,
+            wall_strength_kpa: self.scene.wall.material.properties.strength_kpa,
+            min_wall_clearance_um: clearance.min_margin_um,
+            equilibrium_residual_rel: self.strokes.iter().map(|s| s.equilibrium_residual_rel).fold(0.0, f64::max),
+            equilibrium_residual_max_rel: self.strokes.iter().map(|s| s.equilibrium_residual_max_rel).fold(0.0, f64::max),
+            energy_audit_residual_rel: self.strokes.iter().map(|s| s.energy_audit.residual_rel).fold(0.0, f64::max),
+            energy_audit: audit,
+            force_margin: self.margin.clone(),
+            verdict,
+            materials_cut: self.materials_cut.iter().cloned().collect(),
+            per_stroke: self.strokes,
+            feed_um: self.head.advance_um(),
+            clearance,
+            checks: self.checks,
+            recording: None,
+        };
+        Ok((summary, pieces))
+    }
+}
+
+/// The cut/no-cut verdict from what the run removed and what the energy balance allowed.
+fn verdict(margin: &ForceMargin, removed_um2: f64, strokes: &[StrokeSummary]) -> Verdict {
+    let worst = margin.materials.iter().min_by(|a, b| a.margin.total_cmp(&b.margin));
+    let balance = worst.map(|m| {
+        format!(
+            "{}: the cut needs {} + {:.4} mN friction at the edge, the cable can push {:.4} mN along the tip's path at Δu = 0 (margin {:.2}); it flips at G_c = {:.1} J/m² or a cable limit of {:.2} mN",
+            m.material,
+            m.cutting_force_mn.map_or("an impossible force (cut law \"none\")".to_string(), |f| format!("{f:.4} mN")),
+            m.friction_force_mn,
+            m.available_tip_force_mn,
+            m.margin,
+            m.flip_fracture_energy_j_per_m2,
+            m.flip_force_limit_mn
+        )
+    });
+    let limited = strokes.iter().filter(|s| s.force_limited).count();
+    match (removed_um2 > 0.0, balance) {
+        (_, None) => Verdict { cuts: false, reason: "no plaque in the scene".to_string() },
+        (true, Some(b)) => Verdict { cuts: true, reason: format!("removed {removed_um2:.2} µm²; {b}") },
+        (false, Some(b)) => Verdict {
+            cuts: false,
+            reason: format!("nothing was removed{}; {b}", if limited > 0 { format!(" and the cable hit its limit in {limited} stroke(s)") } else { String::new() }),
+        },
+    }
+}
+
+/// Input force by virtual work with every acting contact force at its point:
+/// F_m = −dU/du + Σ F_c · dP_c/du, mN. Contacts arrive in the vessel frame.
+fn virtual_work_force_with_contacts(linkage: &crate::kinematics::Linkage, du_um: f64, k_mn_um_per_rad: f64, contacts: &[Contact], seed_from_vessel: &Pose) -> Result<f64, SimError> {
+    let mut f = virtual_work_input_force(linkage, du_um, k_mn_um_per_rad, Vector2::zeros(), HingeSet::Six)?;
+    if contacts.is_empty() {
+        return Ok(f);
+    }
+    let (pose, rates) = (linkage.pose(du_um)?, linkage.rates(du_um, 1.0)?);
+    for c in contacts {
+        let p = seed_from_vessel.transform_point(Vector::new(c.point_um[0], c.point_um[1]));
+        let force = seed_from_vessel.transform_vector(Vector::new(c.force_mn[0], c.force_mn[1]));
+        let v = point_velocity_at(&pose, &rates, c.part.moving_link(), Point2::new(p.x, p.y), 1.0);
+        f += force.x * v.x + force.y * v.y;
+    }
+    Ok(f)
+}
+
+fn check_finite(s: &StepSample) -> Result<(), SimError> {
+    for v in [s.input_force_mn, s.virtual_work_force_mn, s.tip_force_mn[0], s.tip_force_mn[1], s.du_um, s.removed_area_um2, s.wall_pressure_kpa, s.tissue_elastic_nj, s.feed_um] {
+        if !v.is_finite() {
+            return Err(SimError::NonFinite { what: "cutting step value", time_s: s.time_s });
+        }
+    }
+    Ok(())
+}
+
+/// Runs every stroke of the scene, reporting to `observer` and collecting the time series.
+///
+/// # Errors
+/// [`SimError`] when the simulation leaves the assembling range or produces a non-finite value.
+pub fn simulate(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec<StepSample>) -> Result<SimulationSummary, SimError> {
+    let mut run = Run::new(scene)?;
+    let analytic = analytic_tip_path_um(scene)?;
+    observer.start(scene, &analytic)?;
+    let total = scene.total_steps();
+    for step in 0..total {
+        let out = run.step(step)?;
+        observer.step(&out.sample, &out.joints, &out.contacts, out.clearance)?;
+        if observer.wants_tissue_frame() {
+            observer.tissue(&run.tissue_frame())?;
+        }
+        if !out.removed_debris.is_empty() {
+            observer.debris(out.sample.time_s, &out.removed_debris)?;
+        }
+        samples.push(out.sample);
+        if step % 64 == 0 {
+            observer.progress(step as f64 / total.max(1) as f64);
+        }
+    }
+    let (summary, last_pieces) = run.finish()?;
+    if !last_pieces.is_empty() {
+        observer.debris(scene.stroke.duration_s(), &last_pieces)?;
+    }
+    observer.progress(1.0);
+    Ok(summary)
+}
+
+/// Builds the scene's worlds and runs its first `steps` steps, without observers or a summary:
+/// a cheap check that a scene can be simulated at all.
+///
+/// # Errors
+/// As [`simulate`].
+pub fn run_steps(scene: &Scene, steps: usize) -> Result<StepSample, SimError> {
+    let mut run = Run::new(scene)?;
+    let mut last = StepSample::default();
+    for step in 0..steps.min(scene.total_steps()) {
+        last = run.step(step)?.sample;
+    }
+    Ok(last)
+}
+
+/// The closed-form tip path over one stroke at the initial placement, vessel frame, µm.
+fn analytic_tip_path_um(scene: &Scene) -> Result<Vec<[f64; 2]>, SimError> {
+    let linkage = &scene.device.linkage;
+    (0..=200)
+        .map(|i| -scene.stroke.amplitude_um * f64::from(i) / 200.0)
+        .map(|du| {
+            linkage.pose(du).map(|p| {
+                let q = scene.device.placement.point_to_vessel(p.n);
+                [q.x, q.y]
+            })
+        })
+        .collect::<Result<_, _>>()
+        .map_err(SimError::from)
+}

@@ -1,0 +1,274 @@
+//! Validation of the tissue side of a scene: `[cutting]`, the materials of `[[plaque]]` and
+//! `[wall]`, `[friction]` and `[feed]`, and whether the apposition can be held at all.
+
+use nalgebra::{Point2, Vector2};
+
+use super::file::{CuttingFile, FeedFile, FrictionFile, PlaqueFile, WallFile};
+use super::material::{Material, MaterialPreset, MaterialProperties, CUSTOM_MATERIAL_NAME, PROPERTY_KEYS};
+use super::plaque::profile_thickness_um;
+use super::tissue::{CutLawKind, Cutting, FeedProgram, Friction, WallLayer};
+use super::{Ctx, Scene};
+use crate::error::InputError;
+use crate::input::{Checker, Table};
+use crate::statics::{virtual_work_input_force, HingeSet};
+use crate::units;
+
+/// Default element size of the plaque mesh where the device reaches, µm.
+pub const DEFAULT_MESH_UM: f64 = 1.0;
+/// Smallest plaque element the loader accepts, µm (below it one stroke would take hours).
+pub const MIN_MESH_UM: f64 = 0.1;
+/// Largest plaque element, µm: coarser cannot resolve a tip of a few µm at all.
+pub const MAX_MESH_UM: f64 = 20.0;
+/// Default thickness of the deformable healthy wall layer, µm (a coronary media is ≈ 0.2 mm).
+pub const DEFAULT_MEDIA_THICKNESS_UM: f64 = 200.0;
+/// Default mass of the catheter head carrying the device, mg (a ≈ 1 mm³ silicon-and-polymer head).
+pub const DEFAULT_CATHETER_MASS_MG: f64 = 1.0;
+/// Stiffness of the catheter when the scene has no `[feed]`: held in place, N/m.
+pub const HELD_CATHETER_STIFFNESS_N_PER_M: f64 = 1000.0;
+/// Range of the apposition stiffness, N/m.
+const APPOSITION_STIFFNESS_RANGE_N_PER_M: (f64, f64) = (0.1, 1.0e5);
+/// Range of the catheter head's mass, mg.
+const CATHETER_MASS_RANGE_MG: (f64, f64) = (0.01, 1000.0);
+/// Δu samples of the cable-holds-the-preload check.
+const PRELOAD_CHECK_SAMPLES: usize = 33;
+
+impl Ctx<'_> {
+    pub(super) fn cutting(&self, f: Option<&CuttingFile>) -> Result<Cutting, InputError> {
+        let c = self.at(Table::plain("cutting"));
+        let mesh_um = c.finite("mesh_um", f.and_then(|f| f.mesh_um).unwrap_or(DEFAULT_MESH_UM), "µm")?;
+        if !(MIN_MESH_UM..=MAX_MESH_UM).contains(&mesh_um) {
+            return Err(c.invalid(
+                "mesh_um",
+                format!("{mesh_um} µm is outside the admissible [{MIN_MESH_UM}, {MAX_MESH_UM}] µm"),
+                "give the plaque element size near the tip, e.g. 1.0 (a few elements across the tip radius)",
+            ));
+        }
+        let name = f.and_then(|f| f.cut_law.as_deref()).unwrap_or(CutLawKind::FractureEnergy.name());
+        let cut_law = CutLawKind::parse(name).ok_or_else(|| c.invalid("cut_law", format!("unknown cut law `{name}`"), format!("use {}", CutLawKind::names_for_hint())))?;
+        Ok(Cutting { mesh_um, cut_law })
+    }
+
+    pub(super) fn plaque_material(&self, c: &Checker<'_>, f: &PlaqueFile) -> Result<Material, InputError> {
+        let given = [f.youngs_modulus_mpa, f.poisson_ratio, f.density_kg_per_m3, f.failure_strain, f.strength_kpa, f.fracture_energy_j_per_m2, f.friction];
+        material(c, &f.material, given)
+    }
+
+    pub(super) fn wall(&self, f: Option<&WallFile>) -> Result<WallLayer, InputError> {
+        let c = self.at(Table::plain("wall"));
+        let thickness = match f.and_then(|f| f.media_thickness_um) {
+            Some(t) => c.positive("media_thickness_um", t, "µm")?,
+            None => DEFAULT_MEDIA_THICKNESS_UM,
+        };
+        let name = f.and_then(|f| f.material.clone()).unwrap_or_else(|| MaterialPreset::Media.name().to_string());
+        let given = f.map_or([None; 7], |f| [f.youngs_modulus_mpa, f.poisson_ratio, f.density_kg_per_m3, f.failure_strain, f.strength_kpa, f.fracture_energy_j_per_m2, f.friction]);
+        Ok(WallLayer { media_thickness_um: thickness, material: material(&c, &name, given)? })
+    }
+
+    pub(super) fn friction(&self, f: Option<&FrictionFile>, wall: &WallLayer) -> Result<Friction, InputError> {
+        let c = self.at(Table::plain("friction"));
+        let coefficient = |key: &str, v: Option<f64>| -> Result<Option<f64>, InputError> {
+            let Some(v) = v else { return Ok(None) };
+            let range = &PROPERTY_KEYS[6];
+            if range.admits(v) {
+                Ok(Some(v))
+            } else {
+                Err(c.invalid(key, format!("{v} is outside the admissible {}", range.range_text()), range.why))
+            }
+        };
+        Ok(Friction {
+            device_plaque: coefficient("device_plaque", f.and_then(|f| f.device_plaque))?,
+            device_wall: coefficient("device_wall", f.and_then(|f| f.device_wall))?.unwrap_or(wall.material.properties.friction_on_silicon),
+        })
+    }
+
+    pub(super) fn feed(&self, f: Option<&FeedFile>) -> Result<FeedProgram, InputError> {
+        let Some(f) = f else {
+            return Ok(FeedProgram {
+                preload_mn: 0.0,
+                stiffness_n_per_m: HELD_CATHETER_STIFFNESS_N_PER_M,
+                advance_per_stroke_um: 0.0,
+                catheter_mass_mg: DEFAULT_CATHETER_MASS_MG,
+                damping_ratio: 1.0,
+            });
+        };
+        let c = self.at(Table::plain("feed"));
+        let in_range = |key: &str, v: f64, (lo, hi): (f64, f64), unit: &str, why: &str| -> Result<f64, InputError> {
+            if v.is_finite() && v >= lo && v <= hi {
+                Ok(v)
+            } else {
+                Err(c.invalid(key, format!("{v} {unit} is outside the admissible [{lo}, {hi}] {unit}"), why))
+            }
+        };
+        let stiffness = in_range(
+            "apposition_stiffness_N_per_m",
+            f.apposition_stiffness_n_per_m,
+            APPOSITION_STIFFNESS_RANGE_N_PER_M,
+            "N/m",
+            "the catheter's spring toward the plaque: soft balloons ≈ 1-100 N/m, a held catheter ≈ 1e3 N/m",
+        )?;
+        let mass = in_range("catheter_mass_mg", f.catheter_mass_mg.unwrap_or(DEFAULT_CATHETER_MASS_MG), CATHETER_MASS_RANGE_MG, "mg", "the head carrying the device")?;
+        let damping = in_range("damping_ratio", f.damping_ratio.unwrap_or(1.0), (0.05, 10.0), "", "1 is critical damping of the head on its spring")?;
+        Ok(FeedProgram {
+            preload_mn: c.non_negative("preload_mN", f.preload_mn, "mN")?,
+            stiffness_n_per_m: stiffness,
+            advance_per_stroke_um: c.non_negative("advance_per_stroke_um", f.advance_per_stroke_um.unwrap_or(0.0), "µm")?,
+            catheter_mass_mg: mass,
+            damping_ratio: damping,
+        })
+    }
+
+    /// Refuses a preload that the cable cannot hold over the stroke, or that the healthy wall
+    /// under the tip cannot bear.
+    pub(super) fn check_apposition(&self, scene: &Scene) -> Result<(), InputError> {
+        let c = self.at(Table::plain("feed"));
+        let preload = scene.feed.preload_mn;
+        if preload == 0.0 {
+            return Ok(());
+        }
+        let cable_max = largest_preload_the_cable_holds_mn(scene);
+        if preload > cable_max {
+            return Err(c.invalid(
+                "preload_mN",
+                format!(
+                    "the cable cannot hold this preload over the stroke: with the tip pressed by {preload} mN the cable force would leave [0, {}] mN (a cable cannot push, and stroke.force_limit_mN caps its pull)",
+                    scene.stroke.force_limit_mn
+                ),
+                format!("use preload_mN ≤ {cable_max:.4} mN, a shorter stroke, or a larger stroke.force_limit_mN"),
+            ));
+        }
+        let (pressure_kpa, strength_kpa, where_) = wall_pressure_under_preload_kpa(scene);
+        if pressure_kpa > strength_kpa {
+            let max = preload * (strength_kpa / pressure_kpa).powi(if where_ == "bare wall" { 2 } else { 1 });
+            return Err(c.invalid(
+                "preload_mN",
+                format!("the healthy wall cannot bear this preload: about {pressure_kpa:.0} kPa on the {where_} under the tip, above the wall's strength of {strength_kpa:.0} kPa"),
+                format!("use preload_mN ≤ {max:.4} mN, or a thicker plaque, or a wall material of higher strength_kPa"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Station spacing of the plaque surface polylines of the overlap check, µm.
+const SURFACE_STATION_UM: f64 = 0.5;
+/// Largest overlap of the device and the plaque accepted at the start, µm.
+const INITIAL_OVERLAP_TOLERANCE_UM: f64 = 0.01;
+
+impl Ctx<'_> {
+    /// Refuses a device that starts inside the plaque: the deformable tissue would be thrown off
+    /// the device in the first step.
+    pub(super) fn check_device_clear_of_plaque(&self, scene: &Scene) -> Result<(), InputError> {
+        let Ok(pose) = scene.device.linkage.pose(0.0) else { return Ok(()) };
+        let joints = scene.device.placement.place(&super::outline::JointPoints::from(&pose));
+        let outline = super::outline::device_outline(&joints, scene.device.link_width_um, scene.device.tip_radius_um);
+        let mut deepest: Option<(f64, &'static str)> = None;
+        for surface in plaque_surfaces(scene) {
+            let polyline = parry2d_f64::shape::Polyline::new(surface.iter().map(|p| parry2d_f64::math::Vector::new(p.x, p.y)).collect(), None);
+            for op in &outline {
+                let Ok(Some(contact)) = parry2d_f64::query::contact(&parry2d_f64::math::Pose::identity(), &polyline, &op.shape.pose(), op.shape.shape(), 0.0) else { continue };
+                let depth = -contact.dist;
+                if depth > INITIAL_OVERLAP_TOLERANCE_UM && deepest.is_none_or(|(d, _)| depth > d) {
+                    deepest = Some((depth, op.part.name()));
+                }
+            }
+        }
+        if let Some((depth, part)) = deepest {
+            return Err(self.at(Table::plain("device")).invalid(
+                "offset_x_um",
+                format!("the {part} overlaps the plaque by {depth:.3} µm at the neutral pose"),
+                "move the device away from the plaque by at least that much (offset_x_um, offset_y_um, rotation_deg): the catheter's preload presses it on",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The lumen-side surface of every deposit layer as a polyline, vessel frame.
+fn plaque_surfaces(scene: &Scene) -> Vec<Vec<Point2<f64>>> {
+    let mut out = Vec::new();
+    for d in &scene.deposits {
+        for layer in d.layers(&scene.lumen) {
+            let (Some(first), Some(last)) = (layer.profile_um.first(), layer.profile_um.last()) else { continue };
+            let n = ((last[0] - first[0]) / SURFACE_STATION_UM).ceil().max(1.0) as usize;
+            out.push((0..=n).map(|k| first[0] + (last[0] - first[0]) * k as f64 / n as f64).map(|s| scene.lumen.wall_point(s, layer.side, profile_thickness_um(&layer.profile_um, s))).collect());
+        }
+    }
+    out
+}
+
+/// A material from a preset name (or `custom`) and the values given over it, in
+/// [`PROPERTY_KEYS`] order; every value is checked against its physical range.
+fn material(c: &Checker<'_>, name: &str, given: [Option<f64>; 7]) -> Result<Material, InputError> {
+    let preset = if name == CUSTOM_MATERIAL_NAME {
+        None
+    } else {
+        Some(MaterialPreset::parse(name).ok_or_else(|| {
+            c.invalid("material", format!("unknown material `{name}`"), format!("use {} or \"{CUSTOM_MATERIAL_NAME}\" (with every property given)", MaterialPreset::names_for_hint()))
+        })?)
+    };
+    let mut properties = preset.map_or(MaterialProperties { youngs_modulus_mpa: 0.0, poisson_ratio: 0.0, density_kg_per_m3: 0.0, failure_strain: 0.0, strength_kpa: 0.0, fracture_energy_j_per_m2: 0.0, friction_on_silicon: 0.0 }, |p| p.properties());
+    let mut overridden = Vec::new();
+    for (key, value) in PROPERTY_KEYS.iter().zip(given) {
+        match (value, preset) {
+            (Some(v), _) => {
+                if !key.admits(v) {
+                    let unit = if key.unit.is_empty() { String::new() } else { format!(" {}", key.unit) };
+                    return Err(c.invalid(key.key, format!("{v}{unit} is outside the admissible {}{unit}", key.range_text()), key.why));
+                }
+                (key.set)(&mut properties, v);
+                overridden.push(key.key);
+            }
+            (None, None) => return Err(c.invalid(key.key, format!("missing: a {CUSTOM_MATERIAL_NAME} material needs every property"), format!("add `{} = ...`", key.key))),
+            (None, Some(_)) => {}
+        }
+    }
+    Ok(Material { preset, overridden: if preset.is_some() { overridden } else { Vec::new() }, properties })
+}
+
+/// The largest preload the cable can hold with the tip pressed against plaque over the whole
+/// stroke, mN. By virtual work the cable force at Δu is F_m = F_springs(Δu) + P·g(Δu), with g
+/// the cable force per mN of the plaque's push on the tip (along the seed's −x): a cable only
+/// pulls, so F_m must stay in [0, F_limit] (g < 0: the push helps the pull, and too much of it
+/// leaves the cable slack; g > 0: it adds to the pull).
+fn largest_preload_the_cable_holds_mn(scene: &Scene) -> f64 {
+    let l = &scene.device.linkage;
+    let k = l.design.hinges.k_mn_um_per_rad;
+    let unit_push = Vector2::new(-1.0, 0.0);
+    let mut best = f64::INFINITY;
+    for i in 1..PRELOAD_CHECK_SAMPLES {
+        let du = -scene.stroke.amplitude_um * i as f64 / (PRELOAD_CHECK_SAMPLES - 1) as f64;
+        let (Ok(springs), Ok(with_unit)) = (virtual_work_input_force(l, du, k, Vector2::zeros(), HingeSet::Six), virtual_work_input_force(l, du, k, unit_push, HingeSet::Six)) else {
+            continue;
+        };
+        let g = with_unit - springs;
+        if g < 0.0 {
+            best = best.min(springs.max(0.0) / -g);
+        } else if g > 0.0 {
+            best = best.min((scene.stroke.force_limit_mn - springs).max(0.0) / g);
+        }
+    }
+    best
+}
+
+/// Estimated pressure of the preload on the healthy wall under the tip, the wall's strength,
+/// and whether the tip faces plaque or bare wall: a line load spread through the plaque to the
+/// media (Flamant, σ = 2P'/(πT) at depth T) or, on bare wall, the 2-D Hertz pressure of the tip
+/// (p0 = √(P' E*/(π R))), with P' the preload over the device thickness.
+fn wall_pressure_under_preload_kpa(scene: &Scene) -> (f64, f64, &'static str) {
+    let tip_seed = scene.device.linkage.pose(0.0).map(|p| p.n).unwrap_or(Point2::origin());
+    let tip = scene.device.placement.point_to_vessel(tip_seed);
+    let q = scene.lumen.project(tip);
+    let side = if q.lateral_um >= 0.0 { super::WallSide::Right } else { super::WallSide::Left };
+    let plaque_um: f64 = scene.deposits.iter().flat_map(|d| d.layers(&scene.lumen)).filter(|l| l.side == side).map(|l| profile_thickness_um(&l.profile_um, q.s_um)).sum();
+    let line_load_un_per_um = units::mn_to_un(scene.feed.preload_mn) / units::DEVICE_THICKNESS_UM;
+    let media = &scene.wall.material.properties;
+    let strength = media.strength_kpa;
+    if plaque_um > scene.device.tip_radius_um {
+        let sigma_un_per_um2 = 2.0 * line_load_un_per_um / (std::f64::consts::PI * plaque_um);
+        (units::mpa_to_kpa(sigma_un_per_um2), strength, "media")
+    } else {
+        let e_star = media.youngs_modulus_mpa / (1.0 - media.poisson_ratio * media.poisson_ratio);
+        let p0 = (line_load_un_per_um * e_star / (std::f64::consts::PI * scene.device.tip_radius_um)).sqrt();
+        (units::mpa_to_kpa(p0), strength, "bare wall")
+    }
+}

@@ -1,0 +1,127 @@
+//! The tissue side of a scene: how the plaque is resolved and cut, the healthy wall layer under
+//! it, the friction of the device against both, and the catheter's apposition.
+
+use serde::Serialize;
+
+use super::material::Material;
+
+/// Declares the cut laws: variant, file name, documentation.
+macro_rules! cut_laws {
+    ($( $(#[$doc:meta])* $variant:ident = $name:literal, )*) => {
+        /// How material separates from a deposit (`[cutting] cut_law = "…"`). The behaviour of each
+        /// law lives in [`crate::cutting::cut_law`], behind an exhaustive match.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+        #[serde(rename_all = "kebab-case")]
+        pub enum CutLawKind {
+            $( $(#[$doc])* $variant, )*
+        }
+
+        impl CutLawKind {
+            /// Every cut law.
+            pub const ALL: &'static [CutLawKind] = &[$(CutLawKind::$variant),*];
+
+            /// The name used in scene files.
+            pub const fn name(self) -> &'static str {
+                match self {
+                    $(CutLawKind::$variant => $name,)*
+                }
+            }
+        }
+    };
+}
+
+cut_laws! {
+    /// Atkins' sharp-blade cut: the edge cuts when it pushes the crack tip with G_c × the cut
+    /// width, and every micrometre of new crack costs G_c × width of energy.
+    FractureEnergy = "fracture-energy",
+    /// Nothing is ever cut: the plaque only deforms (a reference for the elastic loads).
+    None = "none",
+}
+
+impl CutLawKind {
+    /// The law called `name` in a scene file.
+    pub fn parse(name: &str) -> Option<CutLawKind> {
+        CutLawKind::ALL.iter().copied().find(|l| l.name() == name)
+    }
+
+    /// `"a" or "b"` for hints.
+    pub fn names_for_hint() -> String {
+        let names: Vec<String> = CutLawKind::ALL.iter().map(|l| format!("\"{}\"", l.name())).collect();
+        names.join(" or ")
+    }
+}
+
+/// `[cutting]`, validated.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Cutting {
+    /// Element size of the plaque mesh where the device can reach, µm.
+    pub mesh_um: f64,
+    /// How material separates.
+    pub cut_law: CutLawKind,
+}
+
+impl Cutting {
+    /// The same with another mesh size (the `--mesh-um` override), checked as the file's.
+    ///
+    /// # Errors
+    /// A one-line reason when `mesh_um` is outside the admissible range.
+    pub fn with_mesh_um(self, mesh_um: f64) -> Result<Cutting, String> {
+        if mesh_um.is_finite() && (super::check_tissue::MIN_MESH_UM..=super::check_tissue::MAX_MESH_UM).contains(&mesh_um) {
+            Ok(Cutting { mesh_um, ..self })
+        } else {
+            Err(format!("the plaque element size must lie in [{}, {}] µm", super::check_tissue::MIN_MESH_UM, super::check_tissue::MAX_MESH_UM))
+        }
+    }
+}
+
+/// The healthy wall layer (media) under the plaque.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WallLayer {
+    /// Thickness of the deformable layer, µm.
+    pub media_thickness_um: f64,
+    /// Its material.
+    pub material: Material,
+}
+
+/// Coulomb friction of the device (silicon) against the tissues. Contacts use the pair's value
+/// as it is: no combine rule mixes it with another coefficient (the device's Rapier colliders
+/// carry friction 0 and the tissue colliders combine with `Max`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Friction {
+    /// Device against plaque; `None`: each deposit's material value.
+    pub device_plaque: Option<f64>,
+    /// Device against the healthy wall.
+    pub device_wall: f64,
+}
+
+/// The catheter's apposition: the device head is pressed toward the plaque (the seed's +x) by a
+/// spring whose far end (the catheter shaft) may advance after each stroke.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FeedProgram {
+    /// Spring force at the start, mN.
+    #[serde(rename = "preload_mN")]
+    pub preload_mn: f64,
+    /// Spring stiffness, N/m.
+    #[serde(rename = "apposition_stiffness_N_per_m")]
+    pub stiffness_n_per_m: f64,
+    /// Advance of the shaft after each stroke, µm.
+    pub advance_per_stroke_um: f64,
+    /// Mass of the head, mg.
+    pub catheter_mass_mg: f64,
+    /// Damping ratio of the head on its spring.
+    pub damping_ratio: f64,
+}
+
+impl FeedProgram {
+    /// Advance of the catheter shaft during stroke `stroke` (0-based), µm.
+    pub fn shaft_advance_um(&self, stroke: u32) -> f64 {
+        f64::from(stroke) * self.advance_per_stroke_um
+    }
+
+    /// Natural frequency of the head on its spring, Hz.
+    pub fn natural_frequency_hz(&self) -> f64 {
+        let k = self.stiffness_n_per_m;
+        let m_kg = self.catheter_mass_mg * 1e-6;
+        (k / m_kg).sqrt() / std::f64::consts::TAU
+    }
+}
