@@ -49,7 +49,8 @@ pub struct MaterialMargin {
     /// The fracture energy at which the verdict at Δu = 0 flips, J/m² (cuts below it).
     #[serde(rename = "flip_fracture_energy_J_per_m2")]
     pub flip_fracture_energy_j_per_m2: f64,
-    /// The cable force limit at which the verdict at Δu = 0 flips, mN (cuts above it).
+    /// The cable force limit at which the verdict at Δu = 0 flips, mN (cuts above it;
+    /// [`NO_PLAQUE_MARGIN`] when the law never cuts).
     #[serde(rename = "flip_force_limit_mN")]
     pub flip_force_limit_mn: f64,
 }
@@ -131,7 +132,7 @@ fn material_margin(scene: &Scene, material: &Material, law: &dyn CutLaw) -> Resu
         cuts_down_to_du_um: cuts_down_to,
         flip_fracture_energy_j_per_m2: per_width((available0 - friction).max(0.0)),
         // At Δu = 0 the springs are relaxed: the cable force the cut needs is (cut + friction)·c_T.
-        flip_force_limit_mn: cut.map_or(f64::INFINITY, |c| (c + friction) * c_t0 + normal * cable_force_per_tip_force(&scene.device.linkage, 0.0, Vector2::new(-1.0, 0.0)).unwrap_or(0.0)),
+        flip_force_limit_mn: cut.map_or(NO_PLAQUE_MARGIN, |c| (c + friction) * c_t0 + normal * cable_force_per_tip_force(&scene.device.linkage, 0.0, Vector2::new(-1.0, 0.0)).unwrap_or(0.0)),
     })
 }
 

@@ -1,0 +1,96 @@
+//! The cut is decided by the plaque, not by the grid or the solver: the default scene's removed
+//! area and peak tip force converge as the plaque mesh is refined (h, h/2, h/4 with the surface
+//! in place), they do not move when the stroke rate is halved, the force-controlled feed settles
+//! where the contact holds the apposition spring, and no preload puts the device inside the
+//! healthy wall.
+
+use std::path::Path;
+
+use microlancet::cutting::{self, NoObserver, SimulationSummary, StepSample};
+use microlancet::scene::{Scene, DEFAULT_SCENE_TOML};
+
+/// The default scene with lines replaced (`key =` prefix → whole new line) and no outputs.
+fn edited(replacements: &[(&str, String)]) -> Scene {
+    let mut out = String::new();
+    for line in DEFAULT_SCENE_TOML.lines() {
+        let l = line.trim_start();
+        if let Some((_, new)) = replacements.iter().find(|(key, _)| l.starts_with(key)) {
+            out.push_str(new);
+            out.push('\n');
+        } else if !(l.starts_with("recording =") || l.starts_with("summary =") || l.starts_with("csv =")) {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    Scene::from_toml_str(&out, Path::new("physics.toml")).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn run(scene: &Scene) -> (SimulationSummary, Vec<StepSample>) {
+    let mut samples = Vec::new();
+    let s = cutting::simulate(scene, &mut NoObserver, &mut samples).unwrap_or_else(|e| panic!("{e}"));
+    (s, samples)
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-12)
+}
+
+#[test]
+fn removed_area_and_peak_tip_force_converge_with_the_plaque_mesh() {
+    let at = |h: f64| run(&edited(&[("strokes =", "strokes = 2".into()), ("mesh_um =", format!("mesh_um = {h}"))])).0;
+    let (coarse, mid, fine) = (at(2.0), at(1.0), at(0.5));
+    for s in [&coarse, &mid, &fine] {
+        assert!(s.removed_area_um2 > 0.0, "mesh {} µm removed nothing", s.mesh_um);
+    }
+    let area = [coarse.removed_area_um2, mid.removed_area_um2, fine.removed_area_um2];
+    let force = [coarse.peak_tip_force_mn, mid.peak_tip_force_mn, fine.peak_tip_force_mn];
+    let (da1, da2) = ((area[1] - area[0]).abs(), (area[2] - area[1]).abs());
+    let (df1, df2) = ((force[1] - force[0]).abs(), (force[2] - force[1]).abs());
+    assert!(da2 <= da1, "removed area changes grow: {area:?} µm²");
+    assert!(df2 <= df1 + 1e-3 * force[2], "peak tip force changes grow: {force:?} mN");
+    assert!(rel(area[2], area[1]) < 0.05, "removed area h/2 → h/4: {area:?} µm²");
+    assert!(rel(force[2], force[1]) < 0.05, "peak tip force h/2 → h/4: {force:?} mN");
+}
+
+#[test]
+fn halving_the_stroke_rate_does_not_change_the_cut() {
+    // Quasi-static: the mechanism's first mode is at 30 kHz and the scaled tissue waves cross the
+    // window in microseconds, so 100 strokes/s with twice the steps must cut the same.
+    let fast = run(&edited(&[("strokes =", "strokes = 1".into())])).0;
+    let slow = run(&edited(&[("strokes =", "strokes = 1".into()), ("frequency_Hz =", "frequency_Hz = 100.0".into()), ("steps_per_stroke =", "steps_per_stroke = 4000".into())])).0;
+    assert!(fast.removed_area_um2 > 0.0);
+    assert!(rel(slow.removed_area_um2, fast.removed_area_um2) < 0.02, "{} vs {} µm²", slow.removed_area_um2, fast.removed_area_um2);
+    assert!(rel(slow.peak_tip_force_mn, fast.peak_tip_force_mn) < 0.02, "{} vs {} mN", slow.peak_tip_force_mn, fast.peak_tip_force_mn);
+}
+
+#[test]
+fn the_head_settles_where_the_tissue_holds_the_apposition_spring() {
+    // No stroke to speak of, a preload below the push-cut threshold (0.3 mN for lipid) and a soft
+    // spring: at rest the contact force along the feed equals the spring force P − k·x at the
+    // head's advance x, and with k·x small it is the preload itself.
+    let scene = edited(&[
+        ("amplitude_um =", "amplitude_um = 0.01".into()),
+        ("strokes =", "strokes = 1".into()),
+        ("preload_mN =", "preload_mN = 0.1".into()),
+        ("apposition_stiffness_N_per_m =", "apposition_stiffness_N_per_m = 1.0".into()),
+        ("advance_per_stroke_um =", "advance_per_stroke_um = 0.0".into()),
+    ]);
+    let (s, samples) = run(&scene);
+    assert_eq!(s.removed_area_um2, 0.0, "0.1 mN does not cut lipid");
+    let last = samples.last().unwrap();
+    let spring_mn = 0.1 - 1.0e-3 * last.feed_um; // k = 1 N/m = 1e-3 mN/µm
+    assert!(rel(last.feed_force_mn, spring_mn) < 1e-9, "{} vs {spring_mn}", last.feed_force_mn);
+    let contact_along_feed = -(last.tip_force_mn[0] + last.blade_force_mn[0]);
+    assert!(rel(contact_along_feed, spring_mn) < 0.02, "contact {contact_along_feed} mN vs spring {spring_mn} mN");
+    assert!(rel(contact_along_feed, 0.1) < 0.05, "contact {contact_along_feed} mN vs the 0.1 mN preload");
+}
+
+#[test]
+fn the_largest_accepted_preload_does_not_put_the_device_inside_the_wall() {
+    // 4 mN is just below what the wall bears through 200 µm of plaque (4.24 mN, see the scene
+    // tests): the tip cuts in, but the healthy wall keeps the device out of it.
+    let scene = edited(&[("strokes =", "strokes = 1".into()), ("preload_mN =", "preload_mN = 4.0".into())]);
+    let (s, samples) = run(&scene);
+    assert!(samples.iter().all(|p| p.clearance_um.is_none_or(|c| c > 0.0)), "the device crossed the wall");
+    assert!(s.min_wall_clearance_um > 0.0);
+}
