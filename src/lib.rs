@@ -24,6 +24,7 @@
 
 pub mod analysis;
 pub mod clearance;
+pub mod columns;
 pub mod cutting;
 pub mod design;
 pub mod energy;
@@ -31,6 +32,7 @@ pub mod error;
 pub mod input;
 pub mod kinematics;
 pub mod plaque;
+pub mod progress;
 pub mod record;
 pub mod scene;
 pub mod sim;

@@ -60,7 +60,18 @@ fn analysis_recording_round_trips() {
     // Mechanism: the path samples on abs_du_nm plus the Figure 8 poses on `pose`.
     assert_eq!(rows(&c, paths::LINKS), n + 20);
     assert_eq!(rows(&c, paths::JOINTS), n + 20);
-    assert_eq!(rows(&c, "world/figure8/poses"), 1);
+    assert_eq!(rows(&c, paths::LINK_LABELS), n + 20, "link names beside each pose");
+    assert_eq!(rows(&c, &format!("{}/poses", paths::FIGURE_8)), 1);
+    // Every x–y figure is static: a frame, its two axis titles, a line per series.
+    for (root, series) in [(paths::FIGURE_13, 2), (paths::FIGURE_12, 5), (paths::FIGURE_FORCE, 2), (paths::FIGURE_RHO, 1), (paths::FIGURE_TIP, 2), (paths::FIGURE_STRESS, 1)] {
+        assert_eq!(rows(&c, &format!("{root}/frame")), 1, "{root}");
+        assert_eq!(rows(&c, &format!("{root}/titles/x")) + rows(&c, &format!("{root}/titles/y")), 2, "{root}");
+        assert_eq!((0..series).filter(|k| rows(&c, &format!("{root}/series/{k}")) == 1).count(), series, "{root}: {c:?}");
+    }
+    // The +y-up half turn on each root of 2D content.
+    for root in paths::FLIPPED_ROOTS {
+        assert_eq!(rows(&c, root), 1, "{root}");
+    }
     for k in ["isa_6_hinges", "isa_5_hinges", "design"] {
         assert_eq!(rows(&c, &format!("plots/k_Nm_per_rad/{k}")), 20, "{k}");
     }
@@ -105,6 +116,11 @@ fn simulation_recording_decimates_geometry() {
     assert_eq!(rows(&c, paths::CONTACTS), frames);
     assert_eq!(rows(&c, paths::CONTACT_FORCES), frames);
     assert_eq!(rows(&c, paths::CLEARANCE), frames);
+    assert_eq!(rows(&c, paths::CLEARANCE_LABEL), frames);
+    assert_eq!(rows(&c, paths::ACTUATOR_LABEL), frames);
+    assert_eq!(rows(&c, paths::LINK_LABELS), frames);
+    // Re-logged as each entry first appears: the material, the actuator and contact scales, the margin.
+    assert_eq!(rows(&c, paths::LEGEND), 4);
     assert_eq!(rows(&c, paths::FORCE_ARROW_SCALE), 1, "the scale is logged once while it does not change");
     // Every step's tip is in the series; the strip is sent on frames and once more at finish.
     assert_eq!(rows(&c, paths::TIP_X_UM), steps as usize);
@@ -156,4 +172,22 @@ fn disabled_recorder_writes_nothing() {
     rec.push_tip([0.0, 0.0]).expect("no-op");
     assert_eq!(rec.finish().expect("finish"), None);
     assert_eq!(RecordTarget::default_file("a/b"), RecordTarget::File(PathBuf::from("recordings").join("a_b.rrd")));
+}
+
+#[test]
+fn wall_pressure_is_drawn_on_frames_and_cleared_when_gone() {
+    let path = temp_file("pressure");
+    let mut rec = Recorder::open(&RecordTarget::File(path.clone()), "pressure").expect("open").with_every_n_steps(2);
+    let segments = [[[950.0, 0.0], [950.0, 10.0]], [[950.0, 10.0], [950.0, 20.0]]];
+    assert!(rec.log_wall_pressure(&segments, &[1.0], 10.0).is_err(), "one pressure per segment");
+    for step in 0..6u32 {
+        rec.set_time(f64::from(step) * 1e-4, 0);
+        // Pressure on steps 0-3, gone from step 4: frames 0 and 2 draw it, frame 4 clears it.
+        let (s, p): (&[[[f64; 2]; 2]], &[f64]) = if step < 4 { (&segments, &[2.0, 8.0]) } else { (&[], &[]) };
+        rec.log_wall_pressure(s, p, 10.0).expect("pressure");
+    }
+    rec.finish().expect("finish");
+    let c = entity_row_counts(&path).expect("decode");
+    assert_eq!(rows(&c, paths::WALL_PRESSURE), 3, "frames 0, 2 (drawn) and 4 (cleared): {c:?}");
+    assert_eq!(rows(&c, paths::LEGEND), 1, "the legend names the pressure ramp once");
 }

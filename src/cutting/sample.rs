@@ -78,8 +78,8 @@ pub struct Column {
     pub unit: &'static str,
     /// Recording entity path; series sharing the parent path share a plot.
     pub path: &'static str,
-    /// Whether the default blueprint shows its plot.
-    pub shown: bool,
+    /// Title of the plot the default blueprint shows it in (`None`: recorded, not shown).
+    pub plot: Option<&'static str>,
     /// The value, `None` when undefined at this step.
     pub get: fn(&StepSample) -> Option<f64>,
 }
@@ -100,38 +100,38 @@ fn bool_value(b: bool) -> f64 {
 
 /// Every per-step output.
 pub const COLUMNS: &[Column] = &[
-    Column { name: "time_s", unit: "s", path: "plots/time_s", shown: false, get: |s| Some(s.time_s) },
-    Column { name: "stroke", unit: "", path: "plots/stroke", shown: false, get: |s| Some(f64::from(s.stroke)) },
-    Column { name: "du_command_um", unit: "µm", path: "plots/du_um/command", shown: true, get: |s| Some(s.du_command_um) },
-    Column { name: "du_um", unit: "µm", path: "plots/du_um/measured", shown: true, get: |s| Some(s.du_um) },
-    Column { name: "input_force_mN", unit: "mN", path: "plots/force_mN/actuator", shown: true, get: |s| Some(s.input_force_mn) },
-    Column { name: "virtual_work_force_mN", unit: "mN", path: "plots/force_mN/virtual_work", shown: true, get: |s| Some(s.virtual_work_force_mn) },
-    Column { name: "tip_force_x_mN", unit: "mN", path: "plots/tip_force_mN/x", shown: true, get: |s| Some(s.tip_force_mn[0]) },
-    Column { name: "tip_force_y_mN", unit: "mN", path: "plots/tip_force_mN/y", shown: true, get: |s| Some(s.tip_force_mn[1]) },
-    Column { name: "tip_normal_mN", unit: "mN", path: "plots/tip_force_mN/normal_sum", shown: false, get: |s| Some(s.tip_normal_mn) },
-    Column { name: "tip_tangential_mN", unit: "mN", path: "plots/tip_force_mN/tangential_sum", shown: false, get: |s| Some(s.tip_tangential_mn) },
-    Column { name: "blade_force_x_mN", unit: "mN", path: "plots/blade_force_mN/x", shown: true, get: |s| Some(s.blade_force_mn[0]) },
-    Column { name: "blade_force_y_mN", unit: "mN", path: "plots/blade_force_mN/y", shown: true, get: |s| Some(s.blade_force_mn[1]) },
-    Column { name: "link_contact_force_mN", unit: "mN", path: "plots/link_contact_force_mN", shown: false, get: |s| Some(s.link_contact_force_mn) },
-    Column { name: "contacts", unit: "", path: "plots/contacts", shown: false, get: |s| Some(s.contacts as f64) },
-    Column { name: "cutting", unit: "", path: "plots/cutting", shown: false, get: |s| Some(bool_value(s.cutting)) },
-    Column { name: "removed_area_um2", unit: "µm²", path: "plots/removed_area_um2", shown: true, get: |s| Some(s.removed_area_um2) },
-    Column { name: "removed_volume_um3", unit: "µm³", path: "plots/removed_volume_um3", shown: false, get: |s| Some(s.removed_volume_um3) },
-    Column { name: "depth_of_cut_um", unit: "µm", path: "plots/depth_of_cut_um", shown: true, get: |s| Some(s.depth_of_cut_um) },
-    Column { name: "wall_pressure_kPa", unit: "kPa", path: "plots/wall_pressure_kPa", shown: true, get: |s| Some(s.wall_pressure_kpa) },
-    Column { name: "clearance_um", unit: "µm", path: "plots/clearance_um", shown: true, get: |s| s.clearance_um },
-    Column { name: "tip_x_um", unit: "µm", path: "plots/tip_um/x", shown: false, get: |s| Some(s.tip_um[0]) },
-    Column { name: "tip_y_um", unit: "µm", path: "plots/tip_um/y", shown: false, get: |s| Some(s.tip_um[1]) },
-    Column { name: "rho_k", unit: "", path: "plots/rho_k", shown: false, get: |s| s.rho_k },
-    Column { name: "hinge_energy_nJ", unit: "nJ", path: "plots/energy_nJ/hinges_U_R", shown: true, get: |s| Some(s.hinge_energy_nj) },
-    Column { name: "input_work_nJ", unit: "nJ", path: "plots/energy_nJ/actuator_work", shown: true, get: |s| Some(s.input_work_nj) },
-    Column { name: "tissue_elastic_nJ", unit: "nJ", path: "plots/energy_nJ/tissue_elastic", shown: true, get: |s| Some(s.tissue_elastic_nj) },
-    Column { name: "fracture_nJ", unit: "nJ", path: "plots/energy_nJ/fracture", shown: true, get: |s| Some(s.fracture_nj) },
-    Column { name: "friction_nJ", unit: "nJ", path: "plots/energy_nJ/friction", shown: true, get: |s| Some(s.friction_nj) },
-    Column { name: "damping_nJ", unit: "nJ", path: "plots/energy_nJ/damping", shown: true, get: |s| Some(s.damping_nj) },
-    Column { name: "kinetic_nJ", unit: "nJ", path: "plots/energy_nJ/kinetic", shown: true, get: |s| Some(s.kinetic_nj) },
-    Column { name: "feed_um", unit: "µm", path: "plots/feed_um", shown: true, get: |s| Some(s.feed_um) },
-    Column { name: "feed_force_mN", unit: "mN", path: "plots/feed_force_mN", shown: false, get: |s| Some(s.feed_force_mn) },
+    Column { name: "time_s", unit: "s", path: "plots/time_s", plot: None, get: |s| Some(s.time_s) },
+    Column { name: "stroke", unit: "", path: "plots/stroke", plot: None, get: |s| Some(f64::from(s.stroke)) },
+    Column { name: "du_command_um", unit: "µm", path: "plots/du_um/command", plot: Some("Δu [µm]"), get: |s| Some(s.du_command_um) },
+    Column { name: "du_um", unit: "µm", path: "plots/du_um/measured", plot: Some("Δu [µm]"), get: |s| Some(s.du_um) },
+    Column { name: "input_force_mN", unit: "mN", path: "plots/force_mN/actuator", plot: Some("Actuator force [mN]"), get: |s| Some(s.input_force_mn) },
+    Column { name: "virtual_work_force_mN", unit: "mN", path: "plots/force_mN/virtual_work", plot: Some("Actuator force [mN]"), get: |s| Some(s.virtual_work_force_mn) },
+    Column { name: "tip_force_x_mN", unit: "mN", path: "plots/tip_force_mN/x", plot: Some("Tip force [mN]"), get: |s| Some(s.tip_force_mn[0]) },
+    Column { name: "tip_force_y_mN", unit: "mN", path: "plots/tip_force_mN/y", plot: Some("Tip force [mN]"), get: |s| Some(s.tip_force_mn[1]) },
+    Column { name: "tip_normal_mN", unit: "mN", path: "plots/tip_force_mN/normal_sum", plot: None, get: |s| Some(s.tip_normal_mn) },
+    Column { name: "tip_tangential_mN", unit: "mN", path: "plots/tip_force_mN/tangential_sum", plot: None, get: |s| Some(s.tip_tangential_mn) },
+    Column { name: "blade_force_x_mN", unit: "mN", path: "plots/blade_force_mN/x", plot: Some("Blade force [mN]"), get: |s| Some(s.blade_force_mn[0]) },
+    Column { name: "blade_force_y_mN", unit: "mN", path: "plots/blade_force_mN/y", plot: Some("Blade force [mN]"), get: |s| Some(s.blade_force_mn[1]) },
+    Column { name: "link_contact_force_mN", unit: "mN", path: "plots/link_contact_force_mN", plot: None, get: |s| Some(s.link_contact_force_mn) },
+    Column { name: "contacts", unit: "", path: "plots/contacts", plot: None, get: |s| Some(s.contacts as f64) },
+    Column { name: "cutting", unit: "", path: "plots/cutting", plot: None, get: |s| Some(bool_value(s.cutting)) },
+    Column { name: "removed_area_um2", unit: "µm²", path: "plots/removed_area_um2", plot: Some("Removed area [µm²]"), get: |s| Some(s.removed_area_um2) },
+    Column { name: "removed_volume_um3", unit: "µm³", path: "plots/removed_volume_um3", plot: None, get: |s| Some(s.removed_volume_um3) },
+    Column { name: "depth_of_cut_um", unit: "µm", path: "plots/depth_of_cut_um", plot: Some("Depth of cut [µm]"), get: |s| Some(s.depth_of_cut_um) },
+    Column { name: "wall_pressure_kPa", unit: "kPa", path: "plots/wall_pressure_kPa", plot: Some("Wall pressure [kPa]"), get: |s| Some(s.wall_pressure_kpa) },
+    Column { name: "clearance_um", unit: "µm", path: "plots/clearance_um", plot: Some("Wall clearance [µm]"), get: |s| s.clearance_um },
+    Column { name: "tip_x_um", unit: "µm", path: "plots/tip_um/x", plot: None, get: |s| Some(s.tip_um[0]) },
+    Column { name: "tip_y_um", unit: "µm", path: "plots/tip_um/y", plot: None, get: |s| Some(s.tip_um[1]) },
+    Column { name: "rho_k", unit: "", path: "plots/rho_k", plot: None, get: |s| s.rho_k },
+    Column { name: "hinge_energy_nJ", unit: "nJ", path: "plots/energy_nJ/hinges_U_R", plot: Some("Energy [nJ]"), get: |s| Some(s.hinge_energy_nj) },
+    Column { name: "input_work_nJ", unit: "nJ", path: "plots/energy_nJ/actuator_work", plot: Some("Energy [nJ]"), get: |s| Some(s.input_work_nj) },
+    Column { name: "tissue_elastic_nJ", unit: "nJ", path: "plots/energy_nJ/tissue_elastic", plot: Some("Energy [nJ]"), get: |s| Some(s.tissue_elastic_nj) },
+    Column { name: "fracture_nJ", unit: "nJ", path: "plots/energy_nJ/fracture", plot: Some("Energy [nJ]"), get: |s| Some(s.fracture_nj) },
+    Column { name: "friction_nJ", unit: "nJ", path: "plots/energy_nJ/friction", plot: Some("Energy [nJ]"), get: |s| Some(s.friction_nj) },
+    Column { name: "damping_nJ", unit: "nJ", path: "plots/energy_nJ/damping", plot: Some("Energy [nJ]"), get: |s| Some(s.damping_nj) },
+    Column { name: "kinetic_nJ", unit: "nJ", path: "plots/energy_nJ/kinetic", plot: Some("Energy [nJ]"), get: |s| Some(s.kinetic_nj) },
+    Column { name: "feed_um", unit: "µm", path: "plots/feed_um", plot: Some("Head advance [µm]"), get: |s| Some(s.feed_um) },
+    Column { name: "feed_force_mN", unit: "mN", path: "plots/feed_force_mN", plot: None, get: |s| Some(s.feed_force_mn) },
 ];
 
 /// The columns recorded as time series (the time and stroke are the recording's timelines).
@@ -139,15 +139,15 @@ pub fn recorded_columns() -> impl Iterator<Item = &'static Column> {
     COLUMNS.iter().filter(|c| c.name != "time_s" && c.name != "stroke")
 }
 
-/// The plots of the blueprint: the distinct parents of the shown series, in table order, with a
-/// title naming the unit.
+/// The plots of the blueprint: the distinct parents of the shown series, in table order, with
+/// their titles (unit included).
 pub fn plot_roots() -> Vec<(&'static str, String)> {
     let mut roots: Vec<(&'static str, String)> = Vec::new();
-    for c in recorded_columns().filter(|c| c.shown) {
+    for c in recorded_columns() {
+        let Some(title) = c.plot else { continue };
         let root = parent_plot(c.path);
         if !roots.iter().any(|(r, _)| *r == root) {
-            let title = root.trim_start_matches("plots/").replace('_', " ");
-            roots.push((root, title));
+            roots.push((root, title.to_string()));
         }
     }
     roots

@@ -2,38 +2,34 @@
 //! the deforming tissue, the contacts, the debris and every per-step column of
 //! [`crate::cutting::COLUMNS`] to a [`Recorder`].
 
-use rerun::{Color, LineStrips2D, Points2D, Radius, TextLog};
+use rerun::{Color, Points2D, Radius, TextLog};
 
 use crate::cutting::{sample, Contact, DebrisPiece, SimObserver, StepSample, TissueFrame};
 use crate::kinematics::JointPoints;
-use crate::record::{f32p, mechanism_geometry, paths, RecordError, Recorder};
+use crate::record::{f32p, format::fmt_qty, mechanism_geometry, paths, RecordError, Recorder, Rect};
 use crate::scene::Scene;
 use crate::sim::SimError;
+use crate::units;
 
 /// Force arrows: µm drawn per mN of contact force.
 pub const CONTACT_ARROW_UM_PER_MN: f64 = 50.0;
-/// Actuator arrow: µm per mN.
-pub const ACTUATOR_ARROW_UM_PER_MN: f64 = 10.0;
+/// Actuator arrow: µm per mN (the seed's 5.4 mN cable limit draws 216 µm, a third of the
+/// device, long enough to see in the whole-vessel view).
+pub const ACTUATOR_ARROW_UM_PER_MN: f64 = 40.0;
+/// The tip region is the box of the analytic tip path grown by this much (plus the largest feed
+/// of the catheter over the run) on every side, µm: it holds the blade's last stretch, the
+/// plaque the tip reaches and its contacts, at several pixels per µm in the tip-region view.
+pub const TIP_REGION_MARGIN_UM: f64 = 40.0;
 /// The deformed tissue is drawn every this many geometry frames (its mesh is the heaviest entity).
 pub const TISSUE_EVERY_N_FRAMES: u64 = 2;
-
-/// Colour of the plaque by material name, and of the healthy wall layer.
-fn material_color(name: &str) -> [u8; 3] {
-    let base = name.split(' ').next().unwrap_or(name);
-    match base {
-        "fibrous" => [225, 185, 70],
-        "lipid" => [240, 220, 120],
-        "calcified" => [200, 200, 215],
-        "media" => [205, 110, 110],
-        _ => [160, 200, 120],
-    }
-}
 
 /// Streams a simulation into a recorder.
 pub struct RecordingObserver<'a> {
     rec: &'a mut Recorder,
     /// Optional progress callback (fraction 0..1).
     progress: Option<Box<dyn FnMut(f64) + 'a>>,
+    /// The scene's required wall clearance, µm (the clearance segment's colour and label).
+    required_margin_um: f64,
     /// Frames seen, to thin out the tissue mesh.
     frames: u64,
     /// Whether the step just reported is a frame on which the tissue is drawn.
@@ -51,8 +47,14 @@ fn rec_err(e: RecordError) -> SimError {
 impl<'a> RecordingObserver<'a> {
     /// Records into `rec`; `progress` is called with the fraction done.
     pub fn new(rec: &'a mut Recorder, progress: Option<Box<dyn FnMut(f64) + 'a>>) -> Self {
-        RecordingObserver { rec, progress, frames: 0, tissue_due: false, tip_um: [0.0; 2], pieces: 0 }
+        RecordingObserver { rec, progress, required_margin_um: 0.0, frames: 0, tissue_due: false, tip_um: [0.0; 2], pieces: 0 }
     }
+}
+
+/// The largest advance of the catheter head the run can reach, µm: the shaft's programmed
+/// advance plus the spring's stroke under its preload.
+fn largest_feed_um(scene: &Scene) -> f64 {
+    scene.feed.shaft_advance_um(scene.stroke.strokes) + units::mn_to_un(scene.feed.preload_mn) / units::n_per_m_to_un_per_um(scene.feed.stiffness_n_per_m)
 }
 
 impl SimObserver for RecordingObserver<'_> {
@@ -61,6 +63,10 @@ impl SimObserver for RecordingObserver<'_> {
         self.rec.log_walls(&walls).map_err(rec_err)?;
         self.rec.log_analytic_tip_path(analytic_tip_path_um).map_err(rec_err)?;
         self.rec.set_time(0.0, 0);
+        self.required_margin_um = scene.clearance.min_margin_um;
+        if let Some(region) = Rect::around(analytic_tip_path_um, TIP_REGION_MARGIN_UM + largest_feed_um(scene)) {
+            self.rec.set_tip_region(region).map_err(rec_err)?;
+        }
         Ok(())
     }
 
@@ -76,15 +82,16 @@ impl SimObserver for RecordingObserver<'_> {
         self.tissue_due = false;
         if frame {
             self.frames += 1;
-            self.tissue_due = self.frames % TISSUE_EVERY_N_FRAMES == 1 || TISSUE_EVERY_N_FRAMES == 1;
+            self.tissue_due = TISSUE_EVERY_N_FRAMES <= 1 || self.frames % TISSUE_EVERY_N_FRAMES == 1;
             let (j, l) = mechanism_geometry(joints);
             self.rec.log_mechanism(&j, &l).map_err(rec_err)?;
             self.rec.log_actuator_force([joints.b.x, joints.b.y], [0.0, -s.input_force_mn], ACTUATOR_ARROW_UM_PER_MN).map_err(rec_err)?;
             let pts: Vec<[f64; 2]> = contacts.iter().map(|c| c.point_um).collect();
             let fs: Vec<[f64; 2]> = contacts.iter().map(|c| c.force_mn).collect();
             self.rec.log_contacts(&pts, &fs, CONTACT_ARROW_UM_PER_MN).map_err(rec_err)?;
-            if let (Some((a, b)), Some(margin)) = (clearance, s.clearance_um) {
-                self.rec.log_clearance_segment(a, b, margin).map_err(rec_err)?;
+            match clearance {
+                Some((a, b)) => self.rec.log_clearance_segment(a, b, self.required_margin_um).map_err(rec_err)?,
+                None => self.rec.clear_clearance_segment().map_err(rec_err)?,
             }
         }
         Ok(())
@@ -101,23 +108,19 @@ impl SimObserver for RecordingObserver<'_> {
             let mut edges: Vec<(u32, u32)> = w.mesh.triangles.iter().flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])]).map(|(a, b)| (a.min(b), a.max(b))).collect();
             edges.sort_unstable();
             edges.dedup();
-            let segments: Vec<[[f32; 2]; 2]> = edges.iter().filter_map(|&(a, b)| Some([f32p(*nodes.get(a as usize)?), f32p(*nodes.get(b as usize)?)])).collect();
-            let entity = format!("{}/d{}", paths::TISSUE, w.deposit);
-            let color = material_color(&w.material);
-            self.rec
-                .log_now(&entity, &LineStrips2D::new(segments).with_colors([Color::from_rgb(color[0], color[1], color[2])]).with_radii([Radius::new_ui_points(0.4)]))
-                .map_err(rec_err)?;
+            let segments: Vec<[[f64; 2]; 2]> = edges.iter().filter_map(|&(a, b)| Some([*nodes.get(a as usize)?, *nodes.get(b as usize)?])).collect();
+            let material = w.material.split(' ').next().unwrap_or(&w.material);
+            self.rec.log_tissue(&format!("d{}", w.deposit), material, &segments).map_err(rec_err)?;
         }
         Ok(())
     }
 
-    fn debris(&mut self, time_s: f64, pieces: &[DebrisPiece]) -> Result<(), SimError> {
+    fn debris(&mut self, _time_s: f64, pieces: &[DebrisPiece]) -> Result<(), SimError> {
         if pieces.is_empty() || !self.rec.is_enabled() {
             return Ok(());
         }
-        let _ = time_s;
         self.pieces += pieces.len();
-        let labels: Vec<String> = pieces.iter().map(|p| format!("debris {:.1} µm", p.diameter_um)).collect();
+        let labels: Vec<String> = pieces.iter().map(|p| format!("debris {}", fmt_qty(p.diameter_um, "µm"))).collect();
         let points = vec![f32p(self.tip_um); pieces.len()];
         self.rec.log_now(paths::DEBRIS, &Points2D::new(points).with_labels(labels.clone()).with_colors([Color::from_rgb(120, 60, 20)]).with_radii([Radius::new_ui_points(5.0)])).map_err(rec_err)?;
         for l in labels {
