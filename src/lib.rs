@@ -13,7 +13,8 @@
 //!    energies, hinge stress.
 //! 4. [`sim`] — the PRBM as a Rapier 2D multibody with torsional-spring hinges and a prismatic
 //!    input, verified quasi-statically against stages 2-3.
-//! 5. [`scene`] — lumen, plaque and stroke program from TOML; the cutting strokes.
+//! 5. [`scene`] — lumen, plaque and stroke program from TOML; the cutting strokes; [`plaque`] —
+//!    the deformable, fracturing plaque and media of the wall window the tools cut.
 //! 6. [`clearance`] — distance from the device to the healthy wall.
 //! 7. [`record`] — Rerun recordings of all of the above.
 //!
@@ -30,6 +31,7 @@ pub mod energy;
 pub mod error;
 pub mod input;
 pub mod kinematics;
+pub mod plaque;
 pub mod record;
 pub mod scene;
 pub mod sim;

@@ -65,6 +65,38 @@ pub const fn us_to_s(t_us: f64) -> f64 {
     t_us * 1e-6
 }
 
+// --- The deformable plaque (`crate::plaque`): µm, ng, µs, µN inside. ---
+
+/// MPa → µN/µm² (1 MPa = 1 N/mm² = 1 µN/µm²), the plaque solid's stress unit.
+pub const fn mpa_to_un_per_um2(s_mpa: f64) -> f64 {
+    s_mpa
+}
+
+/// µN/µm² → kPa (1 µN/µm² = 1 MPa = 1000 kPa).
+pub const fn un_per_um2_to_kpa(s: f64) -> f64 {
+    s * 1e3
+}
+
+/// J/m² → µN/µm (a fracture energy is a force per unit crack front: 1 J/m² = 1 N/m = 1 µN/µm).
+pub const fn j_per_m2_to_un_per_um(g_j_per_m2: f64) -> f64 {
+    g_j_per_m2
+}
+
+/// µN·µm (the plaque solid's energy unit, 1e-12 J) → nJ.
+pub const fn un_um_to_nj(e_un_um: f64) -> f64 {
+    e_un_um * 1e-3
+}
+
+/// nJ → µN·µm.
+pub const fn nj_to_un_um(e_nj: f64) -> f64 {
+    e_nj * 1e3
+}
+
+/// µN·µm (torque) → mN·µm.
+pub const fn un_um_to_mn_um(t_un_um: f64) -> f64 {
+    t_un_um * 1e-3
+}
+
 /// Silicon density used for the link masses, kg/m³ (seed, Table 2).
 pub const SILICON_DENSITY_KG_PER_M3: f64 = 2329.0;
 

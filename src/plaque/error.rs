@@ -1,0 +1,88 @@
+//! Errors of building and stepping the deformable plaque.
+
+/// Everything that can be wrong with the inputs of [`crate::plaque::PlaqueSolid`].
+///
+/// Each message is one line naming the field (with its unit), the value, the admissible range and
+/// how to fix it; the caller prefixes the file and line it came from.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlaqueError {
+    /// A field outside its admissible range.
+    #[error("`{field}` = {value} is outside {range}; hint: {hint}")]
+    OutOfRange {
+        /// Dotted field name with its unit suffix, e.g. `plaque.poisson_ratio`.
+        field: String,
+        /// The offending value.
+        value: f64,
+        /// The admissible range, e.g. `[0, 0.5)`.
+        range: &'static str,
+        /// How to fix it.
+        hint: &'static str,
+    },
+    /// A structurally invalid input (too few points, mismatched lengths, non-finite numbers).
+    #[error("`{field}`: {problem}; hint: {hint}")]
+    Invalid {
+        /// Field name.
+        field: String,
+        /// What is wrong.
+        problem: String,
+        /// How to fix it.
+        hint: &'static str,
+    },
+    /// The window holds no plaque thick enough to mesh.
+    #[error(
+        "the window s = [{s_a_um:.3}, {s_b_um:.3}] µm has no plaque thicker than the meshable minimum {t_min_um:.3} µm around the fine zone; \
+         hint: move `s_range_um`/`fine_zone_s_um` onto the deposit or refine `mesh.h_um`"
+    )]
+    NoMaterial {
+        /// Start of the requested window, µm.
+        s_a_um: f64,
+        /// End of the requested window, µm.
+        s_b_um: f64,
+        /// Thinnest plaque the mesh can hold, µm.
+        t_min_um: f64,
+    },
+    /// The mesh would exceed the cell or memory budget.
+    #[error(
+        "the plaque mesh would need {cells} cells ({memory_mb:.0} MB), above the budget of {budget_cells} cells ({budget_mb:.0} MB); \
+         hint: coarsen `mesh.h_um` (now {h_um} µm), shrink the fine zone or raise `mesh.max_cells`"
+    )]
+    MeshTooLarge {
+        /// Quadrilateral cells (two triangles each) the mesh would have.
+        cells: usize,
+        /// Estimated memory, MB.
+        memory_mb: f64,
+        /// Allowed cells.
+        budget_cells: usize,
+        /// Memory the allowed cells would take, MB.
+        budget_mb: f64,
+        /// Requested resolution, µm.
+        h_um: f64,
+    },
+    /// A non-finite number appeared in the state (the explicit step diverged).
+    #[error("non-finite {what} at t = {time_us:.3} µs: the explicit step diverged; hint: lower `time.max_mach` or give more `time.substeps`")]
+    NonFinite {
+        /// Which quantity.
+        what: &'static str,
+        /// Simulated time, µs.
+        time_us: f64,
+    },
+}
+
+/// `Err(OutOfRange)` unless `lo <= value <= hi` (with `open_hi`, `value < hi`) and finite.
+pub(crate) fn check_range(field: &str, value: f64, lo: f64, hi: f64, open_hi: bool, range: &'static str, hint: &'static str) -> Result<(), PlaqueError> {
+    let ok = value.is_finite() && value >= lo && if open_hi { value < hi } else { value <= hi };
+    if ok {
+        Ok(())
+    } else {
+        Err(PlaqueError::OutOfRange { field: field.to_string(), value, range, hint })
+    }
+}
+
+/// `Err(OutOfRange)` unless `value > 0` and finite.
+pub(crate) fn check_positive(field: &str, value: f64, hint: &'static str) -> Result<(), PlaqueError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(PlaqueError::OutOfRange { field: field.to_string(), value, range: "(0, ∞)", hint })
+    }
+}

@@ -1,0 +1,220 @@
+//! The deformable, fracturing plaque: a finite-strain solid for one wall window, cut by rigid tools.
+//!
+//! Stage 5 of the pipeline (beside [`crate::scene`] and the cutting loop). The plaque deposit and the
+//! healthy wall layer (media) under it are one plane-strain continuum on a graded structured mesh;
+//! rigid tools whose poses the caller gives each step press on it (projection contact with Coulomb
+//! friction) and cut it (a fracture-energy cut law at the cutting edge); the chip is removed as it
+//! is cut, with exact removed geometry. The module knows nothing of Rapier or scenes: the caller
+//! builds a [`PlaqueSolid`] from a [`LayerWindow`], calls [`PlaqueSolid::step`] once per Rapier
+//! step with the tools' start and end poses, and applies the returned [`ToolLoad`]s to its bodies.
+//!
+//! Units inside: µm, ng, µs, µN (as Rapier), so stress is µN/µm² = MPa and energy µN·µm = 1e-12 J.
+//! Materials arrive in MPa, kg/m³, J/m²; reports give nJ and kPa ([`crate::units`]).
+//!
+//! # Why not Rapier's soft bodies
+//! Rapier 0.36.1 soft bodies are accurate elastically against rigid and impulse-jointed bodies, but
+//! (1) their contact with multibody links is silently wrong; (2) tearing is a per-cell strain
+//! threshold, while a crack band that dissipates G_c needs a failure strain √(2 G_c/(E h)), 200 % to
+//! 5000 % for plaque (G_c/E ≈ 5-300 µm, h ≈ 0.25-2 µm) — at this scale a sharp tip (radius 2 µm ≪
+//! G_c/E) is in Atkins' sharp-blade regime, where the steady cutting force per unit width is G_c plus
+//! friction, set at the edge, not by a strain threshold in the bulk; (3) the energy audit needs the
+//! dissipation of friction and damping, which the soft solver does not expose; (4) cost.
+//!
+//! # Geometry and mesh ([`mesh`](self#mesh))
+//! A wall polyline W(s) with inward normals N(s); a point is x(s, n) = W(s) + n N(s). Plaque on
+//! n ∈ [0, t(s)], media on n ∈ [−H_media, 0], bonded (shared nodes) at n = 0. Columns of nodes at
+//! s_i, fine (spacing h) on the caller's fine zone and graded (ratio ≤ `growth`) outside, each with
+//! the same rows: `n_fine` rows of h below the surface, geometric rows to the interface, geometric
+//! media rows to the bottom. The window is clipped to where the plaque is at least
+//! t_min = max(2h, n_plaque h/2) thick (no plaque row thinner than h/2); the caller keeps surfaces
+//! outside the window rigid. Supports: the bottom pinned (or on rollers), the window ends pinned (or
+//! free) — the far field; the window must be large enough that growing it does not move the answer.
+//!
+//! # Material and dynamics
+//! Stable Neo-Hookean in plane strain ([`material`](SolidMaterial)), linear triangles with the mean
+//! dilatation of each quad's pair (no volumetric locking up to ν = 0.49). Explicit symplectic Euler
+//! (velocity Verlet in kick-drift form) with lumped masses: v* = (1 − α dt) v + dt f/m, then contact
+//! and tie impulses, then x += dt v*. The damping is explicit so that a node held at rest by a
+//! contact feels no drag (an implicit factor 1/(1 + α dt/2) would bias every contact force low).
+//!
+//! * **Time plan** ([`TimeSpec`]): the substep must satisfy dt_s ≤ S · 2/ω_max (S = 0.7, margin for
+//!   finite-strain stiffening; ω_max from each triangle's exact element eigenvalue with its lumped
+//!   mass, an upper bound of the mesh's). All densities are raised by one factor (mass scaling, which
+//!   is exactly a speed-up of time for the quasi-static response). Rule: an explicit `mass_scale`
+//!   fixes the density and the substeps follow from the stability limit; else a `substeps` count
+//!   fixes the substep and the mass scale is the smallest that makes it stable; else the mass scale
+//!   puts the expected fastest tool speed at `max_mach` of the slowest scaled shear wave speed and the
+//!   substeps follow. Mach is measured against the shear wave speed (the quasi-static response of a
+//!   nearly incompressible solid is carried by shear), reported every step.
+//! * **Damping**: mass-proportional, α = 2 ζ ω₁ with ζ = `damping_ratio` and ω₁ the window's lowest
+//!   mode estimated as a quarter-wave shear mode of the layer between pinned ends,
+//!   ω₁ = π c_eff √(1/(4T²) + 1/L²) (T the total thickness, L the window length, c_eff from the
+//!   series shear modulus and the mean density of the two layers). Its dissipation α m v·v̄ dt
+//!   (v̄ the substep's mean velocity) is booked exactly.
+//! * **Sleep**: when no tool is within reach of the surface, no cut is open and the kinetic energy is
+//!   below 1e-9 of the strain energy, a step is skipped.
+//!
+//! # Contact
+//! Surface nodes (the top node of every column) against each tool after the kick: a node whose
+//! predicted position is inside the tool at the substep's end pose gets the normal velocity change
+//! that puts it on the outline (impulse m Δv), then Coulomb friction on the tangential velocity
+//! relative to the tool's material point, |J_t| ≤ μ J_n (stick or slip). Tool work J·v_tool, friction
+//! dissipation and the inelastic normal dissipation are booked per impulse, exactly. Corners of a
+//! polygonal tool sharper than h can slip between surface nodes (node-to-surface contact only).
+//!
+//! # The cut law ([`cut`](self#the-cut-law))
+//! A cutting tool's cutting point E is its outline point deepest along −N. When it presses a surface
+//! node within 1.5 column spacings of E, a tie engages between E and the surface material point
+//! X_tip under it (reference coordinates; the crack tip). The tie is a projection constraint, not a
+//! spring: each substep the impulse that would bring φ(X_tip) to E is computed with the effective
+//! mass of the containing triangle's nodes (so no tie stiffness enters; the spec's k_tie → ∞).
+//! If its force exceeds the yield force G_c t/λ (λ the stretch of the material along the advance),
+//! the tie slips: the crack tip advances in the reference configuration along F⁻¹(E − φ) so that
+//! φ(X_tip) = E, and the impulse fraction is chosen so that the tie's dissipation equals
+//! G_c · t · |ΔX_tip| exactly (energy-consistent return). The chip between the groove (the reference
+//! path of X_tip) and the surface is removed behind the tip (the chip breaks off at the edge — a thin
+//! chip of a sharp tool, an assumption), with exact geometry on the piecewise-linear surface; the
+//! mesh columns passed are lowered to the groove by the ALE remap. The strain and kinetic energy
+//! removed with the chip is released at the crack tip: it pays for crack advance before the tie does
+//! (Griffith: the energy release of an advance includes the removed material's energy). Without
+//! that, the point tie's singular field would make each removed column carry ≈ 0.09 G_c² t/(E h)
+//! per unit length, a cutting force growing as 1/h; with it the steady cutting force is G_c t plus
+//! friction by the energy balance, independent of the mesh. While engaged, contacts with nodes above
+//! the groove line ahead of the tip (the chip) are not enforced. The tie releases when it would pull
+//! the material backward, when the tip reaches the surface again, or at [`PlaqueSolid::finish_cut`];
+//! each cut from engagement to release is one [`DebrisPiece`]. A cut reaching t_min of remaining
+//! plaque is stopped and flagged `cut_into_media`.
+//!
+//! # Energy
+//! tool work = Δelastic + Δkinetic + fracture + friction + damping + contact + unspent chip energy;
+//! every term is booked where it happens, the residual is the integrator's error ([`SolidEnergies`]).
+
+mod contact;
+mod cut;
+mod elastic;
+mod error;
+mod material;
+mod measure;
+mod mesh;
+mod remap;
+mod solid;
+mod surface;
+mod tool;
+mod vec2;
+mod wall;
+
+pub use error::PlaqueError;
+pub use material::{cauchy, largest_stretch, SnhParams, SolidMaterial, MAX_POISSON_RATIO};
+pub use measure::{ContactPoint, DebrisPiece, MeshView, SolidDiagnostics, SolidEnergies, StepReport, ToolLoad, WallPressure};
+pub use solid::PlaqueSolid;
+pub use tool::{Tool, ToolShape};
+
+/// Largest principal stretch (away from cut tips) the model is reported valid for: beyond it the
+/// linear triangles are too distorted for a few-percent answer and plaque tissue would fail in
+/// tension (failure stretch 1.18-1.25, Teng et al. 2015); reports warn above it.
+pub const STRETCH_LIMIT: f64 = 1.5;
+
+/// Which layer a triangle belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Layer {
+    /// The plaque deposit, n ∈ [0, t(s)].
+    Plaque,
+    /// The healthy wall layer under it, n ∈ [−H_media, 0].
+    Media,
+}
+
+/// How the bottom row (n = −H_media) is supported.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BottomSupport {
+    /// Fixed (the outer wall supports the media).
+    #[default]
+    Pinned,
+    /// Free to slide along the wall, fixed along N (frictionless rollers; verification blocks).
+    Rollers,
+}
+
+/// How the window's end columns (s = s_a, s_b) are supported.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum EndSupport {
+    /// Fixed (the far field).
+    #[default]
+    Pinned,
+    /// Free (verification blocks).
+    Free,
+}
+
+/// The wall window to model: wall, plaque profile, materials, fine zone.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LayerWindow {
+    /// Wall polyline, vessel frame, µm, ordered along arc length s (s = 0 at the first point).
+    pub wall_um: Vec<[f64; 2]>,
+    /// Inward (toward the lumen) unit normal per wall point.
+    pub inward_normals: Vec<[f64; 2]>,
+    /// Requested window [s_a, s_b], µm of arc length (clipped where the plaque is too thin).
+    pub s_range_um: [f64; 2],
+    /// Plaque thickness profile, (s, thickness) pairs, µm, s increasing; zero outside.
+    pub plaque_profile_um: Vec<[f64; 2]>,
+    /// Plaque material.
+    pub plaque: SolidMaterial,
+    /// Media (healthy wall layer) material.
+    pub media: SolidMaterial,
+    /// Media thickness H_media, µm (0: no media layer, the bottom support is under the plaque).
+    pub media_thickness_um: f64,
+    /// s-range the tools can reach, meshed at h, µm.
+    pub fine_zone_s_um: [f64; 2],
+    /// Depth below the surface meshed at h, µm (e.g. max(10 µm, 5 h)).
+    pub fine_depth_um: f64,
+    /// Support of the bottom row.
+    pub bottom: BottomSupport,
+    /// Support of the end columns.
+    pub ends: EndSupport,
+}
+
+/// Resolution of the mesh.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeshSpec {
+    /// Fine spacing h, µm (the scene's `mesh_um`).
+    pub h_um: f64,
+    /// Largest ratio of neighbouring spacings, in (1, 1.4].
+    pub growth: f64,
+    /// Largest column spacing outside the fine zone, µm.
+    pub max_spacing_um: f64,
+    /// Budget: most quadrilateral cells (two triangles each); [`MeshSpec::BYTES_PER_CELL`] each.
+    pub max_cells: usize,
+}
+
+impl MeshSpec {
+    /// Memory per cell (one quad, its two triangles and its share of the nodes), bytes (an upper estimate).
+    pub const BYTES_PER_CELL: usize = 320;
+    /// Default budget: 1 000 000 cells ≈ 320 MB.
+    pub const DEFAULT_MAX_CELLS: usize = 1_000_000;
+
+    /// Resolution `h_um` with growth 1.3, spacing capped at 40 h (at most 50 µm), the default budget.
+    pub fn new(h_um: f64) -> Self {
+        Self { h_um, growth: 1.3, max_spacing_um: (40.0 * h_um).min(50.0).max(h_um), max_cells: Self::DEFAULT_MAX_CELLS }
+    }
+}
+
+/// The time plan ([module docs](self#material-and-dynamics) give the rule).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeSpec {
+    /// The caller's (Rapier) step, µs.
+    pub dt_us: f64,
+    /// Substeps per caller step; `None` chooses them.
+    pub substeps: Option<usize>,
+    /// Largest Mach number (tool speed / scaled shear wave speed) the mass scaling may reach.
+    pub max_mach: f64,
+    /// Explicit density factor; `None` chooses it.
+    pub mass_scale: Option<f64>,
+    /// Expected fastest tool speed, µm/µs (= m/s), for the Mach rule.
+    pub tool_speed_um_per_us: f64,
+    /// Damping ratio ζ of the window's lowest mode.
+    pub damping_ratio: f64,
+}
+
+impl TimeSpec {
+    /// Step `dt_us`, Mach 0.1 at `tool_speed_um_per_us`, ζ = 0.3.
+    pub fn new(dt_us: f64, tool_speed_um_per_us: f64) -> Self {
+        Self { dt_us, substeps: None, max_mach: 0.1, mass_scale: None, tool_speed_um_per_us, damping_ratio: 0.3 }
+    }
+}
