@@ -4,21 +4,27 @@ use parry2d_f64::math::Pose;
 
 use super::solid::{PlaqueSolid, ToolAcc};
 use super::tool::PosedTool;
-use super::vec2::{dot, len, scale, sub, V2};
+use super::vec2::{add, dot, len, scale, sub, V2};
 
-/// Energy bookkeeping of one contact impulse, µN·µm.
+/// One contact impulse of a substep, kept until the drift so that its energy can be booked with
+/// the node's mean velocity v̄ = (v_old + v_new)/2 over the substep (leapfrog-consistent: a node held
+/// at rest by a fixed tool does no work and dissipates nothing).
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct ImpulseEnergy {
-    pub work: f64,
-    pub normal_loss: f64,
-    pub friction_loss: f64,
+pub(crate) struct ContactRec {
+    pub node: usize,
+    /// Normal impulse on the node, µN·µs.
+    pub jn: V2,
+    /// Tangential (friction) impulse on the node, µN·µs.
+    pub jt: V2,
+    /// Velocity of the tool's material point at the contact, µm/µs.
+    pub v_tool: V2,
 }
 
 /// The contact impulse of a node of mass `m` at predicted velocity `v` against a tool moving at
-/// `v_tool` whose outline is `depth` away along the outward normal `n`: (normal impulse, tangential
-/// impulse, energies). The normal part puts the node on the outline at the substep's end; the
+/// `v_tool` whose outline is `depth` away along the outward normal `n`: (normal impulse magnitude,
+/// tangential impulse). The normal part puts the node on the outline at the substep's end; the
 /// tangential part sticks (zero relative tangential velocity) if that needs at most μ J_n, else slips.
-pub(crate) fn contact_impulse(m: f64, v: V2, v_tool: V2, n: V2, depth: f64, mu: f64, dt: f64) -> (f64, V2, ImpulseEnergy) {
+pub(crate) fn contact_impulse(m: f64, v: V2, v_tool: V2, n: V2, depth: f64, mu: f64, dt: f64) -> (f64, V2) {
     let jn = m * depth / dt;
     let v_n = [v[0] + n[0] * depth / dt, v[1] + n[1] * depth / dt];
     let rel = sub(v_n, v_tool);
@@ -26,14 +32,11 @@ pub(crate) fn contact_impulse(m: f64, v: V2, v_tool: V2, n: V2, depth: f64, mu: 
     let stick = scale(rel_t, -m);
     let ls = len(stick);
     let jt = if ls <= mu * jn || ls == 0.0 { stick } else { scale(stick, mu * jn / ls) };
-    let dv_tool = sub(v_tool, v);
-    let e = ImpulseEnergy {
-        work: jn * dot(n, v_tool) + dot(jt, v_tool),
-        normal_loss: jn * dot(dv_tool, n) - jn * jn / (2.0 * m),
-        friction_loss: dot(jt, dv_tool) - dot(jt, jt) / (2.0 * m),
-    };
-    (jn, jt, e)
+    (jn, jt)
 }
+
+/// Largest normal correction per substep, in units of h.
+const MAX_PUSH_OUT: f64 = 0.1;
 
 impl PlaqueSolid {
     /// Projects every surface node that the tools' end-of-substep poses would contain.
@@ -45,6 +48,7 @@ impl PlaqueSolid {
             let chip = self.chip_line(tool.id);
             let edge = if tool.cuts { Some(self.cutting_point(tool, &p1)) } else { None };
             acc[ti].pressed_near_edge = false;
+            acc[ti].normal_substep = [0.0; 2];
             for i in 0..self.mesh.cols {
                 let k = self.mesh.node(i, top);
                 if self.inv_m[k] == 0.0 {
@@ -58,16 +62,18 @@ impl PlaqueSolid {
                 }
                 let m = self.m[k];
                 let v_tool = PosedTool::point_velocity(&p0, &p1, pen.surface, dt);
-                let (jn, jt, e) = contact_impulse(m, v, v_tool, pen.normal, pen.depth, tool.friction, dt);
+                // A node found deep inside (material the chip rule let in) is pushed out over several
+                // substeps, not in one violent jump.
+                let depth = pen.depth.min(MAX_PUSH_OUT * self.mesh.h);
+                let (jn, jt) = contact_impulse(m, v, v_tool, pen.normal, depth, tool.friction, dt);
                 let j = [jn * pen.normal[0] + jt[0], jn * pen.normal[1] + jt[1]];
                 self.v[k] = [v[0] + j[0] / m, v[1] + j[1] / m];
-                self.ledger.tool_work += e.work;
-                self.ledger.contact += e.normal_loss;
-                self.ledger.friction += e.friction_loss;
+                self.scratch.contact_log.push(ContactRec { node: k, jn: scale(pen.normal, jn), jt, v_tool });
                 let a = &mut acc[ti];
-                a.work += e.work;
+                a.work += dot(j, v_tool);
                 a.normal = [a.normal[0] + jn * pen.normal[0], a.normal[1] + jn * pen.normal[1]];
                 a.normal_mag += jn;
+                a.normal_substep = [a.normal_substep[0] + jn * pen.normal[0], a.normal_substep[1] + jn * pen.normal[1]];
                 a.tangential = [a.tangential[0] + jt[0], a.tangential[1] + jt[1]];
                 a.add_contact(i, pen.surface, origin, j);
                 if let Some(e) = edge {
@@ -77,6 +83,29 @@ impl PlaqueSolid {
                 }
             }
         }
+    }
+
+    /// Books the energy of the substep's contact and tie impulses with the nodes' mean velocities
+    /// (after the drift): tool work J·v_tool, friction J_t·(v_tool − v̄), inelastic normal loss
+    /// J_n·(v_tool − v̄).
+    pub(super) fn settle_impulses(&mut self) {
+        let mean = |s: &Self, k: usize| scale(add(s.v_prev[k], s.v[k]), 0.5);
+        let mut l = self.ledger;
+        for c in &self.scratch.contact_log {
+            let vb = mean(self, c.node);
+            let rel = sub(c.v_tool, vb);
+            l.tool_work += dot(add(c.jn, c.jt), c.v_tool);
+            l.contact += dot(c.jn, rel);
+            l.friction += dot(c.jt, rel);
+        }
+        for t in &self.scratch.tie_log {
+            let vb = t.nodes.iter().zip(t.w).fold([0.0; 2], |p, (k, w)| add(p, scale(mean(self, *k), w)));
+            l.tool_work += dot(t.j, t.v_e);
+            l.contact += dot(t.j, sub(t.v_e, vb));
+        }
+        self.ledger = l;
+        self.scratch.contact_log.clear();
+        self.scratch.tie_log.clear();
     }
 
     /// Distance from the cutting point within which a pressed node engages the cut law, µm.

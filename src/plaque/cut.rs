@@ -1,16 +1,16 @@
-//! The cut law at the edge: engagement, the tie (stick or energy-consistent slip), crack advance,
-//! chip removal, release, debris (module docs of [`crate::plaque`]).
+//! The cut law at the edge (module docs of [`crate::plaque`], "The cut law"): engagement, the crack
+//! tip following the material point at the cutting point E, the cutting resistance on the tool,
+//! chip removal, release, debris.
 
 use parry2d_f64::math::Pose;
 
-use super::elastic::deformation_gradient;
 use super::measure::DebrisPiece;
 use super::solid::{PlaqueSolid, ToolAcc};
 use super::surface::interpolate;
 use super::tool::PosedTool;
-use super::vec2::{add, cross, dot, inv2, len, lerp, mat_vec, norm, scale, sub, V2};
+use super::vec2::{add, cross, dot, inv2, len, mat_vec, norm, scale, sub, V2};
 
-/// One open cut: a crack tip tied to a tool's cutting point, and the groove it left.
+/// One open cut: a crack tip at a tool's cutting point, and the groove it left.
 #[derive(Debug, Clone)]
 pub(crate) struct Cut {
     pub tool_id: u32,
@@ -36,8 +36,22 @@ pub(crate) struct Cut {
     pub max_depth: f64,
     /// s-range touched by the groove, µm.
     pub s_range: [f64; 2],
-    /// Energy removed with the chip and not yet spent on crack advance, µN·µm.
+    /// Energy removed with the chip and not yet spent on crack advance, µN·µm (negative: fracture
+    /// the tool could not pay, borrowed against the chip).
     pub credit: f64,
+    /// False while the edge grips the material (stick phase), true once the crack runs.
+    pub cutting: bool,
+}
+
+/// A stick-phase tie impulse of a substep, booked after the drift (see `settle_impulses`).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct TieRec {
+    pub nodes: [usize; 3],
+    pub w: [f64; 3],
+    /// Impulse on the material, µN·µs.
+    pub j: V2,
+    /// Velocity of the tool's material point at E, µm/µs.
+    pub v_e: V2,
 }
 
 /// Which surface nodes are chip (contact with the cutting tool not enforced).
@@ -62,22 +76,9 @@ impl ChipLine {
     }
 }
 
-/// What a tie substep decided.
-enum Tie {
-    Holding,
-    Release,
-}
-
-/// The smaller root r ∈ [0, 1] of B r² − (A + Γ) r + Γ = 0: the impulse fraction whose dissipation
-/// r A − r² B equals the fracture cost Γ (1 − r) of the slip it leaves (module docs).
-fn slip_fraction(a: f64, b: f64, gamma: f64, force_rule: f64) -> f64 {
-    let p = a + gamma;
-    let disc = p * p - 4.0 * b * gamma;
-    if disc < 0.0 || p <= 0.0 {
-        return force_rule.clamp(0.0, 1.0);
-    }
-    (2.0 * gamma / (p + disc.sqrt())).clamp(0.0, 1.0)
-}
+/// Largest cutting resistance on the tool, in units of G_c t: bounds the force when the edge barely
+/// moves while the tip advances (the rest of the fracture energy is borrowed from the chip).
+const MAX_RESISTANCE: f64 = 2.0;
 
 impl PlaqueSolid {
     /// The cutting point E of `tool` at `pose`: its outline point deepest along −N, N the wall
@@ -90,7 +91,7 @@ impl PlaqueSolid {
 
     /// The chip filter of `tool_id`'s open cut.
     pub(super) fn chip_line(&self, tool_id: u32) -> Option<ChipLine> {
-        let c = self.cuts.iter().find(|c| c.tool_id == tool_id)?;
+        let c = self.cuts.iter().find(|c| c.tool_id == tool_id && c.cutting)?;
         let i = self.mesh.s.partition_point(|s| *s < c.tip_sn[0]).clamp(1, self.mesh.cols - 1);
         Some(ChipLine { tip: c.tip_sn, dir: c.dir_sn, last_s: c.last_sn[0], half_spacing: 0.5 * (self.mesh.s[i] - self.mesh.s[i - 1]) })
     }
@@ -114,7 +115,7 @@ impl PlaqueSolid {
             for t in [2 * q, 2 * q + 1] {
                 let b = self.bary(t, p);
                 let worst = b[0].min(b[1]).min(b[2]);
-                if worst >= -1e-9 {
+                if worst >= -1e-7 {
                     return Some((t, b));
                 }
                 if worst > best.0 {
@@ -155,39 +156,167 @@ impl PlaqueSolid {
         sn
     }
 
-    /// Σ w_a (x_a + dt v_a): the material point's position predicted at the substep's end.
-    fn predicted_point(&self, t: usize, w: [f64; 3], dt: f64) -> V2 {
-        let mut p = [0.0; 2];
-        for (k, wk) in self.mesh.tri[t].iter().zip(w) {
-            let (x, v) = (self.x[*k as usize], self.v[*k as usize]);
-            p[0] += wk * (x[0] + dt * v[0]);
-            p[1] += wk * (x[1] + dt * v[1]);
-        }
-        p
-    }
-
-    fn predicted_gradient(&self, t: usize, dt: f64) -> [f64; 4] {
-        let tri = self.mesh.tri[t];
-        let pts = tri.map(|k| {
-            let (x, v) = (self.x[k as usize], self.v[k as usize]);
-            [x[0] + dt * v[0], x[1] + dt * v[1]]
-        });
-        deformation_gradient([0, 1, 2], self.el.dm_inv[t], &pts)
-    }
-
     /// G_c × thickness of the material at triangle `t`, µN.
     fn toughness_force(&self, t: usize) -> f64 {
         self.materials[self.el.mat[t / 2] as usize].fracture_energy_un_per_um() * self.thickness
     }
 
-    /// The tie substep of every open cut (after the contacts, before the drift).
+    /// Distance from `p` to the deformed surface polyline (the top nodes), µm.
+    fn distance_to_surface(&self, p: V2) -> f64 {
+        let top = self.mesh.top_row();
+        (0..self.mesh.cols - 1)
+            .map(|i| {
+                let (a, b) = (self.x[self.mesh.node(i, top)], self.x[self.mesh.node(i + 1, top)]);
+                let d = sub(b, a);
+                let t = (dot(sub(p, a), d) / dot(d, d)).clamp(0.0, 1.0);
+                len(sub(p, add(a, scale(d, t))))
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Puts cut `c`'s tip at reference `target` in triangle `t` (barycentric `w`).
+    fn set_tip_located(&mut self, c: usize, target: V2, t: usize, w: [f64; 3]) {
+        let sn = self.wall_coords_of(t, w);
+        let cut = &mut self.cuts[c];
+        cut.tip = target;
+        cut.tri = t;
+        cut.tip_sn = sn;
+    }
+
+    /// The unit direction of a vessel-frame motion `d` at arc length `s`: (as a reference-frame
+    /// vector along the column frame, in (s, n)). The cut advances along its edge's motion, which is
+    /// smooth, not along the tip's increments, which ring.
+    fn direction_of(&self, d: V2, s: f64) -> (V2, [f64; 2]) {
+        let i = self.mesh.s.partition_point(|x| *x < s).clamp(1, self.mesh.cols - 1) - 1;
+        let tangent = norm(sub(self.mesh.wall[i + 1], self.mesh.wall[i]));
+        let n = self.mesh.normal[i];
+        let sn = norm([dot(d, tangent), dot(d, n)]);
+        (norm(add(scale(tangent, sn[0]), scale(n, sn[1]))), sn)
+    }
+
+    /// Locates the deformed point `p` (vessel frame): triangle and barycentric coordinates, walking
+    /// the deformed grid from quad `hint`, then searching the strips around it; `None` when `p` is
+    /// not inside the deformed material.
+    pub(super) fn locate_deformed(&self, p: V2, hint: usize) -> Option<(usize, [f64; 3])> {
+        let inside = |t: usize| -> Option<[f64; 3]> {
+            let [a, b, c] = self.mesh.tri[t].map(|k| self.x[k as usize]);
+            let m = inv2([b[0] - a[0], c[0] - a[0], b[1] - a[1], c[1] - a[1]])?;
+            let [u, v] = mat_vec(m, sub(p, a));
+            let w = [1.0 - u - v, u, v];
+            (w.iter().all(|x| *x >= -1e-7)).then_some(w)
+        };
+        let nr1 = self.mesh.nr - 1;
+        let (hi, hj) = ((hint / nr1).min(self.mesh.cols - 2), hint % nr1);
+        let rows = |j0: usize| j0.saturating_sub(3)..nr1;
+        for radius in [1usize, 4, 12] {
+            for i in hi.saturating_sub(radius)..(hi + radius + 1).min(self.mesh.cols - 1) {
+                for j in rows(hj.min(self.mesh.top_row().saturating_sub(self.mesh.rc.n_fine + 3))) {
+                    let q = self.mesh.quad(i, j);
+                    for t in [2 * q, 2 * q + 1] {
+                        if let Some(w) = inside(t) {
+                            return Some((t, w));
+                        }
+                    }
+                }
+            }
+        }
+        None
+    }
+
+    /// Reference point (and its triangle) of the material at deformed point `p`.
+    fn material_point_at(&self, p: V2, hint: usize) -> Option<(usize, [f64; 3], V2)> {
+        let (t, w) = self.locate_deformed(p, hint)?;
+        let x = self.mesh.tri[t].iter().zip(w).fold([0.0; 2], |acc, (k, wk)| add(acc, scale(self.mesh.x_ref[*k as usize], wk)));
+        Some((t, w, x))
+    }
+
+    /// Velocity of the material at triangle `t`, barycentric `w`, µm/µs.
+    fn material_velocity(&self, t: usize, w: [f64; 3]) -> V2 {
+        self.mesh.tri[t].iter().zip(w).fold([0.0; 2], |acc, (k, wk)| add(acc, scale(self.v[*k as usize], wk)))
+    }
+
+    /// Catches the material at E for every cutting tool that pressed the surface near its cutting
+    /// point this substep (the sharp edge grips what it touches).
+    pub(super) fn engage(&mut self, tools: &[PosedTool], poses: &[(Pose, Pose)], acc: &[ToolAcc], dt: f64) {
+        for (ti, tool) in tools.iter().enumerate() {
+            if !tool.cuts || !acc[ti].pressed_near_edge || self.cuts.iter().any(|c| c.tool_id == tool.id) {
+                continue;
+            }
+            let (p0, p1) = poses[ti];
+            let e1 = self.cutting_point(tool, &p1);
+            let Some((t, w, tip)) = self.caught_point(e1) else { continue };
+            let rel = sub(PosedTool::point_velocity(&p0, &p1, e1, dt), self.material_velocity(t, w));
+            if let Some(cut) = self.new_cut(tool.id, t, w, tip, rel) {
+                self.cuts.push(cut);
+            }
+        }
+    }
+
+    /// The material point the edge catches: the one at E if E is inside the deformed material, else
+    /// the deformed surface point closest to E.
+    fn caught_point(&self, e1: V2) -> Option<(usize, [f64; 3], V2)> {
+        let top = self.mesh.top_row();
+        let mut best = (f64::INFINITY, 0, 0.0);
+        for i in 0..self.mesh.cols - 1 {
+            let (a, b) = (self.x[self.mesh.node(i, top)], self.x[self.mesh.node(i + 1, top)]);
+            let d = sub(b, a);
+            let t = (dot(sub(e1, a), d) / dot(d, d)).clamp(0.0, 1.0);
+            let dist = len(sub(e1, add(a, scale(d, t))));
+            if dist < best.0 {
+                best = (dist, i, t);
+            }
+        }
+        let (_, i, t) = best;
+        let hint = self.mesh.quad(i, self.mesh.nr - 2);
+        if let Some(found) = self.material_point_at(e1, hint) {
+            return Some(found);
+        }
+        let (ra, rb) = (self.mesh.x_ref[self.mesh.node(i, top)], self.mesh.x_ref[self.mesh.node(i + 1, top)]);
+        let tip = add(ra, scale(sub(rb, ra), t));
+        let (tri, w) = self.locate(tip, hint)?;
+        Some((tri, w, tip))
+    }
+
+    /// A cut whose tip is the material point `tip` (triangle `t`, barycentric `w`) at E, advancing
+    /// along the relative motion `rel` (deformed; into the wall if E is at rest); `None` where the
+    /// plaque is too thin to cut.
+    fn new_cut(&self, tool_id: u32, t: usize, w: [f64; 3], tip: V2, rel: V2) -> Option<Cut> {
+        let sn = self.wall_coords_of(t, w);
+        let i = self.mesh.s.partition_point(|s| *s < sn[0]).clamp(1, self.mesh.cols - 1) - 1;
+        if self.mesh.surface(i).min(self.mesh.surface(i + 1)) <= self.mesh.t_min + self.mesh.h {
+            return None;
+        }
+        let (dir, dir_sn) = if len(rel) > 1e-12 { self.direction_of(rel, sn[0]) } else { self.direction_of(scale(self.mesh.normal[i], -1.0), sn[0]) };
+        Some(Cut {
+            tool_id,
+            tip,
+            tip_sn: sn,
+            tri: t,
+            dir,
+            dir_sn,
+            last_sn: sn,
+            groove: vec![tip],
+            snapshot: self.surface.points().to_vec(),
+            area: 0.0,
+            max_depth: 0.0,
+            s_range: [sn[0], sn[0]],
+            credit: 0.0,
+            cutting: false,
+        })
+    }
+
+    /// The stick phase of every gripping cut (after the contacts, before the drift): the impulse that
+    /// keeps the caught material point at E, up to the force G_c t; beyond it the crack runs.
     pub(super) fn ties(&mut self, tools: &[PosedTool], poses: &[(Pose, Pose)], acc: &mut [ToolAcc], dt: f64) {
         let mut release = Vec::new();
         for c in 0..self.cuts.len() {
+            if self.cuts[c].cutting {
+                continue;
+            }
             let id = self.cuts[c].tool_id;
             let Some(ti) = tools.iter().position(|t| t.id == id) else { continue };
             let (p0, p1) = poses[ti];
-            if let Tie::Release = self.tie_substep(c, &tools[ti], &p0, &p1, &mut acc[ti], dt) {
+            if !self.grip(c, &tools[ti], &p0, &p1, &mut acc[ti], dt) {
                 release.push(id);
             }
         }
@@ -196,139 +325,121 @@ impl PlaqueSolid {
         }
     }
 
-    fn tie_substep(&mut self, c: usize, tool: &PosedTool, p0: &Pose, p1: &Pose, acc: &mut ToolAcc, dt: f64) -> Tie {
+    /// One stick-phase substep of cut `c`; false to release (the edge backed away from the tip).
+    fn grip(&mut self, c: usize, tool: &PosedTool, p0: &Pose, p1: &Pose, acc: &mut ToolAcc, dt: f64) -> bool {
         let e1 = self.cutting_point(tool, p1);
-        let v_e = PosedTool::point_velocity(p0, p1, e1, dt);
-        if !self.spend_credit(c, e1, dt) {
-            return Tie::Release;
-        }
         let (t, w) = (self.cuts[c].tri, self.bary(self.cuts[c].tri, self.cuts[c].tip));
         let nodes = self.mesh.tri[t].map(|k| k as usize);
         let inv_meff: f64 = nodes.iter().zip(w).map(|(k, wk)| wk * wk * self.inv_m[*k]).sum();
         if inv_meff <= 0.0 {
-            return Tie::Holding;
+            return true;
         }
-        let u = sub(e1, self.predicted_point(t, w, dt));
+        let predicted = nodes.iter().zip(w).fold([0.0; 2], |p, (k, wk)| add(p, scale(add(self.x[*k], scale(self.v[*k], dt)), wk)));
+        let u = sub(e1, predicted);
         let js = scale(u, 1.0 / (inv_meff * dt));
-        let fe = self.predicted_gradient(t, dt);
-        let Some(fe_inv) = inv2(fe) else { return Tie::Release };
-        if dot(js, mat_vec(fe, self.cuts[c].dir)) < 0.0 {
-            return Tie::Release;
+        let g = self.cuts[c].dir;
+        if dot(js, g) < 0.0 {
+            // The edge only pushes: slack this substep; release once it is a quarter cell behind.
+            return -dot(u, g) <= 0.25 * self.mesh.h;
         }
-        let du_ref = mat_vec(fe_inv, u);
-        let gamma = self.toughness_force(t) * len(du_ref);
-        let f_s = len(js) / dt;
-        let f_y = if len(u) > 0.0 { gamma / len(u) } else { f64::INFINITY };
-        let v_pt = nodes.iter().zip(w).fold([0.0; 2], |p, (k, wk)| add(p, scale(self.v[*k], wk)));
-        let r = if f_s <= f_y { 1.0 } else { slip_fraction(dot(js, sub(v_e, v_pt)), 0.5 * dot(js, js) * inv_meff, gamma, f_y / f_s) };
-        let j = scale(js, r);
-        let mut dke = 0.0;
+        if len(js) / dt > self.toughness_force(t) {
+            self.cuts[c].cutting = true;
+            return true;
+        }
         for (k, wk) in nodes.iter().zip(w) {
-            let dv = scale(j, wk * self.inv_m[*k]);
-            dke += self.m[*k] * dot(add(self.v[*k], scale(dv, 0.5)), dv);
-            self.v[*k] = add(self.v[*k], dv);
+            self.v[*k] = add(self.v[*k], scale(js, wk * self.inv_m[*k]));
         }
-        let work = dot(j, v_e);
-        self.ledger.tool_work += work;
-        acc.work += work;
-        acc.tie = add(acc.tie, j);
-        acc.torque += cross(sub(e1, [p1.translation.x, p1.translation.y]), scale(j, -1.0));
-        let dissipated = work - dke;
-        if r >= 1.0 {
-            self.ledger.contact += dissipated;
-            return Tie::Holding;
+        let v_e = PosedTool::point_velocity(p0, p1, e1, dt);
+        acc.work += dot(js, v_e);
+        acc.tie = add(acc.tie, js);
+        acc.torque += cross(sub(e1, [p1.translation.x, p1.translation.y]), scale(js, -1.0));
+        self.scratch.tie_log.push(TieRec { nodes, w, j: js, v_e });
+        true
+    }
+
+    /// After the drift: every open cut's tip moves to the material point now at E; the fracture
+    /// energy G_c t |ΔX| of the advance is paid first by the chip energy released so far, the rest by
+    /// the tool as a resistance opposing E's motion (force · E's displacement = the energy paid);
+    /// then removal behind the tip and the release checks.
+    pub(super) fn cut_geometry(&mut self, tools: &[PosedTool], poses: &[(Pose, Pose)], acc: &mut [ToolAcc], dt: f64) {
+        let mut release = Vec::new();
+        for c in 0..self.cuts.len() {
+            if !self.cuts[c].cutting {
+                continue;
+            }
+            let id = self.cuts[c].tool_id;
+            let Some(ti) = tools.iter().position(|t| t.id == id) else { continue };
+            let (p0, p1) = poses[ti];
+            if !self.advance_tip(c, &tools[ti], &p0, &p1, &mut acc[ti], dt) {
+                release.push(id);
+                continue;
+            }
+            self.advance_groove(c, false);
+            let cut = &self.cuts[c];
+            if self.tip_emerged(cut) || cut.tip_sn[1] <= self.mesh.t_min {
+                release.push(id);
+            }
         }
-        let Some(moved) = self.move_tip_to(c, e1, dt) else {
-            self.ledger.contact += dissipated;
-            return Tie::Release;
+        for id in release {
+            self.release(id);
+        }
+    }
+
+    /// Moves cut `c`'s tip to the material point at E and books its fracture energy; false when the
+    /// cut ends (E left the material, or the edge backs away from the tip).
+    fn advance_tip(&mut self, c: usize, tool: &PosedTool, p0: &Pose, p1: &Pose, acc: &mut ToolAcc, dt: f64) -> bool {
+        let e1 = self.cutting_point(tool, p1);
+        let edge_move = scale(PosedTool::point_velocity(p0, p1, e1, dt), dt);
+        if len(edge_move) > 1e-12 {
+            let moving = self.direction_of(edge_move, self.cuts[c].tip_sn[0]);
+            if dot(moving.0, self.cuts[c].dir) < 0.0 {
+                // The tool backs away along the cut: the cut ends (kinematic, immune to ringing).
+                return false;
+            }
+            (self.cuts[c].dir, self.cuts[c].dir_sn) = moving;
+        }
+        let Some((t, w, target)) = self.material_point_at(e1, self.cuts[c].tri / 2) else {
+            // E outside the material: the cut ends once E is clearly above the surface.
+            return self.distance_to_surface(e1) < 0.25 * self.mesh.h;
         };
-        let fracture = self.toughness_force(t) * moved;
-        self.ledger.fracture += fracture;
-        self.ledger.contact += dissipated - fracture;
-        self.after_advance(c)
-    }
-
-    /// Lets the crack tip run toward E on the chip energy released so far (module docs); false when
-    /// the tip left the mesh.
-    fn spend_credit(&mut self, c: usize, e1: V2, dt: f64) -> bool {
-        let t = self.cuts[c].tri;
+        let dx = sub(target, self.cuts[c].tip);
+        let step = len(dx);
+        if step <= 1e-12 || dot(dx, self.cuts[c].dir) < 0.0 {
+            // The tip only runs forward; material swinging back past the edge is not uncut.
+            return true;
+        }
         let gct = self.toughness_force(t);
-        if self.cuts[c].credit <= 0.0 && gct > 0.0 {
-            return true;
+        let cost = gct * step;
+        let from_chip = self.cuts[c].credit.clamp(0.0, cost);
+        let travel = len(edge_move);
+        let by_tool = (cost - from_chip).min(MAX_RESISTANCE * gct * travel);
+        if travel > 0.0 && by_tool > 0.0 {
+            // Resistance on the tool −(by_tool/travel) along its motion, booked as the equivalent
+            // impulse on the solid's side (the tool load reports its opposite).
+            let j = scale(edge_move, by_tool / (travel * travel) * dt);
+            acc.tie = add(acc.tie, j);
+            acc.torque += cross(sub(e1, [p1.translation.x, p1.translation.y]), scale(j, -1.0));
+            acc.work += by_tool;
+            self.ledger.tool_work += by_tool;
         }
-        let w = self.bary(t, self.cuts[c].tip);
-        let u = sub(e1, self.predicted_point(t, w, dt));
-        let Some(fe_inv) = inv2(self.predicted_gradient(t, dt)) else { return false };
-        let du = mat_vec(fe_inv, u);
-        if dot(du, self.cuts[c].dir) <= 0.0 {
-            return true;
-        }
-        let full = len(du);
-        let free = if gct > 0.0 { (self.cuts[c].credit / gct).min(full) } else { full };
-        if free <= 1e-12 {
-            return true;
-        }
-        let target = add(self.cuts[c].tip, scale(du, free / full));
-        let Some(moved) = self.set_tip(c, target) else { return false };
-        let cost = gct * moved;
-        self.cuts[c].credit -= cost;
+        let borrowed = cost - from_chip - by_tool.max(0.0);
+        self.cuts[c].credit -= from_chip + borrowed;
+        self.ledger.credit_spent += from_chip + borrowed;
         self.ledger.fracture += cost;
-        self.ledger.credit_spent += cost;
-        matches!(self.after_advance(c), Tie::Holding)
+        self.set_tip_located(c, target, t, w);
+        true
     }
 
-    /// Moves the tip in the reference configuration until φ(X_tip) = E at the predicted positions
-    /// (Newton on the piecewise-linear map, across triangles); returns the reference distance moved,
-    /// `None` when the tip would leave the mesh.
-    fn move_tip_to(&mut self, c: usize, e1: V2, dt: f64) -> Option<f64> {
-        let mut target = self.cuts[c].tip;
-        let mut tri = self.cuts[c].tri;
-        for _ in 0..6 {
-            let w = self.bary(tri, target);
-            let res = sub(e1, self.predicted_point(tri, w, dt));
-            let Some(fi) = inv2(self.predicted_gradient(tri, dt)) else { break };
-            let step = mat_vec(fi, res);
-            target = add(target, step);
-            tri = self.locate(target, tri / 2)?.0;
-            if len(step) < 1e-10 {
-                break;
-            }
-        }
-        self.set_tip(c, target)
-    }
-
-    /// Puts the tip at reference `target` (located in the mesh); returns the distance moved, `None`
-    /// when `target` is outside the mesh.
-    fn set_tip(&mut self, c: usize, target: V2) -> Option<f64> {
-        let (t, w) = self.locate(target, self.cuts[c].tri / 2)?;
-        let sn = self.wall_coords_of(t, w);
-        let cut = &mut self.cuts[c];
-        let d = sub(target, cut.tip);
-        let moved = len(d);
-        if moved > 1e-12 {
-            cut.dir = norm(d);
-            let dsn = [sn[0] - cut.tip_sn[0], sn[1] - cut.tip_sn[1]];
-            let l = (dsn[0] * dsn[0] + dsn[1] * dsn[1]).sqrt();
-            if l > 1e-12 {
-                cut.dir_sn = [dsn[0] / l, dsn[1] / l];
-            }
-        }
-        cut.tip = target;
-        cut.tri = t;
-        cut.tip_sn = sn;
-        Some(moved)
-    }
-
-    /// Removal behind the new tip; release when the tip is back at the surface or cut through.
-    fn after_advance(&mut self, c: usize) -> Tie {
-        self.advance_groove(c, false);
-        let cut = &self.cuts[c];
-        let surface = self.surface.at(cut.tip_sn[0]);
+    /// True when the tip is back at the uncut surface (the surface at engagement) moving out of the
+    /// material: the chip is off. Needs at least h/2 of crack.
+    fn tip_emerged(&self, cut: &Cut) -> bool {
+        let [s, n] = cut.tip_sn;
+        let ds = 1e-3 * self.mesh.h;
+        let uncut = |x: f64| interpolate(&cut.snapshot, x);
+        let slope = (uncut(s + ds) - uncut(s - ds)) / (2.0 * ds);
+        let outward = cut.dir_sn[1] - slope * cut.dir_sn[0] > 0.0;
         let travelled = len(sub(cut.tip, cut.groove[0]));
-        if (cut.tip_sn[1] >= surface - 1e-9 && travelled > 0.05 * self.mesh.h) || cut.tip_sn[1] <= self.mesh.t_min {
-            return Tie::Release;
-        }
-        Tie::Holding
+        n >= uncut(s) - 1e-9 && outward && travelled > 0.5 * self.mesh.h
     }
 
     /// Applies the groove from the last applied vertex to the tip (when it is at least h/20 long or
@@ -357,9 +468,7 @@ impl PlaqueSolid {
         }
         self.depth_of_cut = self.depth_of_cut.max(depth);
         self.removed_area_step += area;
-        if area > 0.0 {
-            self.lower_columns_between(c, a[0].min(b[0]), a[0].max(b[0]));
-        }
+        self.lower_columns_between(c, a[0].min(b[0]), a[0].max(b[0]));
     }
 
     /// Lowers the columns with s in [s0, s1] to the surface S; the removed energy is credited to cut `c`.
@@ -404,68 +513,6 @@ impl PlaqueSolid {
             a += cross(pts[k], pts[(k + 1) % pts.len()]);
         }
         0.5 * a.abs()
-    }
-
-    /// Engages a tie for every cutting tool that pressed the surface near its cutting point.
-    pub(super) fn engage(&mut self, tools: &[PosedTool], poses: &[(Pose, Pose)], acc: &[ToolAcc], dt: f64) {
-        for (ti, tool) in tools.iter().enumerate() {
-            if !tool.cuts || !acc[ti].pressed_near_edge || self.cuts.iter().any(|c| c.tool_id == tool.id) {
-                continue;
-            }
-            let (p0, p1) = poses[ti];
-            let e1 = self.cutting_point(tool, &p1);
-            if let Some(cut) = self.new_cut(tool.id, e1, PosedTool::point_velocity(&p0, &p1, e1, dt)) {
-                self.cuts.push(cut);
-            }
-        }
-    }
-
-    /// A cut starting at the surface point closest to E (deformed), `None` where the plaque is too
-    /// thin to cut or the point is not in the mesh.
-    fn new_cut(&self, tool_id: u32, e1: V2, v_e: V2) -> Option<Cut> {
-        let top = self.mesh.top_row();
-        let mut best = (f64::INFINITY, 0, 0.0);
-        for i in 0..self.mesh.cols - 1 {
-            let (a, b) = (self.x[self.mesh.node(i, top)], self.x[self.mesh.node(i + 1, top)]);
-            let d = sub(b, a);
-            let t = (dot(sub(e1, a), d) / dot(d, d)).clamp(0.0, 1.0);
-            let dist = len(sub(e1, lerp(a, b, t)));
-            if dist < best.0 {
-                best = (dist, i, t);
-            }
-        }
-        let (_, i, t) = best;
-        if self.mesh.surface(i).min(self.mesh.surface(i + 1)) <= self.mesh.t_min + self.mesh.h {
-            return None;
-        }
-        let tip = lerp(self.mesh.x_ref[self.mesh.node(i, top)], self.mesh.x_ref[self.mesh.node(i + 1, top)], t);
-        let (tri, w) = self.locate(tip, self.mesh.quad(i, self.mesh.nr - 2))?;
-        let v_mat = self.mesh.tri[tri].iter().zip(w).fold([0.0; 2], |p, (k, wk)| add(p, scale(self.v[*k as usize], wk)));
-        let f = deformation_gradient(self.mesh.tri[tri], self.el.dm_inv[tri], &self.x);
-        let rel = sub(v_e, v_mat);
-        let down = scale(self.mesh.normal[i], -1.0);
-        let dir = match inv2(f) {
-            Some(fi) if len(rel) > 1e-12 => norm(mat_vec(fi, rel)),
-            _ => down,
-        };
-        let sn = self.wall_coords_of(tri, w);
-        let tangent = norm(sub(self.mesh.wall[i + 1], self.mesh.wall[i]));
-        let dir_sn = norm([dot(dir, tangent), dot(dir, self.mesh.normal[i])]);
-        Some(Cut {
-            tool_id,
-            tip,
-            tip_sn: sn,
-            tri,
-            dir,
-            dir_sn,
-            last_sn: sn,
-            groove: vec![tip],
-            snapshot: self.surface.points().to_vec(),
-            area: 0.0,
-            max_depth: 0.0,
-            s_range: [sn[0], sn[0]],
-            credit: 0.0,
-        })
     }
 
     /// Closes `tool_id`'s cut: flushes the groove, emits its debris piece (if it removed anything).

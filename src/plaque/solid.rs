@@ -80,6 +80,8 @@ pub(crate) struct ToolAcc {
     pub contacts: Vec<(V2, V2)>,
     /// A surface column this tool pressed in the current substep near its cutting point.
     pub pressed_near_edge: bool,
+    /// Normal contact impulse on the solid in the current substep, µN·µs.
+    pub normal_substep: V2,
 }
 
 impl ToolAcc {
@@ -95,6 +97,7 @@ impl ToolAcc {
             slot: vec![u32::MAX; cols],
             contacts: Vec::new(),
             pressed_near_edge: false,
+            normal_substep: [0.0; 2],
         }
     }
 
@@ -117,6 +120,8 @@ impl ToolAcc {
 /// Scratch buffers reused by every substep (no allocation in the hot loop).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Scratch {
+    pub contact_log: Vec<super::contact::ContactRec>,
+    pub tie_log: Vec<super::cut::TieRec>,
     pub rows: Vec<f64>,
     pub col_n: Vec<f64>,
     pub col_u: Vec<V2>,
@@ -143,6 +148,8 @@ pub struct PlaqueSolid {
     pub(super) window_s: [f64; 2],
     pub(super) x: Vec<V2>,
     pub(super) v: Vec<V2>,
+    /// Velocities before the current substep's kick, µm/µs.
+    pub(super) v_prev: Vec<V2>,
     pub(super) f: Vec<V2>,
     pub(super) m: Vec<f64>,
     pub(super) inv_m: Vec<f64>,
@@ -282,6 +289,7 @@ impl PlaqueSolid {
             profile,
             x: mesh.x_ref.clone(),
             v: vec![[0.0; 2]; n],
+            v_prev: vec![[0.0; 2]; n],
             f: vec![[0.0; 2]; n],
             m: vec![0.0; n],
             inv_m: vec![0.0; n],
@@ -422,6 +430,8 @@ impl PlaqueSolid {
         self.contacts(tools, &poses, acc, dt);
         self.ties(tools, &poses, acc, dt);
         self.drift(dt);
+        self.settle_impulses();
+        self.cut_geometry(tools, &poses, acc, dt);
         self.engage(tools, &poses, acc, dt);
         self.scratch.poses = poses;
     }
@@ -443,20 +453,18 @@ impl PlaqueSolid {
     }
 
     /// v* = (1 − α dt) v + dt f/m (explicit damping: a node held at rest by a contact feels no
-    /// drag, so the contact force equals the elastic force); books the damping work α m v·v̄ dt
-    /// (v̄ the substep's mean velocity).
+    /// drag, so the contact force equals the elastic force). The old velocity is kept for the
+    /// substep's energy bookkeeping.
     fn kick(&mut self, dt: f64) {
         let c1 = 1.0 - self.plan.alpha * dt;
-        let mut diss = 0.0;
+        self.v_prev.copy_from_slice(&self.v);
         for k in 0..self.v.len() {
             let im = self.inv_m[k];
             if im == 0.0 {
                 continue;
             }
             let (v0, f) = (self.v[k], self.f[k]);
-            let v1 = [c1 * v0[0] + dt * f[0] * im, c1 * v0[1] + dt * f[1] * im];
-            diss += self.m[k] * 0.5 * (dot(v0, v0) + dot(v0, v1));
-            self.v[k] = v1;
+            self.v[k] = [c1 * v0[0] + dt * f[0] * im, c1 * v0[1] + dt * f[1] * im];
         }
         for &(k, t) in &self.slide {
             let m = self.m[k];
@@ -464,18 +472,21 @@ impl PlaqueSolid {
                 continue;
             }
             let v0 = dot(self.v[k], t);
-            let v1 = c1 * v0 + dt * dot(self.f[k], t) / m;
-            diss += m * 0.5 * (v0 * v0 + v0 * v1);
-            self.v[k] = scale(t, v1);
+            self.v[k] = scale(t, c1 * v0 + dt * dot(self.f[k], t) / m);
         }
-        self.ledger.damping += self.plan.alpha * dt * diss;
     }
 
+    /// x += dt v; books the damping work α dt m v_old·v̄ (v̄ the substep's mean velocity, after
+    /// every impulse).
     fn drift(&mut self, dt: f64) {
-        for (x, v) in self.x.iter_mut().zip(&self.v) {
-            x[0] += dt * v[0];
-            x[1] += dt * v[1];
+        let mut diss = 0.0;
+        for k in 0..self.x.len() {
+            let (v0, v1) = (self.v_prev[k], self.v[k]);
+            self.x[k][0] += dt * v1[0];
+            self.x[k][1] += dt * v1[1];
+            diss += self.m[k] * 0.5 * (dot(v0, v0) + dot(v0, v1));
         }
+        self.ledger.damping += self.plan.alpha * dt * diss;
     }
 
     /// True when no tool can reach the surface this step, no cut is open and the solid is at rest.

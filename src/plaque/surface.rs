@@ -13,6 +13,8 @@ pub(crate) struct ExactSurface {
 
 /// Vertices closer than this to the chord of their neighbours are dropped, µm.
 const COLLINEAR_TOL_UM: f64 = 1e-7;
+/// Width of the near-vertical step the surface keeps at each end of a groove segment, µm.
+const STEP_UM: f64 = 1e-6;
 
 impl ExactSurface {
     pub(crate) fn new(pts: Vec<[f64; 2]>) -> Self {
@@ -71,7 +73,17 @@ impl ExactSurface {
         if removed.is_empty() {
             return removed;
         }
-        let new_pts: Vec<[f64; 2]> = breaks.iter().map(|s| [*s, self.at(*s).min(g(*s))]).collect();
+        let mut new_pts: Vec<[f64; 2]> = breaks.iter().map(|s| [*s, self.at(*s).min(g(*s))]).collect();
+        // The groove's ends are steps of the surface (the chip root): keep the old surface just
+        // outside them, or the next vertex would be joined to the groove by a slope.
+        let (old0, old1) = (self.at(s0), self.at(s1));
+        if old0 > new_pts[0][1] + 1e-12 && s0 - STEP_UM > self.pts[0][0] {
+            new_pts.insert(0, [s0 - STEP_UM, old0]);
+        }
+        if old1 > new_pts[new_pts.len() - 1][1] + 1e-12 && s1 + STEP_UM < self.pts[self.pts.len() - 1][0] {
+            new_pts.push([s1 + STEP_UM, old1]);
+        }
+        let (s0, s1) = (new_pts[0][0], new_pts[new_pts.len() - 1][0]);
         let keep_lo = self.pts.iter().copied().filter(|p| p[0] < s0);
         let keep_hi = self.pts.iter().copied().filter(|p| p[0] > s1);
         let mut pts: Vec<[f64; 2]> = keep_lo.chain(new_pts).chain(keep_hi).collect();
