@@ -310,19 +310,55 @@ impl PlaqueSolid {
     pub(super) fn ties(&mut self, tools: &[PosedTool], poses: &[(Pose, Pose)], acc: &mut [ToolAcc], dt: f64) {
         let mut release = Vec::new();
         for c in 0..self.cuts.len() {
-            if self.cuts[c].cutting {
-                continue;
-            }
             let id = self.cuts[c].tool_id;
             let Some(ti) = tools.iter().position(|t| t.id == id) else { continue };
             let (p0, p1) = poses[ti];
-            if !self.grip(c, &tools[ti], &p0, &p1, &mut acc[ti], dt) {
+            if self.cuts[c].cutting {
+                self.bear(c, &tools[ti], &p0, &p1, &mut acc[ti], dt);
+            } else if !self.grip(c, &tools[ti], &p0, &p1, &mut acc[ti], dt) {
                 release.push(id);
             }
         }
         for id in release {
             self.release(id);
         }
+    }
+
+    /// The edge bears on the material at the crack tip: a unilateral constraint normal to the cut
+    /// (the material at the tip may not pass E toward the tool), frictionless; along the cut the
+    /// material is free (the fracture resistance acts on the tool only). Skipped for a cut running
+    /// along the wall normal (push-cut: the flanks bear through the surface contacts).
+    fn bear(&mut self, c: usize, tool: &PosedTool, p0: &Pose, p1: &Pose, acc: &mut ToolAcc, dt: f64) {
+        if self.cuts[c].dir_sn[0].abs() < 0.2 {
+            return;
+        }
+        let e1 = self.cutting_point(tool, p1);
+        let (t, w) = (self.cuts[c].tri, self.bary(self.cuts[c].tri, self.cuts[c].tip));
+        let nodes = self.mesh.tri[t].map(|k| k as usize);
+        let inv_meff: f64 = nodes.iter().zip(w).map(|(k, wk)| wk * wk * self.inv_m[*k]).sum();
+        if inv_meff <= 0.0 {
+            return;
+        }
+        let i = self.mesh.s.partition_point(|x| *x < self.cuts[c].tip_sn[0]).clamp(1, self.mesh.cols - 1) - 1;
+        let d = self.cuts[c].dir;
+        let mut up = [-d[1], d[0]];
+        if dot(up, self.mesh.normal[i]) < 0.0 {
+            up = scale(up, -1.0);
+        }
+        let predicted = nodes.iter().zip(w).fold([0.0; 2], |p, (k, wk)| add(p, scale(add(self.x[*k], scale(self.v[*k], dt)), wk)));
+        let gap = dot(sub(predicted, e1), up);
+        if gap <= 0.0 {
+            return;
+        }
+        let j = scale(up, -gap / (inv_meff * dt));
+        for (k, wk) in nodes.iter().zip(w) {
+            self.v[*k] = add(self.v[*k], scale(j, wk * self.inv_m[*k]));
+        }
+        let v_e = PosedTool::point_velocity(p0, p1, e1, dt);
+        acc.work += dot(j, v_e);
+        acc.tie = add(acc.tie, j);
+        acc.torque += cross(sub(e1, [p1.translation.x, p1.translation.y]), scale(j, -1.0));
+        self.scratch.tie_log.push(TieRec { nodes, w, j, v_e });
     }
 
     /// One stick-phase substep of cut `c`; false to release (the edge backed away from the tip).
