@@ -378,7 +378,10 @@ impl PlaqueSolid {
             // The edge only pushes: slack this substep; release once it is a quarter cell behind.
             return -dot(u, g) <= 0.25 * self.mesh.h;
         }
-        if len(js) / dt > self.toughness_force(t) {
+        // Atkins: the crack runs once the tool pushes along its motion with G_c t (the contacts' normal
+        // forces and the grip together, an integral of the load, not the point grip alone).
+        let along = dot(add(acc.normal_substep, js), g) / dt;
+        if along > self.toughness_force(t) {
             self.cuts[c].cutting = true;
             return true;
         }
