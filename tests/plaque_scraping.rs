@@ -50,6 +50,21 @@ fn pass(h: f64, speed: f64, mach: f64, scale: Option<f64>) -> Pass {
     for k in 0..steps {
         let r = solid.step(&[tool(1, &ball, at(k), at(k + 1), 0.0, true)]).expect("step");
         forces.push(r.tools[0].force_un);
+        if std::env::var("PLAQUE_TRACE").is_ok() {
+            println!(
+                "k {k} x {:.3} res {:.5e} W {:.5e} F [{:.2} {:.2}] cut {} damp {:.4e} contact {:.4e} unspent {:.4e} KE {:.3e}",
+                at(k + 1)[0],
+                r.energies.residual_nj,
+                r.energies.tool_work_nj,
+                r.tools[0].force_un[0],
+                r.tools[0].force_un[1],
+                r.tools[0].cutting,
+                r.energies.damping_nj,
+                r.energies.contact_nj,
+                r.energies.chip_unspent_nj,
+                r.energies.kinetic_nj
+            );
+        }
         pieces += r.debris.len();
         area += r.debris.iter().map(|d| d.area_um2).sum::<f64>();
     }
@@ -67,6 +82,13 @@ fn pass(h: f64, speed: f64, mach: f64, scale: Option<f64>) -> Pass {
 
 fn rel(a: f64, b: f64) -> f64 {
     (a / b - 1.0).abs()
+}
+
+#[test]
+fn trace_quarter() {
+    if std::env::var("PLAQUE_TRACE").is_ok() {
+        pass(0.25, 0.05, 0.05, None);
+    }
 }
 
 #[test]

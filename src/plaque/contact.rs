@@ -46,9 +46,11 @@ impl PlaqueSolid {
             let (p0, p1) = poses[ti];
             let origin = [p1.translation.x, p1.translation.y];
             let chip = self.chip_line(tool.id);
+            let mu = if self.gripping(tool.id) { f64::INFINITY } else { tool.friction };
             let edge = if tool.cuts { Some(self.cutting_point(tool, &p1)) } else { None };
             acc[ti].pressed_near_edge = false;
             acc[ti].normal_substep = [0.0; 2];
+            acc[ti].tangential_substep = [0.0; 2];
             for i in 0..self.mesh.cols {
                 let k = self.mesh.node(i, top);
                 if self.inv_m[k] == 0.0 {
@@ -65,7 +67,7 @@ impl PlaqueSolid {
                 // A node found deep inside (material the chip rule let in) is pushed out over several
                 // substeps, not in one violent jump.
                 let depth = pen.depth.min(MAX_PUSH_OUT * self.mesh.h);
-                let (jn, jt) = contact_impulse(m, v, v_tool, pen.normal, depth, tool.friction, dt);
+                let (jn, jt) = contact_impulse(m, v, v_tool, pen.normal, depth, mu, dt);
                 let j = [jn * pen.normal[0] + jt[0], jn * pen.normal[1] + jt[1]];
                 self.v[k] = [v[0] + j[0] / m, v[1] + j[1] / m];
                 self.scratch.contact_log.push(ContactRec { node: k, jn: scale(pen.normal, jn), jt, v_tool });
@@ -74,10 +76,11 @@ impl PlaqueSolid {
                 a.normal = [a.normal[0] + jn * pen.normal[0], a.normal[1] + jn * pen.normal[1]];
                 a.normal_mag += jn;
                 a.normal_substep = [a.normal_substep[0] + jn * pen.normal[0], a.normal_substep[1] + jn * pen.normal[1]];
+                a.tangential_substep = [a.tangential_substep[0] + jt[0], a.tangential_substep[1] + jt[1]];
                 a.tangential = [a.tangential[0] + jt[0], a.tangential[1] + jt[1]];
                 a.add_contact(i, pen.surface, origin, j);
                 if let Some(e) = edge {
-                    if len(sub(pen.surface, e)) <= self.engage_radius(i) {
+                    if len(sub(pen.surface, e)) <= self.engage_radius(i).max(0.5 * tool.reach) {
                         a.pressed_near_edge = true;
                     }
                 }
@@ -108,7 +111,8 @@ impl PlaqueSolid {
         self.scratch.tie_log.clear();
     }
 
-    /// Distance from the cutting point within which a pressed node engages the cut law, µm.
+    /// Distance from the cutting point within which a pressed node engages the cut law, µm (at
+    /// least half the tool's size, so that the rule does not shrink with the mesh).
     pub(super) fn engage_radius(&self, col: usize) -> f64 {
         let s = &self.mesh.s;
         let l = if col > 0 { s[col] - s[col - 1] } else { s[1] - s[0] };

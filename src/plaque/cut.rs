@@ -361,39 +361,44 @@ impl PlaqueSolid {
         self.scratch.tie_log.push(TieRec { nodes, w, j, v_e });
     }
 
-    /// One stick-phase substep of cut `c`; false to release (the edge backed away from the tip).
+    /// One stick-phase substep of cut `c` (its tool's contacts stick: the edge grips the material
+    /// over its contact patch); false to release (the tool has no contact left). Once the
+    /// tool pushes along its cutting point's motion with G_c t (Atkins), the crack starts at the
+    /// material point under E.
     fn grip(&mut self, c: usize, tool: &PosedTool, p0: &Pose, p1: &Pose, acc: &mut ToolAcc, dt: f64) -> bool {
+        if acc.normal_substep == [0.0, 0.0] {
+            // The tool left the material before the crack started.
+            return false;
+        }
         let e1 = self.cutting_point(tool, p1);
-        let (t, w) = (self.cuts[c].tri, self.bary(self.cuts[c].tri, self.cuts[c].tip));
-        let nodes = self.mesh.tri[t].map(|k| k as usize);
-        let inv_meff: f64 = nodes.iter().zip(w).map(|(k, wk)| wk * wk * self.inv_m[*k]).sum();
-        if inv_meff <= 0.0 {
+        let motion = PosedTool::point_velocity(p0, p1, e1, dt);
+        if len(motion) <= 1e-12 {
             return true;
         }
-        let predicted = nodes.iter().zip(w).fold([0.0; 2], |p, (k, wk)| add(p, scale(add(self.x[*k], scale(self.v[*k], dt)), wk)));
-        let u = sub(e1, predicted);
-        let js = scale(u, 1.0 / (inv_meff * dt));
-        let g = self.cuts[c].dir;
-        if dot(js, g) < 0.0 {
-            // The edge only pushes: slack this substep; release once it is a quarter cell behind.
-            return -dot(u, g) <= 0.25 * self.mesh.h;
-        }
-        // Atkins: the crack runs once the tool pushes along its motion with G_c t (the contacts' normal
-        // forces and the grip together, an integral of the load, not the point grip alone).
-        let along = dot(add(acc.normal_substep, js), g) / dt;
-        if along > self.toughness_force(t) {
-            self.cuts[c].cutting = true;
+        let g = norm(motion);
+        let along = dot(add(acc.normal_substep, acc.tangential_substep), g) / dt;
+        let Some((t, w, tip)) = self.caught_point(e1) else { return true };
+        if along < self.toughness_force(t) {
             return true;
         }
-        for (k, wk) in nodes.iter().zip(w) {
-            self.v[*k] = add(self.v[*k], scale(js, wk * self.inv_m[*k]));
-        }
-        let v_e = PosedTool::point_velocity(p0, p1, e1, dt);
-        acc.work += dot(js, v_e);
-        acc.tie = add(acc.tie, js);
-        acc.torque += cross(sub(e1, [p1.translation.x, p1.translation.y]), scale(js, -1.0));
-        self.scratch.tie_log.push(TieRec { nodes, w, j: js, v_e });
+        let (dir, dir_sn) = self.direction_of(motion, self.wall_coords_of(t, w)[0]);
+        let sn = self.wall_coords_of(t, w);
+        let cut = &mut self.cuts[c];
+        cut.tip = tip;
+        cut.tri = t;
+        cut.tip_sn = sn;
+        cut.dir = dir;
+        cut.dir_sn = dir_sn;
+        cut.last_sn = sn;
+        cut.groove = vec![tip];
+        cut.s_range = [sn[0], sn[0]];
+        cut.cutting = true;
         true
+    }
+
+    /// True while `tool_id` grips (stick phase): its contacts stick.
+    pub(super) fn gripping(&self, tool_id: u32) -> bool {
+        self.cuts.iter().any(|c| c.tool_id == tool_id && !c.cutting)
     }
 
     /// After the drift: every open cut's tip moves to the material point now at E; the fracture

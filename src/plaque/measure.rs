@@ -87,7 +87,7 @@ impl DebrisPiece {
 pub struct SolidEnergies {
     /// Strain energy stored now, nJ.
     pub elastic_nj: f64,
-    /// Kinetic energy now (mass-scaled), nJ.
+    /// Kinetic energy now (mass-scaled; the leapfrog form ½ m v₋·v₊ of the half-step velocities), nJ.
     pub kinetic_nj: f64,
     /// Work done by all tools on the solid, nJ.
     pub tool_work_nj: f64,

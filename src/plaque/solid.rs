@@ -15,7 +15,7 @@ use super::{BottomSupport, EndSupport, Layer, LayerWindow, MeshSpec, SnhParams, 
 use crate::units;
 
 /// Fraction of the stability limit 2/ω_max the substep may use (margin for finite-strain stiffening).
-pub(crate) const STABILITY_SAFETY: f64 = 0.7;
+pub(crate) const STABILITY_SAFETY: f64 = 0.5;
 /// Kinetic over strain energy below which an untouched solid may sleep.
 const SLEEP_KINETIC_FRACTION: f64 = 1e-9;
 
@@ -82,6 +82,8 @@ pub(crate) struct ToolAcc {
     pub pressed_near_edge: bool,
     /// Normal contact impulse on the solid in the current substep, µN·µs.
     pub normal_substep: V2,
+    /// Tangential contact impulse on the solid in the current substep, µN·µs.
+    pub tangential_substep: V2,
 }
 
 impl ToolAcc {
@@ -98,6 +100,7 @@ impl ToolAcc {
             contacts: Vec::new(),
             pressed_near_edge: false,
             normal_substep: [0.0; 2],
+            tangential_substep: [0.0; 2],
         }
     }
 
@@ -446,7 +449,8 @@ impl PlaqueSolid {
             let m = add_forces::<true>(&self.mesh.tri, &self.el, &self.params, &self.x, &mut self.f, &exclude);
             self.scratch.exclude = exclude;
             self.max_stretch = m.max_stretch_away;
-            self.snapshot = self.energies_with(m.energy);
+            let ke = self.leapfrog_kinetic(&self.f);
+            self.snapshot = self.energies_with(m.energy, ke);
         } else {
             add_forces::<false>(&self.mesh.tri, &self.el, &self.params, &self.x, &mut self.f, &[]);
         }
@@ -514,16 +518,41 @@ impl PlaqueSolid {
         0.5 * self.m.iter().zip(&self.v).map(|(m, v)| m * dot(*v, *v)).sum::<f64>()
     }
 
-    /// Strain energy at the current positions, µN·µm (one element pass).
-    pub(super) fn strain_energy(&self) -> f64 {
-        let mut scratch = vec![[0.0; 2]; self.x.len()];
-        add_forces::<true>(&self.mesh.tri, &self.el, &self.params, &self.x, &mut scratch, &[]).energy
+    /// The leapfrog kinetic energy ½ Σ m v_(k−1/2)·v_(k+1/2) with the next half-step velocity
+    /// predicted from the forces `f` at x_k (before impulses), µN·µm. Leapfrog conserves this plus
+    /// U(x_k) exactly for a linear solid, and the impulses' work J·v̄ is booked in the same form; ½ m |v|²
+    /// would be off by O((ω dt)²) of the element-scale ringing, which the cut's grip excites.
+    pub(super) fn leapfrog_kinetic(&self, f: &[V2]) -> f64 {
+        let dt = self.plan.dt_sub();
+        let c1 = 1.0 - self.plan.alpha * dt;
+        let mut ke = 0.0;
+        for k in 0..self.v.len() {
+            let im = self.inv_m[k];
+            if im == 0.0 {
+                continue;
+            }
+            let v = self.v[k];
+            ke += self.m[k] * dot(v, [c1 * v[0] + dt * f[k][0] * im, c1 * v[1] + dt * f[k][1] * im]);
+        }
+        for &(k, t) in &self.slide {
+            let v = dot(self.v[k], t);
+            if self.m[k] > 0.0 {
+                ke += self.m[k] * v * (c1 * v + dt * dot(f[k], t) / self.m[k]);
+            }
+        }
+        0.5 * ke
     }
 
-    /// The energy account with the strain energy `se` (µN·µm) and the current kinetic energy.
-    pub(super) fn energies_with(&self, se: f64) -> SolidEnergies {
+    /// Strain energy (µN·µm) and internal forces at the current positions (one element pass).
+    pub(super) fn strain_energy_and_forces(&self) -> (f64, Vec<V2>) {
+        let mut f = vec![[0.0; 2]; self.x.len()];
+        let e = add_forces::<true>(&self.mesh.tri, &self.el, &self.params, &self.x, &mut f, &[]).energy;
+        (e, f)
+    }
+
+    /// The energy account with the strain energy `se` and kinetic energy `ke` (µN·µm).
+    pub(super) fn energies_with(&self, se: f64, ke: f64) -> SolidEnergies {
         let l = &self.ledger;
-        let ke = self.kinetic_energy();
         let unspent = l.chip_removed - l.credit_spent;
         let residual = l.tool_work - (se + ke + l.fracture + l.friction + l.damping + l.contact + unspent);
         let nj = units::un_um_to_nj;
@@ -542,9 +571,10 @@ impl PlaqueSolid {
         }
     }
 
-    /// The energy account now (strain energy evaluated at the current positions), nJ.
+    /// The energy account now, nJ (strain energy at the current positions, leapfrog kinetic energy).
     pub fn energies(&self) -> SolidEnergies {
-        self.energies_with(self.strain_energy())
+        let (se, f) = self.strain_energy_and_forces();
+        self.energies_with(se, self.leapfrog_kinetic(&f))
     }
 
     fn report(&mut self, tools: &[PosedTool], acc: Vec<ToolAcc>, n: usize) -> StepReport {
