@@ -1,0 +1,71 @@
+//! Bad input gives one-line errors naming the field and the admissible range: materials (ν, E,
+//! G_c), the mesh budget, a window without plaque, a time plan over-specified, a degenerate tool.
+
+mod plaque_support;
+
+use microlancet::plaque::{BottomSupport, EndSupport, MeshSpec, PlaqueError, PlaqueSolid, TimeSpec, ToolShape};
+use plaque_support::{material, tool, Layer};
+
+fn layer() -> Layer {
+    let m = material(1.0, 0.3, 1.0);
+    Layer { width: 60.0, t_um: 10.0, media_um: 10.0, plaque: m, media: m, fine_x: [20.0, 40.0], fine_depth: 4.0, bottom: BottomSupport::Pinned, ends: EndSupport::Pinned }
+}
+
+fn err(e: PlaqueError, needles: &[&str]) {
+    let s = e.to_string();
+    assert!(!s.contains('\n'), "one line: {s}");
+    for n in needles {
+        assert!(s.contains(n), "`{n}` missing from: {s}");
+    }
+}
+
+#[test]
+fn materials_out_of_range_are_rejected_with_the_field_and_range() {
+    let time = TimeSpec::new(1.0, 0.05);
+    for (nu, e, gc, needles) in [
+        (0.5, 1.0, 1.0, ["plaque.poisson_ratio", "[0, 0.49]"]),
+        (0.3, 0.0, 1.0, ["plaque.youngs_modulus_mpa", "(0, ∞)"]),
+        (0.3, 1.0, -1.0, ["plaque.fracture_energy_j_per_m2", "[0, ∞)"]),
+    ] {
+        let mut l = layer();
+        l.plaque = material(e, nu, gc);
+        err(PlaqueSolid::new(&l.window(), &MeshSpec::new(1.0), &time, 30.0).expect_err("rejected"), &needles);
+    }
+    let mut l = layer();
+    l.media = material(1.0, -0.2, 1.0);
+    err(PlaqueSolid::new(&l.window(), &MeshSpec::new(1.0), &time, 30.0).expect_err("rejected"), &["media.poisson_ratio", "[0, 0.49]"]);
+}
+
+#[test]
+fn a_mesh_above_the_cell_budget_is_rejected_before_it_is_built() {
+    let spec = MeshSpec { max_cells: 500, ..MeshSpec::new(0.25) };
+    err(PlaqueSolid::new(&layer().window(), &spec, &TimeSpec::new(1.0, 0.05), 30.0).expect_err("rejected"), &["cells", "budget of 500 cells", "mesh.h_um"]);
+}
+
+#[test]
+fn a_window_without_plaque_is_rejected() {
+    let mut l = layer();
+    l.t_um = 0.2; // thinner than the meshable minimum max(2h, n h/2)
+    err(PlaqueSolid::new(&l.window(), &MeshSpec::new(1.0), &TimeSpec::new(1.0, 0.05), 30.0).expect_err("rejected"), &["no plaque thicker than", "µm"]);
+}
+
+#[test]
+fn over_specified_or_invalid_time_and_mesh_plans_are_rejected() {
+    let both = TimeSpec { substeps: Some(10), mass_scale: Some(100.0), ..TimeSpec::new(1.0, 0.05) };
+    err(PlaqueSolid::new(&layer().window(), &MeshSpec::new(1.0), &both, 30.0).expect_err("rejected"), &["time", "both"]);
+    let growth = MeshSpec { growth: 2.0, ..MeshSpec::new(1.0) };
+    err(PlaqueSolid::new(&layer().window(), &growth, &TimeSpec::new(1.0, 0.05), 30.0).expect_err("rejected"), &["mesh.growth", "(1, 1.4]"]);
+    let dt = TimeSpec::new(-1.0, 0.05);
+    err(PlaqueSolid::new(&layer().window(), &MeshSpec::new(1.0), &dt, 30.0).expect_err("rejected"), &["time.dt_us", "(0, ∞)"]);
+}
+
+#[test]
+fn degenerate_tools_are_rejected_at_the_step() {
+    let mut solid = layer().solid(&MeshSpec::new(1.0), &TimeSpec::new(1.0, 0.05));
+    let flat = ToolShape::Convex { points_um: vec![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]] };
+    err(solid.step(&[tool(3, &flat, [30.0, 20.0], [30.0, 20.0], 0.1, true)]).expect_err("rejected"), &["tool[3].points_um"]);
+    let ball = ToolShape::Ball { radius_um: 0.0 };
+    err(solid.step(&[tool(4, &ball, [30.0, 20.0], [30.0, 20.0], 0.1, true)]).expect_err("rejected"), &["tool[4].radius_um", "(0, ∞)"]);
+    let ok = ToolShape::Ball { radius_um: 2.0 };
+    err(solid.step(&[tool(5, &ok, [30.0, 20.0], [30.0, 20.0], -0.1, true)]).expect_err("rejected"), &["tool[5].friction", "[0, 10]"]);
+}
