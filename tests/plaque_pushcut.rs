@@ -12,7 +12,8 @@ const T_PLAQUE: f64 = 10.0;
 /// (mean force over the last 200 steps, deepest reference groove below the surface, cut flag).
 fn press(load: f64) -> (f64, f64, bool) {
     let m = material(1.0, 0.3, 1.0);
-    let layer = Layer { width: 80.0, t_um: T_PLAQUE, media_um: 10.0, plaque: m, media: m, fine_x: [30.0, 50.0], fine_depth: 4.0, bottom: BottomSupport::Pinned, ends: EndSupport::Pinned };
+    let layer =
+        Layer { width: 80.0, t_um: T_PLAQUE, media_um: 10.0, plaque: m, media: m, fine_x: [30.0, 50.0], fine_depth: 4.0, bottom: BottomSupport::Pinned, ends: EndSupport::Pinned };
     let time = TimeSpec { max_mach: 0.05, ..TimeSpec::new(1.0, 0.02) };
     let mut solid = layer.solid(&MeshSpec::new(0.5), &time);
     let blade = wedge(20.0, 6.0);

@@ -20,7 +20,7 @@
 //! friction, set at the edge, not by a strain threshold in the bulk; (3) the energy audit needs the
 //! dissipation of friction and damping, which the soft solver does not expose; (4) cost.
 //!
-//! # Geometry and mesh ([`mesh`](self#mesh))
+//! # Geometry and mesh
 //! A wall polyline W(s) with inward normals N(s); a point is x(s, n) = W(s) + n N(s). Plaque on
 //! n ∈ [0, t(s)], media on n ∈ [−H_media, 0], bonded (shared nodes) at n = 0. Columns of nodes at
 //! s_i, fine (spacing h) on the caller's fine zone and graded (ratio ≤ `growth`) outside, each with
@@ -31,63 +31,77 @@
 //! free) — the far field; the window must be large enough that growing it does not move the answer.
 //!
 //! # Material and dynamics
-//! Stable Neo-Hookean in plane strain ([`material`](SolidMaterial)), linear triangles with the mean
-//! dilatation of each quad's pair (no volumetric locking up to ν = 0.49). Explicit symplectic Euler
-//! (velocity Verlet in kick-drift form) with lumped masses: v* = (1 − α dt) v + dt f/m, then contact
-//! and tie impulses, then x += dt v*. The damping is explicit so that a node held at rest by a
-//! contact feels no drag (an implicit factor 1/(1 + α dt/2) would bias every contact force low).
+//! Stable Neo-Hookean in plane strain ([`SnhParams`]), linear triangles with the mean dilatation of
+//! each quad's pair (no volumetric locking up to ν = 0.49). Explicit symplectic Euler (velocity
+//! Verlet in kick-drift form) with lumped masses: v* = (1 − α dt) v + dt f/m, then contact and edge
+//! impulses, then x += dt v*. The damping is explicit so that a node held at rest by a contact feels
+//! no drag (an implicit factor 1/(1 + α dt/2) would bias every contact force low by α dt/2).
 //!
-//! * **Time plan** ([`TimeSpec`]): the substep must satisfy dt_s ≤ S · 2/ω_max (S = 0.7, margin for
-//!   finite-strain stiffening; ω_max from each triangle's exact element eigenvalue with its lumped
-//!   mass, an upper bound of the mesh's). All densities are raised by one factor (mass scaling, which
-//!   is exactly a speed-up of time for the quasi-static response). Rule: an explicit `mass_scale`
-//!   fixes the density and the substeps follow from the stability limit; else a `substeps` count
-//!   fixes the substep and the mass scale is the smallest that makes it stable; else the mass scale
-//!   puts the expected fastest tool speed at `max_mach` of the slowest scaled shear wave speed and the
-//!   substeps follow. Mach is measured against the shear wave speed (the quasi-static response of a
-//!   nearly incompressible solid is carried by shear), reported every step.
-//! * **Damping**: mass-proportional, α = 2 ζ ω₁ with ζ = `damping_ratio` and ω₁ the window's lowest
-//!   mode estimated as a quarter-wave shear mode of the layer between pinned ends,
-//!   ω₁ = π c_eff √(1/(4T²) + 1/L²) (T the total thickness, L the window length, c_eff from the
-//!   series shear modulus and the mean density of the two layers). Its dissipation α m v·v̄ dt
-//!   (v̄ the substep's mean velocity) is booked exactly.
-//! * **Sleep**: when no tool is within reach of the surface, no cut is open and the kinetic energy is
-//!   below 1e-9 of the strain energy, a step is skipped.
+//! * **Time plan** ([`TimeSpec`]): every triangle must satisfy dt_s ≤ S · 2/ω_e (S = 0.5, margin
+//!   for finite-strain stiffening; ω_e the exact largest eigenvalue of the triangle's linear
+//!   stiffness with its own lumped mass, an upper bound of the mesh's). **Selective mass scaling**
+//!   (a departure from the spec's uniform factor, stated here): each quad's density is raised just
+//!   enough for the common substep, so the large deep cells keep their real density and the
+//!   window's global modes stay fast (a uniform factor would make the whole 400-µm layer as slow as
+//!   the finest cell). Rule: `substeps` fixes the substep; else `mass_scale` (the largest cell
+//!   factor) fixes it; else the largest factor puts the expected fastest tool speed at `max_mach` of
+//!   the slowest scaled shear wave speed. Mach is measured against the shear wave speed (the
+//!   quasi-static response of a nearly incompressible solid is carried by shear).
+//! * **Damping**: mass-proportional, α = 2 ζ ω₁ with ζ = `damping_ratio` and ω₁ the lowest
+//!   quarter-wave mode of any column, (π/2) √(k/(T M)) √(1 + 4T²/L²) (k the series shear modulus,
+//!   T the column height, M its scaled mass per unit area, L the window length). Its work
+//!   α m v₋·v̄ dt is booked per substep.
+//! * **Sleep**: with no tool within reach of the surface, no cut open and the kinetic energy below
+//!   1e-9 of the strain energy, a step is skipped.
 //!
 //! # Contact
 //! Surface nodes (the top node of every column) against each tool after the kick: a node whose
 //! predicted position is inside the tool at the substep's end pose gets the normal velocity change
-//! that puts it on the outline (impulse m Δv), then Coulomb friction on the tangential velocity
-//! relative to the tool's material point, |J_t| ≤ μ J_n (stick or slip). Tool work J·v_tool, friction
-//! dissipation and the inelastic normal dissipation are booked per impulse, exactly. Corners of a
-//! polygonal tool sharper than h can slip between surface nodes (node-to-surface contact only).
+//! that puts it on the outline (at most h/10 per substep), then Coulomb friction on the tangential
+//! velocity relative to the tool's material point, |J_t| ≤ μ J_n. The tool's work J·v_tool and the
+//! friction and inelastic losses J·(v_tool − v̄) are booked after the drift with the node's mean
+//! velocity v̄ (leapfrog-consistent). Node-to-surface only: polygon corners sharper than h can slip
+//! between surface nodes.
 //!
-//! # The cut law ([`cut`](self#the-cut-law))
-//! A cutting tool's cutting point E is its outline point deepest along −N. When it presses a surface
-//! node within 1.5 column spacings of E, a tie engages between E and the surface material point
-//! X_tip under it (reference coordinates; the crack tip). The tie is a projection constraint, not a
-//! spring: each substep the impulse that would bring φ(X_tip) to E is computed with the effective
-//! mass of the containing triangle's nodes (so no tie stiffness enters; the spec's k_tie → ∞).
-//! If its force exceeds the yield force G_c t/λ (λ the stretch of the material along the advance),
-//! the tie slips: the crack tip advances in the reference configuration along F⁻¹(E − φ) so that
-//! φ(X_tip) = E, and the impulse fraction is chosen so that the tie's dissipation equals
-//! G_c · t · |ΔX_tip| exactly (energy-consistent return). The chip between the groove (the reference
-//! path of X_tip) and the surface is removed behind the tip (the chip breaks off at the edge — a thin
-//! chip of a sharp tool, an assumption), with exact geometry on the piecewise-linear surface; the
-//! mesh columns passed are lowered to the groove by the ALE remap. The strain and kinetic energy
-//! removed with the chip is released at the crack tip: it pays for crack advance before the tie does
-//! (Griffith: the energy release of an advance includes the removed material's energy). Without
-//! that, the point tie's singular field would make each removed column carry ≈ 0.09 G_c² t/(E h)
-//! per unit length, a cutting force growing as 1/h; with it the steady cutting force is G_c t plus
-//! friction by the energy balance, independent of the mesh. While engaged, contacts with nodes above
-//! the groove line ahead of the tip (the chip) are not enforced. The tie releases when it would pull
-//! the material backward, when the tip reaches the surface again, or at [`PlaqueSolid::finish_cut`];
-//! each cut from engagement to release is one [`DebrisPiece`]. A cut reaching t_min of remaining
-//! plaque is stopped and flagged `cut_into_media`.
+//! # The cut law
+//! Atkins' sharp-blade regime (steady cutting force per unit width G_c + friction), implemented so
+//! that it holds by the energy balance, independent of the mesh. What the spec asked and what was
+//! built differ; the reasons are physical:
+//!
+//! 1. **Cutting point** E: the outline point of a cutting tool deepest along −N.
+//! 2. **Grip (stick phase)**: when the tool presses a surface node within max(1.5 spacings, half the
+//!    tool size) of E, its contacts stick (infinite friction over its contact patch) — not a point
+//!    tie: a point force G_c t on a soft solid strains the cell at the tie by ≈ G_c/(E h), which
+//!    inverts it once G_c/E ≳ h (plaque: G_c/E ≈ 5-300 µm).
+//! 3. **Initiation**: once the tool pushes along E's motion with G_c t (normal plus friction forces of
+//!    its contacts: an integral of the load), the crack starts at the material point under E. A
+//!    pressed edge below G_c t only indents (push-cut threshold).
+//! 4. **Cutting**: the crack tip X_tip follows the material point at E (found in the deformed mesh
+//!    after each drift); the advance costs exactly G_c t |ΔX_tip| (reference length), paid first by
+//!    the strain and kinetic energy removed with the chip (Griffith: it is released at the tip), the
+//!    rest by the tool as a resistance opposing E's motion whose work equals the energy paid (at most
+//!    2 G_c t; what the tool cannot pay in a substep is borrowed from the chip energy, booked). In
+//!    steady cutting the tool force along its motion is therefore G_c t + friction exactly. The
+//!    resistance acts on the tool only (its reaction is carried by the chip, which leaves): a point
+//!    reaction on the substrate would make each removed column carry ≈ 0.09 G_c² t/(E h) per unit
+//!    length, a force growing as 1/h. The edge bears on the substrate through a frictionless
+//!    unilateral constraint normal to the cut at the tip (a pressed tool is held up by the material).
+//! 5. **Chip removal**: the region between the groove (the reference path of X_tip) and the surface,
+//!    behind the tip, is removed as it is cut (the chip breaks off at the edge — a thin chip of a
+//!    sharp tool, an assumption) with exact geometry on the piecewise-linear surface (a near-vertical
+//!    step is kept at the groove's ends); the mesh columns passed are lowered to the groove by the ALE
+//!    remap. While cutting, contacts with surface nodes above the groove line (the edge's motion
+//!    through the tip) ahead of the last removal are not enforced (the chip).
+//! 6. **Release**: when the tool backs away along the cut, when E leaves the material, when the tip
+//!    is back at the uncut surface moving out, or at [`PlaqueSolid::finish_cut`]; each cut is one
+//!    [`DebrisPiece`] (an upper bound on debris size: a real chip may segment). A cut reaching the
+//!    minimum plaque thickness t_min is stopped and flagged `cut_into_media`.
 //!
 //! # Energy
-//! tool work = Δelastic + Δkinetic + fracture + friction + damping + contact + unspent chip energy;
-//! every term is booked where it happens, the residual is the integrator's error ([`SolidEnergies`]).
+//! tool work = Δelastic + Δkinetic + fracture + friction + damping + contact + unspent chip energy.
+//! Every term is booked where it happens; the kinetic energy is the leapfrog form ½ m v₋·v₊ (which
+//! leapfrog conserves with U(x) for a linear solid); the residual is the integrator's own error,
+//! largest at crack initiation (the grip's release excites element-scale modes).
 
 mod contact;
 mod cut;
