@@ -13,7 +13,7 @@ use rapier2d_f64::prelude::*;
 use crate::cutting::contacts::{Contact, ContactTarget, DevicePart};
 use crate::cutting::cut_law::CutLaw;
 use crate::cutting::world::{SceneWorld, WindowSpan};
-use crate::plaque::{LayerWindow, MeshSpec, PlaqueSolid, SolidEnergies, SolidMaterial, TimeSpec, Tool, ToolShape};
+use crate::plaque::{BottomSupport, EndSupport, LayerWindow, MeshSpec, PlaqueSolid, SolidEnergies, SolidMaterial, TimeSpec, Tool, ToolShape};
 use crate::scene::{MaterialProperties, Scene, WallSide};
 use crate::sim::SimError;
 use crate::units;
@@ -22,10 +22,10 @@ use crate::units;
 const COARSE_WINDOW_FACTOR: f64 = 4.0;
 /// Growth of the element size away from the fine zone, per element.
 const MESH_GROWTH: f64 = 1.3;
-/// Most elements one window may hold (≈ 1 GB of state and scratch at the finest).
-pub const MAX_WINDOW_ELEMENTS: usize = 4_000_000;
-/// Largest Mach number of a tool against the tissue's (mass-scaled) wave speed.
-const MAX_TOOL_MACH: f64 = 0.05;
+/// Largest Mach number of a tool against the tissue's (mass-scaled) shear wave speed.
+const MAX_TOOL_MACH: f64 = 0.1;
+/// Damping ratio of a window's lowest mode.
+const WINDOW_DAMPING_RATIO: f64 = 0.3;
 /// Station spacing of a window's wall polyline, µm.
 const WALL_STATION_UM: f64 = 1.0;
 /// Margin of the fine zone beyond the tip's reach, µm.
@@ -34,7 +34,6 @@ const FINE_ZONE_MARGIN_UM: f64 = 20.0;
 /// One deformable window.
 struct Window {
     solid: PlaqueSolid,
-    span: WindowSpan,
     deposit: usize,
     material_name: String,
     friction: f64,
@@ -67,6 +66,24 @@ pub struct TissueStep {
     pub wall_pressure_kpa: f64,
     /// Whether a cut reached the healthy wall layer.
     pub cut_into_media: bool,
+    /// Largest principal stretch of the tissue away from the cut tips.
+    pub max_stretch: f64,
+    /// Whether that stretch is beyond the model's validity ([`crate::plaque::STRETCH_LIMIT`]).
+    pub stretch_warning: bool,
+}
+
+/// A tool's whole load as one contact at its origin (the tool's own contact points carry the
+/// tissue's per-node forces, but the load applied to the body is the tool's resultant and torque).
+fn tool_contact(part: DevicePart, deposit: usize, load: &crate::plaque::ToolLoad, origin: Point2<f64>) -> Contact {
+    let t = Vector2::new(load.tangential_force_un[0] + load.cutting_force_un[0], load.tangential_force_un[1] + load.cutting_force_un[1]);
+    Contact {
+        part,
+        target: ContactTarget::Plaque { deposit },
+        point_um: [origin.x, origin.y],
+        force_mn: [units::un_to_mn(load.force_un[0]), units::un_to_mn(load.force_un[1])],
+        normal_mn: units::un_to_mn(load.normal_force_magnitude_un),
+        tangential_mn: units::un_to_mn(t.norm()),
+    }
 }
 
 fn solid_material(m: &MaterialProperties, law: &dyn CutLaw) -> SolidMaterial {
@@ -99,6 +116,23 @@ fn tip_reach_s_um(scene: &Scene) -> Option<(f64, f64, WallSide)> {
     }
     let side = if lateral >= 0.0 { WallSide::Right } else { WallSide::Left };
     range.map(|(a, b)| (a - FINE_ZONE_MARGIN_UM, b + FINE_ZONE_MARGIN_UM, side))
+}
+
+/// The tip's fastest speed along its closed-form path over the stroke program, µm/µs: the
+/// largest |dN/du| times the largest cable rate.
+fn tip_speed_um_per_us(scene: &Scene) -> f64 {
+    let l = &scene.device.linkage;
+    let p = &scene.stroke;
+    let steps = 40;
+    let gain = (0..=steps).filter_map(|i| l.tip_velocity(-p.amplitude_um * i as f64 / steps as f64, 1.0).ok()).map(|v| v.norm()).fold(0.0, f64::max);
+    // Sine: peak rate π A f; ramp: 2 A f; trapezoid: A f / r — bounded by the sine's and the ramp's
+    // largest, times the ramp factor.
+    let rate_um_per_s = match p.waveform {
+        crate::scene::Waveform::Sine => std::f64::consts::PI * p.amplitude_um * p.frequency_hz,
+        crate::scene::Waveform::Ramp => 2.0 * p.amplitude_um * p.frequency_hz,
+        crate::scene::Waveform::Trapezoid { ramp_fraction } => p.amplitude_um * p.frequency_hz / ramp_fraction,
+    };
+    (gain * rate_um_per_s * 1e-6).max(1e-6)
 }
 
 /// A deposit layer's extent along the centreline: where its thickness is positive.
@@ -170,16 +204,23 @@ impl DeformableTissue {
                     media_thickness_um: scene.wall.media_thickness_um,
                     fine_zone_s_um: fine,
                     fine_depth_um: (5.0 * h).max(10.0),
+                    bottom: BottomSupport::Pinned,
+                    ends: EndSupport::Pinned,
                 };
-                let mesh = MeshSpec { h_um: h, growth: MESH_GROWTH, max_cells: MAX_WINDOW_ELEMENTS };
-                let time = TimeSpec { dt_us: units::s_to_us(scene.sim.dt_s), substeps: None, max_mach: MAX_TOOL_MACH, mass_scale: None };
+                let mesh = MeshSpec { growth: MESH_GROWTH, ..MeshSpec::new(h) };
+                let time = TimeSpec {
+                    substeps: None,
+                    max_mach: MAX_TOOL_MACH,
+                    mass_scale: None,
+                    damping_ratio: WINDOW_DAMPING_RATIO,
+                    ..TimeSpec::new(units::s_to_us(scene.sim.dt_s), tip_speed_um_per_us(scene))
+                };
                 let solid = PlaqueSolid::new(&window, &mesh, &time, units::DEVICE_THICKNESS_UM)
                     .map_err(|e| SimError::InvalidConfig { field: "cutting.mesh_um", problem: format!("deposit {deposit} ({} wall): {e}", layer.side.name()) })?;
                 let span = WindowSpan { side: layer.side, s_start_um: s0, s_end_um: s1, backstop_depth_um: scene.wall.media_thickness_um };
                 spans.push(span);
                 windows.push(Window {
                     solid,
-                    span,
                     deposit,
                     material_name: d.material.display_name(),
                     friction: scene.friction.device_plaque.unwrap_or(d.material.properties.friction_on_silicon),
@@ -208,7 +249,7 @@ impl DeformableTissue {
 
     /// Nodes and elements of every window.
     pub fn mesh_size(&self) -> (usize, usize) {
-        self.windows.iter().map(|w| w.solid.diagnostics()).fold((0, 0), |(n, e), d| (n + d.nodes, e + d.elements))
+        self.windows.iter().map(|w| w.solid.diagnostics()).fold((0, 0), |(n, e), d| (n + d.nodes, e + d.triangles))
     }
 
     /// The sum of the windows' energy accounts, nJ.
@@ -220,7 +261,11 @@ impl DeformableTissue {
             friction_nj: a.friction_nj + e.friction_nj,
             damping_nj: a.damping_nj + e.damping_nj,
             tool_work_nj: a.tool_work_nj + e.tool_work_nj,
-            removed_elastic_nj: a.removed_elastic_nj + e.removed_elastic_nj,
+            contact_nj: a.contact_nj + e.contact_nj,
+            chip_removed_nj: a.chip_removed_nj + e.chip_removed_nj,
+            chip_unspent_nj: a.chip_unspent_nj + e.chip_unspent_nj,
+            residual_nj: a.residual_nj + e.residual_nj,
+            residual_rel: a.residual_rel.max(e.residual_rel),
         })
     }
 
@@ -236,7 +281,10 @@ impl DeformableTissue {
     }
 
     /// One step of every window against the device's tools.
-    pub fn step(&mut self, tools: &[DeviceTool], can_cut: bool) -> TissueStep {
+    ///
+    /// # Errors
+    /// [`SimError::Measurement`] when a window refuses a tool (a non-finite pose).
+    pub fn step(&mut self, tools: &[DeviceTool], can_cut: bool) -> Result<TissueStep, SimError> {
         let mut out = TissueStep::default();
         for w in &mut self.windows {
             let plaque_tools: Vec<Tool> = tools
@@ -244,24 +292,17 @@ impl DeformableTissue {
                 .enumerate()
                 .map(|(i, t)| Tool { id: i as u32, shape: t.shape.clone(), pose_start: t.pose_start, pose_end: t.pose_end, friction: w.friction, cuts: can_cut && t.part.cuts() })
                 .collect();
-            let report = w.solid.step(&plaque_tools);
-            for load in &report.loads {
-                let Some(tool) = tools.get(load.tool as usize) else { continue };
+            let report = w.solid.step(&plaque_tools).map_err(|e| SimError::Measurement { what: format!("deformable plaque of deposit {}: {e}", w.deposit) })?;
+            for load in &report.tools {
+                let Some(tool) = tools.get(load.id as usize) else { continue };
+                if load.contacts.is_empty() && !load.cutting && load.force_un == [0.0, 0.0] {
+                    continue;
+                }
                 let force = Vector2::new(load.force_un[0], load.force_un[1]);
                 let origin = Point2::new(tool.pose_end.translation.x, tool.pose_end.translation.y);
                 out.loads.push((tool.part, force, origin, load.torque_un_um));
-                let per_point = load.contacts.len().max(1) as f64;
-                for c in &load.contacts {
-                    let f = Vector2::new(c.force_un[0], c.force_un[1]);
-                    out.contacts.push(Contact {
-                        part: tool.part,
-                        target: ContactTarget::Plaque { deposit: w.deposit },
-                        point_um: c.point_um,
-                        force_mn: [units::un_to_mn(f.x), units::un_to_mn(f.y)],
-                        normal_mn: units::un_to_mn(load.normal_un / per_point),
-                        tangential_mn: units::un_to_mn(load.tangential_un / per_point),
-                    });
-                }
+                out.contacts.push(tool_contact(tool.part, w.deposit, load, origin));
+                out.cutting |= load.cutting;
             }
             if report.removed_area_um2 > 0.0 {
                 out.removed_area_um2 += report.removed_area_um2;
@@ -271,12 +312,12 @@ impl DeformableTissue {
             }
             out.debris.extend(report.debris.iter().map(|p| (p.area_um2, w.material_name.clone())));
             out.depth_of_cut_um = out.depth_of_cut_um.max(report.depth_of_cut_um);
-            out.cutting |= report.cutting;
-            out.wall_pressure_kpa = out.wall_pressure_kpa.max(report.wall_pressure_kpa);
+            out.wall_pressure_kpa = out.wall_pressure_kpa.max(report.wall_pressure.map_or(0.0, |p| p.peak_kpa));
             out.cut_into_media |= report.cut_into_media;
-            let _ = &w.span;
+            out.max_stretch = out.max_stretch.max(report.max_stretch);
+            out.stretch_warning |= report.stretch_warning;
         }
-        out
+        Ok(out)
     }
 }
 

@@ -52,8 +52,8 @@ pub(crate) struct Run<'a> {
     ledger: Ledger,
     /// The tissue's loads of the last step, to apply in this one (vessel frame).
     pending_loads: Vec<(DevicePart, Vector2<f64>, Point2<f64>, f64)>,
-    /// The same loads as contacts, for the virtual-work force of the step they act in.
-    applied_contacts: Vec<Contact>,
+    /// The loads acting in the current step (the last step's), for its virtual-work force.
+    acting_loads: Vec<(DevicePart, Vector2<f64>, Point2<f64>, f64)>,
     /// Force of every contact on the device along the feed direction, last step, µN.
     last_feed_contact_un: f64,
     /// Damping of the medium and of the head so far, nJ (the tissue keeps its own).
@@ -105,7 +105,7 @@ impl<'a> Run<'a> {
             materials_cut: BTreeSet::new(),
             ledger: Ledger::default(),
             pending_loads: Vec::new(),
-            applied_contacts: Vec::new(),
+            acting_loads: Vec::new(),
             last_feed_contact_un: 0.0,
             mechanism_damping_nj: 0.0,
             mechanism_kinetic_nj: 0.0,
@@ -134,7 +134,7 @@ impl<'a> Run<'a> {
         let poses_end = device_collider_poses(&self.sw);
         let tools = device_tools(&self.sw, &poses_start, &poses_end, &from_before, &from_after);
         let can_cut = self.scene.cutting.cut_law != CutLawKind::None;
-        let tissue = self.tissue.step(&tools, can_cut);
+        let tissue = self.tissue.step(&tools, can_cut)?;
         let mut out = self.measure(stroke, t_next, &state, &from_after, tissue)?;
         closed.append(&mut out.removed_debris);
         out.removed_debris = closed;
@@ -186,6 +186,7 @@ impl<'a> Run<'a> {
         sim::apply_input(&mut self.sw.world, &self.sw.lancet, InputCommand::Displacement { du_um: du_cmd, rate_um_per_s: rate }, self.sw.config.drive_stiffness_n_per_m, p.force_limit_mn)?;
         let loads = std::mem::take(&mut self.pending_loads);
         apply_loads(&mut self.sw, &loads, &vessel_from_seed_now.inverse())?;
+        self.acting_loads = loads;
         Ok(())
     }
 
@@ -225,10 +226,11 @@ impl<'a> Run<'a> {
             .map(|c| to_vessel_contact(vessel_from_seed_now, c.part, c.target, c.point_um, c.force_un, c.normal_un, c.tangential_un))
             .collect();
         // The virtual-work force of this step uses the loads that acted in it: the rigid
-        // contacts now, and the tissue's loads of the last step.
-        let mut acting: Vec<Contact> = rigid.clone();
-        acting.extend(self.applied_contacts.iter().copied());
-        let force_vw_mn = virtual_work_force_with_contacts(linkage, state.force_du_um, state.k_mn_um_per_rad, &acting, &vessel_from_seed_now.inverse())?;
+        // contacts now, and the tissue's loads of the last step (force and torque).
+        let mut acting: Vec<(DevicePart, Vector2<f64>, Point2<f64>, f64)> =
+            rigid.iter().map(|c| (c.part, units::mn_to_un(1.0) * Vector2::new(c.force_mn[0], c.force_mn[1]), Point2::new(c.point_um[0], c.point_um[1]), 0.0)).collect();
+        acting.extend(self.acting_loads.iter().copied());
+        let force_vw_mn = virtual_work_force_with_loads(linkage, state.force_du_um, state.k_mn_um_per_rad, &acting, &vessel_from_seed_now.inverse())?;
         self.current.residual.push(state.actuator_force_mn, force_vw_mn);
 
         let mut contacts = rigid;
@@ -241,16 +243,15 @@ impl<'a> Run<'a> {
         let all = crate::cutting::contacts::total_force_mn(&contacts, |_| true);
         self.last_feed_contact_un = units::mn_to_un(all.dot(&feed_dir));
         self.pending_loads = tissue.loads.clone();
-        self.applied_contacts = tissue.contacts.clone();
 
         let removed_debris = self.account_tissue(&tissue);
         let energies = self.tissue.energies();
         self.ledger.tissue_elastic = energies.elastic_nj;
         self.ledger.fracture = energies.fracture_nj;
         self.ledger.friction = energies.friction_nj;
-        self.ledger.removed_elastic = energies.removed_elastic_nj;
+        self.ledger.removed_elastic = energies.chip_unspent_nj;
         self.ledger.hinge_energy = crate::energy::prbm_energy(&state.hinge_rotations_rad, state.k_mn_um_per_rad, HingeSet::Six);
-        self.ledger.damping = self.mechanism_damping_nj + energies.damping_nj;
+        self.ledger.damping = self.mechanism_damping_nj + energies.damping_nj + energies.contact_nj;
         self.ledger.kinetic = self.mechanism_kinetic_nj + units::un_um_to_nj(self.head.kinetic_energy()) + energies.kinetic_nj;
         // Rapier applies the joint impulse it reports as a constant force over the step, from the
         // step's start (`force_du_um`) to its end: that product is the work of the step.
@@ -423,19 +424,31 @@ fn verdict(margin: &ForceMargin, removed_um2: f64, strokes: &[StrokeSummary]) ->
     }
 }
 
-/// Input force by virtual work with every acting contact force at its point:
-/// F_m = −dU/du + Σ F_c · dP_c/du, mN. Contacts arrive in the vessel frame.
-fn virtual_work_force_with_contacts(linkage: &crate::kinematics::Linkage, du_um: f64, k_mn_um_per_rad: f64, contacts: &[Contact], seed_from_vessel: &Pose) -> Result<f64, SimError> {
+/// Rotation rate of a link per unit Δu, rad/µm (eqs. 26-28 and loop I).
+fn link_angular_rate(rates: &crate::kinematics::Rates, link: crate::kinematics::MovingLink) -> f64 {
+    use crate::kinematics::MovingLink;
+    match link {
+        MovingLink::Link2 => rates.alpha,
+        MovingLink::Link3 => rates.beta,
+        MovingLink::Link4 => rates.delta,
+        MovingLink::Link6 => rates.gamma,
+        MovingLink::Slider => 0.0,
+    }
+}
+
+/// Input force by virtual work with every acting load (force µN at a point, torque µN·µm, vessel
+/// frame): F_m = −dU/du + Σ F · dP/du + Σ τ · dθ/du, mN.
+fn virtual_work_force_with_loads(linkage: &crate::kinematics::Linkage, du_um: f64, k_mn_um_per_rad: f64, loads: &[(DevicePart, Vector2<f64>, Point2<f64>, f64)], seed_from_vessel: &Pose) -> Result<f64, SimError> {
     let mut f = virtual_work_input_force(linkage, du_um, k_mn_um_per_rad, Vector2::zeros(), HingeSet::Six)?;
-    if contacts.is_empty() {
+    if loads.is_empty() {
         return Ok(f);
     }
     let (pose, rates) = (linkage.pose(du_um)?, linkage.rates(du_um, 1.0)?);
-    for c in contacts {
-        let p = seed_from_vessel.transform_point(Vector::new(c.point_um[0], c.point_um[1]));
-        let force = seed_from_vessel.transform_vector(Vector::new(c.force_mn[0], c.force_mn[1]));
-        let v = point_velocity_at(&pose, &rates, c.part.moving_link(), Point2::new(p.x, p.y), 1.0);
-        f += force.x * v.x + force.y * v.y;
+    for &(part, force_un, point, torque_un_um) in loads {
+        let p = seed_from_vessel.transform_point(Vector::new(point.x, point.y));
+        let force = seed_from_vessel.transform_vector(Vector::new(force_un.x, force_un.y));
+        let v = point_velocity_at(&pose, &rates, part.moving_link(), Point2::new(p.x, p.y), 1.0);
+        f += units::un_to_mn(force.x * v.x + force.y * v.y + torque_un_um * link_angular_rate(&rates, part.moving_link()));
     }
     Ok(f)
 }
