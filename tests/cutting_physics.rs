@@ -65,24 +65,24 @@ fn halving_the_stroke_rate_does_not_change_the_cut() {
 
 #[test]
 fn the_head_settles_where_the_tissue_holds_the_apposition_spring() {
-    // No stroke to speak of, a preload below the push-cut threshold (0.3 mN for lipid) and a soft
+    // No stroke to speak of, a preload below the push-cut threshold (0.03 mN for lipid) and a soft
     // spring: at rest the contact force along the feed equals the spring force P − k·x at the
     // head's advance x, and with k·x small it is the preload itself.
     let scene = edited(&[
         ("amplitude_um =", "amplitude_um = 0.01".into()),
         ("strokes =", "strokes = 1".into()),
-        ("preload_mN =", "preload_mN = 0.1".into()),
+        ("preload_mN =", "preload_mN = 0.02".into()),
         ("apposition_stiffness_N_per_m =", "apposition_stiffness_N_per_m = 1.0".into()),
         ("advance_per_stroke_um =", "advance_per_stroke_um = 0.0".into()),
     ]);
     let (s, samples) = run(&scene);
-    assert_eq!(s.removed_area_um2, 0.0, "0.1 mN does not cut lipid");
+    assert_eq!(s.removed_area_um2, 0.0, "0.02 mN does not cut lipid");
     let last = samples.last().unwrap();
-    let spring_mn = 0.1 - 1.0e-3 * last.feed_um; // k = 1 N/m = 1e-3 mN/µm
+    let spring_mn = 0.02 - 1.0e-3 * last.feed_um; // k = 1 N/m = 1e-3 mN/µm
     assert!(rel(last.feed_force_mn, spring_mn) < 1e-9, "{} vs {spring_mn}", last.feed_force_mn);
     let contact_along_feed = -(last.tip_force_mn[0] + last.blade_force_mn[0]);
     assert!(rel(contact_along_feed, spring_mn) < 0.02, "contact {contact_along_feed} mN vs spring {spring_mn} mN");
-    assert!(rel(contact_along_feed, 0.1) < 0.05, "contact {contact_along_feed} mN vs the 0.1 mN preload");
+    assert!(rel(contact_along_feed, 0.02) < 0.05, "contact {contact_along_feed} mN vs the 0.02 mN preload");
 }
 
 #[test]

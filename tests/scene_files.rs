@@ -126,10 +126,10 @@ fn a_preload_the_wall_or_the_cable_cannot_hold_is_refused() {
     // Through 200 µm of plaque the preload P spreads to 2P/(π t T) on the media (Flamant):
     // 450 kPa strength × π × 30 µm × 200 µm / 2 = 4.24 mN is the most it bears.
     let most = 450.0e-3 * std::f64::consts::PI * 30.0 * 200.0 / 2.0 * 1e-3;
-    let msg = error_of(|t| t.replace("preload_mN = 0.45", &format!("preload_mN = {}", 1.05 * most)));
+    let msg = error_of(|t| t.replace("preload_mN = 0.1", &format!("preload_mN = {}", 1.05 * most)));
     assert!(msg.contains("feed.preload_mN") && msg.contains("healthy wall cannot bear"), "{msg}");
-    assert!(Scene::from_toml_str(&DEFAULT_SCENE_TOML.replace("preload_mN = 0.45", &format!("preload_mN = {}", 0.95 * most)), Path::new("x.toml")).is_ok());
-    let msg = error_of(|t| t.replace("preload_mN = 0.45", "preload_mN = 1000.0"));
+    assert!(Scene::from_toml_str(&DEFAULT_SCENE_TOML.replace("preload_mN = 0.1", &format!("preload_mN = {}", 0.95 * most)), Path::new("x.toml")).is_ok());
+    let msg = error_of(|t| t.replace("preload_mN = 0.1", "preload_mN = 1000.0"));
     assert!(msg.contains("feed.preload_mN") && msg.contains("cannot"), "{msg}");
 }
 

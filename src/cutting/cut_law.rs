@@ -53,9 +53,9 @@ mod tests {
     #[test]
     fn the_fracture_energy_law_takes_g_c_times_the_width() {
         let m = MaterialPreset::Lipid.properties();
-        // 10 J/m² = 10 µN/µm over 30 µm = 300 µN = 0.3 mN.
+        // 1 J/m² = 1 µN/µm over 30 µm = 30 µN = 0.03 mN.
         let f = CutLawKind::FractureEnergy.cutting_force_mn(&m, 30.0).unwrap();
-        assert!((f - 0.3).abs() < 1e-12, "{f}");
+        assert!((f - 0.03).abs() < 1e-12, "{f}");
         assert_eq!(CutLawKind::None.cutting_force_mn(&m, 30.0), None);
         for &law in CutLawKind::ALL {
             assert_eq!(CutLawKind::parse(law.name()), Some(law));

@@ -26,14 +26,15 @@ const MESH_GROWTH: f64 = 1.3;
 const MAX_TOOL_MACH: f64 = 0.1;
 /// Damping ratio of a window's lowest mode.
 const WINDOW_DAMPING_RATIO: f64 = 0.3;
-/// Station spacing of a window's wall polyline, µm.
-const WALL_STATION_UM: f64 = 1.0;
 /// Margin of the fine zone beyond the tip's reach, µm.
 const FINE_ZONE_MARGIN_UM: f64 = 20.0;
 
 /// One deformable window.
 struct Window {
     solid: PlaqueSolid,
+    side: WallSide,
+    max_mach: f64,
+    max_stretch: f64,
     deposit: usize,
     material_name: String,
     friction: f64,
@@ -135,6 +136,17 @@ fn tip_speed_um_per_us(scene: &Scene) -> f64 {
     (gain * rate_um_per_s * 1e-6).max(1e-6)
 }
 
+/// Substeps per Rapier step such that cells of size `h_um` of `material`, mass-scaled just
+/// enough to be stable, keep the tool at [`MAX_TOOL_MACH`] of their shear wave speed: the
+/// stable substep is S·h/c_p (S = 0.5, the solid's safety) and c_p/c_s = √(2(1−ν)/(1−2ν)) in
+/// plane strain. Thinner cells (a few, at the window's edges) get more mass, not more substeps.
+fn substeps_for_mach(dt_us: f64, tool_speed_um_per_us: f64, material: &MaterialProperties, h_um: f64) -> usize {
+    let nu = material.poisson_ratio;
+    let c_s = tool_speed_um_per_us / MAX_TOOL_MACH;
+    let c_p = c_s * (2.0 * (1.0 - nu) / (1.0 - 2.0 * nu)).sqrt();
+    (dt_us * c_p / (0.5 * h_um)).ceil().max(1.0) as usize
+}
+
 /// A deposit layer's extent along the centreline: where its thickness is positive.
 fn layer_extent(profile_um: &[[f64; 2]]) -> Option<(f64, f64)> {
     let first = profile_um.windows(2).find(|w| w[0][1] > 0.0 || w[1][1] > 0.0).map(|w| if w[0][1] > 0.0 { w[0][0] } else { w[0][0] })?;
@@ -143,15 +155,18 @@ fn layer_extent(profile_um: &[[f64; 2]]) -> Option<(f64, f64)> {
 }
 
 /// The wall polyline, inward normals and profile of a window, in the window's own arc length.
+///
+/// The polyline holds the window's ends and the lumen wall's own vertices between them (the plaque
+/// solid puts a node column at every wall vertex, so no extra points are added); the profile holds
+/// the deposit's stations and the vertices, mapped from centreline arc length to the polyline's.
 fn window_geometry(scene: &Scene, side: WallSide, profile_um: &[[f64; 2]], s0: f64, s1: f64) -> (Vec<[f64; 2]>, Vec<[f64; 2]>, Vec<[f64; 2]>) {
-    let n = ((s1 - s0) / WALL_STATION_UM).ceil().max(1.0) as usize;
-    let mut stations: Vec<f64> = (0..=n).map(|i| s0 + (s1 - s0) * i as f64 / n as f64).collect();
-    stations.extend(profile_um.iter().map(|p| p[0]).filter(|s| *s > s0 && *s < s1));
+    let mut stations: Vec<f64> = vec![s0, s1];
+    stations.extend(scene.lumen.wall(side).points_um.iter().map(|p| scene.lumen.project(*p).s_um).filter(|s| *s > s0 && *s < s1));
     stations.sort_by(f64::total_cmp);
-    stations.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    stations.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
     let mut wall = Vec::with_capacity(stations.len());
     let mut normals = Vec::with_capacity(stations.len());
-    let mut profile = Vec::with_capacity(stations.len());
+    let mut arc_at: Vec<(f64, f64)> = Vec::with_capacity(stations.len());
     let mut arc = 0.0;
     let mut last: Option<Point2<f64>> = None;
     for &s in &stations {
@@ -163,9 +178,29 @@ fn window_geometry(scene: &Scene, side: WallSide, profile_um: &[[f64; 2]], s0: f
         last = Some(w);
         wall.push([w.x, w.y]);
         normals.push([inward.x, inward.y]);
-        profile.push([arc, crate::scene::plaque::profile_thickness_um(profile_um, s)]);
+        arc_at.push((s, arc));
     }
+    // Centreline s → window arc, linear between the vertices (exact for straight and tapered walls).
+    let arc_of = |s: f64| -> f64 {
+        let k = arc_at.windows(2).position(|w| s <= w[1].0).unwrap_or(arc_at.len().saturating_sub(2));
+        let (a, b) = (arc_at[k], arc_at[(k + 1).min(arc_at.len() - 1)]);
+        if b.0 > a.0 {
+            a.1 + (s - a.0) / (b.0 - a.0) * (b.1 - a.1)
+        } else {
+            a.1
+        }
+    };
+    let mut profile_stations: Vec<f64> = stations.clone();
+    profile_stations.extend(profile_um.iter().map(|p| p[0]).filter(|s| *s > s0 && *s < s1));
+    profile_stations.sort_by(f64::total_cmp);
+    profile_stations.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
+    let profile = profile_stations.iter().map(|&s| [arc_of(s), crate::scene::plaque::profile_thickness_um(profile_um, s)]).collect();
     (wall, normals, profile)
+}
+
+/// Centreline arc length `s` as the window's own arc length (the window starts at `s0`).
+fn window_arc(scene: &Scene, side: WallSide, s0: f64, s: f64) -> f64 {
+    (scene.lumen.wall_point(s, side, 0.0) - scene.lumen.wall_point(s0, side, 0.0)).norm()
 }
 
 impl DeformableTissue {
@@ -186,12 +221,8 @@ impl DeformableTissue {
                 let faces_tip = reach.is_some_and(|(a, b, side)| side == layer.side && b > s0 && a < s1);
                 let h = if faces_tip { scene.cutting.mesh_um } else { COARSE_WINDOW_FACTOR * scene.cutting.mesh_um };
                 let (wall_um, inward_normals, plaque_profile_um) = window_geometry(scene, layer.side, &layer.profile_um, s0, s1);
-                let arc_of = |s: f64| {
-                    let (a, b) = (s.clamp(s0, s1), s0);
-                    (a - b).max(0.0) * plaque_profile_um.last().map_or(1.0, |p| p[0] / (s1 - s0).max(1e-9))
-                };
                 let fine = match reach {
-                    Some((a, b, _)) if faces_tip => [arc_of(a), arc_of(b)],
+                    Some((a, b, _)) if faces_tip => [window_arc(scene, layer.side, s0, a.clamp(s0, s1)), window_arc(scene, layer.side, s0, b.clamp(s0, s1))],
                     _ => [0.0, plaque_profile_um.last().map_or(0.0, |p| p[0])],
                 };
                 let window = LayerWindow {
@@ -209,7 +240,7 @@ impl DeformableTissue {
                 };
                 let mesh = MeshSpec { growth: MESH_GROWTH, ..MeshSpec::new(h) };
                 let time = TimeSpec {
-                    substeps: None,
+                    substeps: Some(substeps_for_mach(units::s_to_us(scene.sim.dt_s), tip_speed_um_per_us(scene), &d.material.properties, h)),
                     max_mach: MAX_TOOL_MACH,
                     mass_scale: None,
                     damping_ratio: WINDOW_DAMPING_RATIO,
@@ -221,6 +252,9 @@ impl DeformableTissue {
                 spans.push(span);
                 windows.push(Window {
                     solid,
+                    side: layer.side,
+                    max_mach: 0.0,
+                    max_stretch: 1.0,
                     deposit,
                     material_name: d.material.display_name(),
                     friction: scene.friction.device_plaque.unwrap_or(d.material.properties.friction_on_silicon),
@@ -235,6 +269,32 @@ impl DeformableTissue {
         crate::cutting::TissueFrame {
             windows: self.windows.iter().map(|w| crate::cutting::TissueWindowView { deposit: w.deposit, material: w.material_name.clone(), mesh: w.solid.mesh_view() }).collect(),
         }
+    }
+
+    /// How every window was discretised and stepped.
+    pub fn reports(&self) -> Vec<crate::cutting::summary::WindowReport> {
+        self.windows
+            .iter()
+            .map(|w| {
+                let d = w.solid.diagnostics();
+                crate::cutting::summary::WindowReport {
+                    deposit: w.deposit,
+                    wall: w.side,
+                    nodes: d.nodes,
+                    triangles: d.triangles,
+                    columns: d.columns,
+                    rows: d.rows,
+                    h_um: d.h_um,
+                    mass_scale: d.mass_scale,
+                    mean_mass_scale: d.mean_mass_scale,
+                    substeps: d.substeps,
+                    substep_us: d.substep_us,
+                    max_mach: w.max_mach,
+                    max_stretch: w.max_stretch,
+                    memory_mb: d.memory_bytes as f64 / 1e6,
+                }
+            })
+            .collect()
     }
 
     /// Number of windows.
@@ -315,6 +375,8 @@ impl DeformableTissue {
             out.wall_pressure_kpa = out.wall_pressure_kpa.max(report.wall_pressure.map_or(0.0, |p| p.peak_kpa));
             out.cut_into_media |= report.cut_into_media;
             out.max_stretch = out.max_stretch.max(report.max_stretch);
+            w.max_mach = w.max_mach.max(report.mach);
+            w.max_stretch = w.max_stretch.max(report.max_stretch);
             out.stretch_warning |= report.stretch_warning;
         }
         Ok(out)

@@ -63,6 +63,7 @@ pub(crate) struct Run<'a> {
     removed_um2: f64,
     peaks: Peaks,
     checks: Checks,
+    stretch_warning: bool,
 }
 
 #[derive(Default)]
@@ -112,6 +113,7 @@ impl<'a> Run<'a> {
             removed_um2: 0.0,
             peaks: Peaks::default(),
             checks: Checks { clearance_passed: true, wall_pressure_passed: true, wall_not_cut: true },
+            stretch_warning: false,
         };
         Ok(run)
     }
@@ -320,6 +322,7 @@ impl<'a> Run<'a> {
         if tissue.cut_into_media {
             self.checks.wall_not_cut = false;
         }
+        self.stretch_warning |= tissue.stretch_warning;
         pieces
     }
 
@@ -369,6 +372,8 @@ impl<'a> Run<'a> {
             mesh_um: self.scene.cutting.mesh_um,
             mesh_nodes: nodes,
             mesh_elements: elements,
+            windows: self.tissue.reports(),
+            stretch_warning: self.stretch_warning,
             removed_area_um2: self.removed_um2,
             removed_volume_um3: volume,
             depth_of_cut_um: self.peaks.depth_um,

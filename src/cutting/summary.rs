@@ -178,6 +178,40 @@ impl Checks {
     }
 }
 
+/// How one deformable window was discretised and stepped.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WindowReport {
+    /// Deposit index.
+    pub deposit: usize,
+    /// Which wall.
+    pub wall: crate::scene::WallSide,
+    /// Nodes.
+    pub nodes: usize,
+    /// Triangles.
+    pub triangles: usize,
+    /// Node columns × nodes per column.
+    pub columns: usize,
+    /// Nodes per column.
+    pub rows: usize,
+    /// Fine element size, µm.
+    pub h_um: f64,
+    /// Largest density factor of the selective mass scaling.
+    pub mass_scale: f64,
+    /// Total scaled mass over real mass.
+    pub mean_mass_scale: f64,
+    /// Substeps per Rapier step.
+    pub substeps: usize,
+    /// Substep, µs.
+    pub substep_us: f64,
+    /// Largest Mach number of a tool against the scaled shear wave speed seen in the run.
+    pub max_mach: f64,
+    /// Largest principal stretch away from the cut tips seen in the run.
+    pub max_stretch: f64,
+    /// Estimated memory, MB.
+    #[serde(rename = "memory_MB")]
+    pub memory_mb: f64,
+}
+
 /// The summary of `microlancet simulate`.
 #[derive(Debug, Clone, Serialize)]
 pub struct SimulationSummary {
@@ -193,6 +227,10 @@ pub struct SimulationSummary {
     pub mesh_nodes: usize,
     /// Triangles of the deformable tissue.
     pub mesh_elements: usize,
+    /// Every deformable window.
+    pub windows: Vec<WindowReport>,
+    /// Whether the tissue was stretched beyond the model's validity somewhere (away from cut tips).
+    pub stretch_warning: bool,
     /// Total area removed, µm².
     pub removed_area_um2: f64,
     /// Total volume removed, µm³.

@@ -89,12 +89,13 @@ presets! {
     ///   5.5 ± 3.5 kPa at small strain (Tracqui et al., J Struct Biol 2011).
     /// - ν = 0.45 and ρ = 1000 kg/m³, assumed.
     /// - failure strain 0.25 and strength 69 kPa, measured (Teng et al. 2015, medians).
-    /// - G_c = 10 J/m², assumed (no data; a near-fluid, friable core, below the plaque-wall
-    ///   interface's 19 J/m² of Wang et al. 2011; liver, 76-225 J/m², bounds soft organs above).
+    /// - G_c = 1 J/m², assumed (no data): a near-fluid, friable core, like the softest gels and
+    ///   brain tissue (≈ 1 J/m²), well below the plaque-wall interface's 19 J/m² (Wang et al.,
+    ///   J Biomech 2011) and soft organs such as liver (76-225 J/m²).
     /// - μ = 0.2 on silicon, assumed.
     Lipid = "lipid" {
         youngs_modulus_mpa: 0.28, poisson_ratio: 0.45, density_kg_per_m3: 1000.0, failure_strain: 0.25,
-        strength_kpa: 69.0, fracture_energy_j_per_m2: 10.0, friction_on_silicon: 0.2,
+        strength_kpa: 69.0, fracture_energy_j_per_m2: 1.0, friction_on_silicon: 0.2,
     }
     /// Calcified plaque (a porous mineral-collagen composite).
     /// - E = 100 MPa, assumed: between collagenous tissue and the mineral (hydroxyapatite
