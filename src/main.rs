@@ -79,6 +79,9 @@ enum Command {
         /// Write the per-step time series as CSV to this file.
         #[arg(long, value_name = "FILE.csv")]
         csv: Option<PathBuf>,
+        /// Write the per-step time series as Parquet to this file (the CSV's columns and names).
+        #[arg(long, value_name = "FILE.parquet")]
+        parquet: Option<PathBuf>,
         /// Element size of the plaque mesh where the device reaches, µm (overrides the scene's
         /// `cutting.mesh_um`: one command per resolution for a convergence study).
         #[arg(long, value_name = "UM")]
@@ -245,7 +248,7 @@ fn run(cli: Cli) -> anyhow::Result<Result<(), CheckFailed>> {
             emit(&text)?;
             Ok(Ok(()))
         }
-        Command::Simulate { scene, format, csv, mesh_um, rec } => simulate(scene.as_deref(), format, csv, mesh_um, rec),
+        Command::Simulate { scene, format, csv, parquet, mesh_um, rec } => simulate(scene.as_deref(), format, SimulateOutputs { csv, parquet }, mesh_um, rec),
         Command::Clearance { scene, min_margin, dynamic, sweep, monte_carlo, parquet, seed, length_tol, width_tol, format } => {
             let mc = monte_carlo.map(|samples| clearance::ToleranceSpec {
                 samples,
@@ -347,7 +350,15 @@ fn simulation_progress(bar: &Option<indicatif::ProgressBar>) -> Option<Box<dyn F
     Some(Box::new(move |f: f64| bar.set_position((f.clamp(0.0, 1.0) * 1000.0).round() as u64)))
 }
 
-fn simulate(scene_path: Option<&Path>, format: ReportFormat, csv: Option<PathBuf>, mesh_um: Option<f64>, rec_args: RecordArgs) -> anyhow::Result<Result<(), CheckFailed>> {
+/// The files `simulate` may write beside its summary and recording.
+struct SimulateOutputs {
+    /// `--csv FILE`.
+    csv: Option<PathBuf>,
+    /// `--parquet FILE`.
+    parquet: Option<PathBuf>,
+}
+
+fn simulate(scene_path: Option<&Path>, format: ReportFormat, outputs: SimulateOutputs, mesh_um: Option<f64>, rec_args: RecordArgs) -> anyhow::Result<Result<(), CheckFailed>> {
     let mut scene = load_scene(scene_path)?;
     if let Some(h) = mesh_um {
         scene.cutting = scene.cutting.with_mesh_um(h).map_err(|why| anyhow!("--mesh-um {h}: {why}"))?;
@@ -372,8 +383,12 @@ fn simulate(scene_path: Option<&Path>, format: ReportFormat, csv: Option<PathBuf
     };
     // Stage every file, then finish the recording, then rename: an error anywhere leaves none.
     let mut staged = Vec::new();
-    if let Some(path) = csv.or_else(|| scene.outputs.csv.clone()) {
+    if let Some(path) = outputs.csv.or_else(|| scene.outputs.csv.clone()) {
         staged.push(Staged::write(&path, &cutting::samples_csv(&samples))?);
+    }
+    if let Some(path) = &outputs.parquet {
+        let bytes = microlancet::columns::write_parquet(&cutting::samples_columns(&samples)).with_context(|| path.display().to_string())?;
+        staged.push(Staged::write_bytes(path, &bytes)?);
     }
     let json = serde_json::to_string_pretty(&summary)? + "\n";
     if let Some(path) = &scene.outputs.summary {

@@ -224,3 +224,55 @@ fn parquet_without_a_table_or_to_a_bad_place_writes_nothing() {
     let leftovers: Vec<_> = std::fs::read_dir(&dir).expect("dir").map(|e| e.expect("entry").file_name()).collect();
     assert_eq!(leftovers.len(), 1, "no temporary file left: {leftovers:?}");
 }
+
+#[test]
+fn the_simulation_time_series_reads_back_as_its_csv() {
+    // A short stroke of the default scene, through the CLI, with both --csv and --parquet: every
+    // Parquet column is the CSV's column of the same name, value for value (the CSV prints f64
+    // with Rust's shortest round-trip form, so the text parses back to the same bits).
+    let dir = temp_dir("simulate");
+    let scene = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml"))
+        .expect("default scene")
+        .replace("strokes = 5", "strokes = 1")
+        .replace("steps_per_stroke = 2000", "steps_per_stroke = 2000")
+        .lines()
+        .filter(|l| !(l.starts_with("recording =") || l.starts_with("summary =")))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let path = dir.join("short.toml");
+    std::fs::write(&path, scene).expect("write scene");
+    let (csv, parquet) = (dir.join("steps.csv"), dir.join("steps.parquet"));
+    let out = bin().arg("simulate").arg(&path).args(["--no-record", "--csv"]).arg(&csv).arg("--parquet").arg(&parquet).output().expect("runs");
+    assert!(out.status.code() == Some(0) || out.status.code() == Some(1), "{}", String::from_utf8_lossy(&out.stderr));
+    let batch = read(std::fs::read(&parquet).expect("parquet written"));
+    let text = std::fs::read_to_string(&csv).expect("csv written");
+    let mut lines = text.lines();
+    let header = csv_fields(lines.next().expect("header"));
+    let rows: Vec<Vec<String>> = lines.map(csv_fields).collect();
+    assert_eq!(batch.num_rows(), rows.len());
+    assert!(rows.len() >= 2000);
+    for (col, name) in header.iter().enumerate() {
+        let field = |r: usize| rows[r][col].clone();
+        match batch.schema().field_with_name(name).expect("every CSV column is in the Parquet").data_type() {
+            arrow_schema::DataType::Float64 => {
+                for (r, v) in f64s(&batch, name).into_iter().enumerate() {
+                    match v {
+                        None => assert_eq!(field(r), "", "{name} row {r}"),
+                        Some(v) => assert_eq!(v, field(r).parse::<f64>().expect("number"), "{name} row {r}"),
+                    }
+                }
+            }
+            arrow_schema::DataType::Int64 => {
+                for (r, v) in i64s(&batch, name).into_iter().enumerate() {
+                    assert_eq!(v.to_string(), field(r), "{name} row {r}");
+                }
+            }
+            arrow_schema::DataType::Boolean => {
+                for (r, v) in bools(&batch, name).into_iter().enumerate() {
+                    assert_eq!(if v { "1" } else { "0" }, field(r), "{name} row {r}");
+                }
+            }
+            other => panic!("{name}: unexpected type {other}"),
+        }
+    }
+}

@@ -33,7 +33,7 @@ pub mod world;
 pub use contacts::{Contact, ContactTarget, DevicePart};
 pub use cut_law::CutLaw;
 pub use margin::{force_margin, ForceMargin, MaterialMargin};
-pub use sample::{samples_csv, Column, StepSample, COLUMNS};
+pub use sample::{samples_columns, samples_csv, Column, StepSample, COLUMNS};
 pub use stroke::{run_steps, simulate};
 pub use summary::{DebrisPiece, DebrisReport, EnergyAudit, SimulationSummary, StrokeSummary, Verdict};
 

@@ -174,6 +174,19 @@ pub fn samples_csv(samples: &[StepSample]) -> String {
     s
 }
 
+/// The time series as named columns (the same names and values as the CSV), for Parquet.
+pub fn samples_columns(samples: &[StepSample]) -> Vec<crate::columns::Column> {
+    COLUMNS
+        .iter()
+        .map(|c| match c.name {
+            "stroke" => crate::columns::Column::i64(c.name, samples.iter().map(|s| i64::from(s.stroke))),
+            "contacts" => crate::columns::Column::i64(c.name, samples.iter().map(|s| s.contacts as i64)),
+            "cutting" => crate::columns::Column::bool(c.name, samples.iter().map(|s| s.cutting)),
+            _ => crate::columns::Column::opt_f64(c.name, samples.iter().map(|s| (c.get)(s))),
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
