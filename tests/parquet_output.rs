@@ -23,9 +23,30 @@ fn read(bytes: Vec<u8>) -> RecordBatch {
     arrow_select_concat(&batches)
 }
 
+/// The batches' rows in one batch (the reader yields 1024 rows at a time).
 fn arrow_select_concat(batches: &[RecordBatch]) -> RecordBatch {
-    assert_eq!(batches.len(), 1, "one row group, one batch");
-    batches[0].clone()
+    assert!(!batches.is_empty(), "at least one batch");
+    let schema = batches[0].schema();
+    let columns: Vec<arrow_array::ArrayRef> = (0..schema.fields().len())
+        .map(|i| {
+            let parts: Vec<&dyn Array> = batches.iter().map(|b| b.column(i).as_ref()).collect();
+            concat_arrays(&parts)
+        })
+        .collect();
+    RecordBatch::try_new(schema, columns).expect("same schema")
+}
+
+/// Concatenates arrays of one of the column types the writer produces.
+fn concat_arrays(parts: &[&dyn Array]) -> arrow_array::ArrayRef {
+    use std::sync::Arc;
+    let any = |a: &&dyn Array| a.as_any();
+    match parts[0].data_type() {
+        arrow_schema::DataType::Float64 => Arc::new(parts.iter().flat_map(|a| any(a).downcast_ref::<Float64Array>().expect("f64").iter().collect::<Vec<_>>()).collect::<Float64Array>()),
+        arrow_schema::DataType::Int64 => Arc::new(parts.iter().flat_map(|a| any(a).downcast_ref::<Int64Array>().expect("i64").iter().collect::<Vec<_>>()).collect::<Int64Array>()),
+        arrow_schema::DataType::Boolean => Arc::new(parts.iter().flat_map(|a| any(a).downcast_ref::<BooleanArray>().expect("bool").iter().collect::<Vec<_>>()).collect::<BooleanArray>()),
+        arrow_schema::DataType::Utf8 => Arc::new(parts.iter().flat_map(|a| any(a).downcast_ref::<StringArray>().expect("utf8").iter().map(|v| v.map(str::to_string)).collect::<Vec<_>>()).collect::<StringArray>()),
+        other => panic!("unexpected type {other}"),
+    }
 }
 
 fn f64s(batch: &RecordBatch, name: &str) -> Vec<Option<f64>> {

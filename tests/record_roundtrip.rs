@@ -119,8 +119,8 @@ fn simulation_recording_decimates_geometry() {
     assert_eq!(rows(&c, paths::CLEARANCE_LABEL), frames);
     assert_eq!(rows(&c, paths::ACTUATOR_LABEL), frames);
     assert_eq!(rows(&c, paths::LINK_LABELS), frames);
-    // Re-logged as each entry first appears: the material, the actuator and contact scales, the margin.
-    assert_eq!(rows(&c, paths::LEGEND), 4);
+    // Re-logged as each entry first appears: the actuator and contact scales, the margin.
+    assert_eq!(rows(&c, paths::LEGEND), 3);
     assert_eq!(rows(&c, paths::FORCE_ARROW_SCALE), 1, "the scale is logged once while it does not change");
     // Every step's tip is in the series; the strip is sent on frames and once more at finish.
     assert_eq!(rows(&c, paths::TIP_X_UM), steps as usize);
