@@ -30,6 +30,7 @@ pub mod energy;
 pub mod error;
 pub mod input;
 pub mod kinematics;
+#[cfg(feature = "record")]
 pub mod record;
 pub mod scene;
 pub mod sim;

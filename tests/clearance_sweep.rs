@@ -79,6 +79,7 @@ fn largest_safe_stroke_meets_the_margin_just_barely() {
 }
 
 #[test]
+#[cfg(feature = "parallel")] // without it there is one thread (the library's unit tests compare the two paths)
 fn sweep_and_monte_carlo_do_not_depend_on_the_thread_count() {
     let s = scene("default.toml");
     let spec = SweepSpec { diameters_um: vec![1700.0, 1900.0], offsets_x_um: vec![400.0, 462.3], amplitudes_um: vec![10.0, 17.0], samples: 51, required_margin_um: 20.0 };

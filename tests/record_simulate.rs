@@ -22,6 +22,9 @@ fn a_simulated_scene_round_trips_through_the_decoder() {
                 "strokes = 2".to_string()
             } else if l.starts_with("steps_per_stroke =") {
                 "steps_per_stroke = 1000".to_string()
+            } else if l.starts_with("frequency_Hz =") {
+                // Half the stroke period, so the step stays at the scenes' 2.5 µs (inside the range the lancet was verified in).
+                "frequency_Hz = 400.0".to_string()
             } else {
                 l.to_string()
             }

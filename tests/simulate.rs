@@ -3,12 +3,18 @@
 //! carries the documented keys.
 
 use std::path::Path;
+#[cfg(feature = "cli")]
 use std::process::Command;
 
 use microlancet::cutting::{self, required_cut_force_mn, NoObserver};
 use microlancet::scene::{CutCriterion, Material, Scene, DEFAULT_SCENE_TOML};
 
-/// The default scene shortened to `strokes` strokes of `steps` steps.
+/// The bundled scenes' step, s: fewer steps per stroke mean a shorter stroke, not a coarser step
+/// (which the lancet refuses outside its verified range).
+const SCENE_DT_S: f64 = 2.5e-6;
+
+/// The default scene shortened to `strokes` strokes of `steps` steps of [`SCENE_DT_S`] (2000 steps
+/// keep the default 200 Hz).
 fn short_default(strokes: u32, steps: u32) -> String {
     let mut out = String::new();
     for line in DEFAULT_SCENE_TOML.lines() {
@@ -17,6 +23,8 @@ fn short_default(strokes: u32, steps: u32) -> String {
             out.push_str(&format!("strokes = {strokes}\n"));
         } else if l.starts_with("steps_per_stroke =") {
             out.push_str(&format!("steps_per_stroke = {steps}\n"));
+        } else if l.starts_with("frequency_Hz =") {
+            out.push_str(&format!("frequency_Hz = {}\n", 1.0 / (f64::from(steps) * SCENE_DT_S)));
         } else if !(l.starts_with("recording =") || l.starts_with("summary =") || l.starts_with("csv =")) {
             out.push_str(line);
             out.push('\n');
@@ -91,6 +99,7 @@ fn the_same_scene_gives_the_same_result() {
 }
 
 #[test]
+#[cfg(feature = "cli")] // runs the binary
 fn a_device_inside_the_plaque_is_refused_and_nothing_is_written() {
     let dir = std::env::temp_dir().join(format!("microlancet-sim-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -108,11 +117,13 @@ fn a_device_inside_the_plaque_is_refused_and_nothing_is_written() {
     assert!(!rec.exists() && !rec.with_extension("rrd.tmp").exists() && !csv.exists());
 }
 
+#[cfg(feature = "cli")]
 fn offset_of_default() -> String {
     DEFAULT_SCENE_TOML.lines().find_map(|l| l.trim().strip_prefix("offset_x_um = ")).unwrap().trim().to_string()
 }
 
 #[test]
+#[cfg(feature = "cli")] // runs the binary
 fn cli_json_has_the_documented_keys() {
     let dir = std::env::temp_dir().join(format!("microlancet-simjson-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -157,6 +168,7 @@ fn every_bundled_scene_steps_headless() {
 }
 
 #[test]
+#[cfg(feature = "cli")] // runs the binary
 fn clearance_json_reports_the_binding_run_consistently() {
     let dir = std::env::temp_dir().join(format!("microlancet-clrjson-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

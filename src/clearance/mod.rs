@@ -15,6 +15,7 @@
 //! Also here: the parameter [`sweep()`] (lumen diameter × device offset × amplitude, with the
 //! largest safe stroke per lumen) and the fabrication-tolerance Monte Carlo ([`tolerance`]).
 
+mod par;
 pub mod rng;
 pub mod sweep;
 pub mod tolerance;
@@ -24,7 +25,6 @@ use std::fmt::Write as _;
 use nalgebra::{Point2, Vector2};
 use parry2d_f64::math::{Pose, Vector};
 use parry2d_f64::query::{self, ClosestPoints};
-use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::error::{KinematicsError, StaticsError};
@@ -402,7 +402,8 @@ fn analytic_observation(scene: &Scene, linkage: &Linkage, placement: &Placement,
 }
 
 /// The analytic sweep: closed-form poses of `linkage` at `samples` evenly spaced Δu from 0 to
-/// −amplitude, at the feed of every stroke, against the scene's lumen; parallel over samples,
+/// −amplitude, at the feed of every stroke, against the scene's lumen; parallel over samples (feature
+/// `parallel`),
 /// folded in a fixed order. Required margin: the scene's (see
 /// [`ClearanceReport::with_required_margin`] to override).
 ///
@@ -416,16 +417,13 @@ pub fn analytic_sweep(scene: &Scene, linkage: &Linkage, samples: usize) -> Resul
     let strokes = feed_strokes(scene);
     let amplitude = scene.stroke.amplitude_um;
     let total = strokes as usize * samples;
-    let observations: Vec<Option<Observation>> = (0..total)
-        .into_par_iter()
-        .map(|i| {
-            let stroke = (i / samples) as u32;
-            // `+ 0.0` turns the −0.0 of the first sample into 0.0 for printing.
-            let du = -amplitude * (i % samples) as f64 / (samples - 1) as f64 + 0.0;
-            let placement = scene.device.placement.fed(scene.stroke.feed_of_stroke(stroke));
-            analytic_observation(scene, linkage, &placement, du, stroke)
-        })
-        .collect::<Result<_, _>>()?;
+    let observations: Vec<Option<Observation>> = par::try_map_indices(total, |i| {
+        let stroke = (i / samples) as u32;
+        // `+ 0.0` turns the −0.0 of the first sample into 0.0 for printing.
+        let du = -amplitude * (i % samples) as f64 / (samples - 1) as f64 + 0.0;
+        let placement = scene.device.placement.fed(scene.stroke.feed_of_stroke(stroke));
+        analytic_observation(scene, linkage, &placement, du, stroke)
+    })?;
     let mut tracker = ClearanceTracker::new(&scene.name, Method::Analytic);
     observations.into_iter().flatten().for_each(|o| tracker.push(o));
     tracker.finish(scene.clearance.min_margin_um)

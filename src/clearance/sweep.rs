@@ -1,6 +1,7 @@
 //! Parameter sweep of the analytic clearance over lumen diameter × device offset × stroke
-//! amplitude, with the largest safe stroke of every lumen. Parallel with rayon; rows come out
-//! in the nested order diameter, offset, amplitude whatever the thread count.
+//! amplitude, with the largest safe stroke of every lumen. Parallel with rayon (feature `parallel`,
+//! sequential without); rows come out in the nested order diameter, offset, amplitude whatever
+//! the thread count.
 //!
 //! A stroke is only as long as the cable can pull it: the strokes are capped at the
 //! force-limited stroke ([`stroke_cap`]), the |Δu| at which the six hinge springs need the
@@ -11,10 +12,9 @@
 use std::fmt::Write as _;
 
 use nalgebra::Vector2;
-use rayon::prelude::*;
 use serde::Serialize;
 
-use super::{analytic_sweep, ClearanceError, ClearanceReport};
+use super::{analytic_sweep, par, ClearanceError, ClearanceReport};
 use crate::scene::Scene;
 use crate::statics::{self, HingeSet};
 
@@ -269,30 +269,28 @@ pub fn sweep(scene: &Scene, spec: &SweepSpec) -> Result<SweepReport, ClearanceEr
     let cap = stroke_cap(scene)?;
     let cap = &cap;
     let pairs: Vec<(f64, f64)> = spec.diameters_um.iter().flat_map(|&d| spec.offsets_x_um.iter().map(move |&x| (d, x))).collect();
-    let safest: Vec<Option<(f64, StrokeLimit)>> = pairs.par_iter().map(|&(d, x)| largest_safe_amplitude(scene, spec, cap, d, x)).collect();
+    let safest: Vec<Option<(f64, StrokeLimit)>> = par::map_indices(pairs.len(), |p| largest_safe_amplitude(scene, spec, cap, pairs[p].0, pairs[p].1));
     let grid: Vec<(usize, f64)> = (0..pairs.len()).flat_map(|p| spec.amplitudes_um.iter().map(move |&a| (p, a))).collect();
-    let rows: Vec<SweepRow> = grid
-        .par_iter()
-        .map(|&(p, a)| {
-            let (d, x) = pairs[p];
-            let base = SweepRow {
-                diameter_um: d,
-                offset_x_um: x,
-                amplitude_um: a,
-                status: "ok".into(),
-                min_margin_um: None,
-                location: None,
-                du_um: None,
-                passed: false,
-                largest_safe_amplitude_um: safest[p].map(|s| s.0),
-                largest_safe_limit: safest[p].map(|s| s.1),
-            };
-            match evaluate(scene, spec, cap, d, x, a) {
-                Ok(r) => SweepRow { min_margin_um: Some(r.min_margin_um), location: Some(r.location), du_um: Some(r.du_um), passed: r.passed, ..base },
-                Err(why) => SweepRow { status: why, ..base },
-            }
-        })
-        .collect();
+    let rows: Vec<SweepRow> = par::map_indices(grid.len(), |g| {
+        let (p, a) = grid[g];
+        let (d, x) = pairs[p];
+        let base = SweepRow {
+            diameter_um: d,
+            offset_x_um: x,
+            amplitude_um: a,
+            status: "ok".into(),
+            min_margin_um: None,
+            location: None,
+            du_um: None,
+            passed: false,
+            largest_safe_amplitude_um: safest[p].map(|s| s.0),
+            largest_safe_limit: safest[p].map(|s| s.1),
+        };
+        match evaluate(scene, spec, cap, d, x, a) {
+            Ok(r) => SweepRow { min_margin_um: Some(r.min_margin_um), location: Some(r.location), du_um: Some(r.du_um), passed: r.passed, ..base },
+            Err(why) => SweepRow { status: why, ..base },
+        }
+    });
     let largest_safe = spec
         .diameters_um
         .iter()

@@ -9,7 +9,6 @@
 //! cable needs, not the clearance; its spread is reported for that reason. u0 is set by the
 //! cable, not by fabrication, and stays nominal. The link outline width stays nominal.
 
-use rayon::prelude::*;
 use serde::Serialize;
 
 use super::rng::Xoshiro256;
@@ -218,7 +217,7 @@ pub fn monte_carlo(scene: &Scene, spec: &ToleranceSpec) -> Result<ToleranceRepor
         hinge_k_nm_per_rad: units::mn_um_to_nm_per_rad(linkage.design.hinges.k_mn_um_per_rad),
     };
     let drawn: Vec<Option<DeviceSample>> =
-        (0..spec.samples as u64).into_par_iter().map(|i| draw(linkage, spec, i).and_then(|(l, w)| evaluate(scene, &l, w, spec.clearance_samples))).collect();
+        super::par::map_indices(spec.samples, |i| draw(linkage, spec, i as u64).and_then(|(l, w)| evaluate(scene, &l, w, spec.clearance_samples)));
     let ok: Vec<DeviceSample> = drawn.iter().flatten().copied().collect();
     let column = |f: fn(&DeviceSample) -> f64| Percentiles::of(&ok.iter().map(f).collect::<Vec<_>>());
     let required = scene.clearance.min_margin_um;

@@ -5,9 +5,9 @@
 use rapier2d_f64::prelude::*;
 
 use crate::sim::error::{finite, SimError};
+use crate::sim::host::LancetHost;
 use crate::sim::joints::LancetHandles;
 use crate::sim::state::actuator_force_mn;
-use crate::sim::world::LancetWorld;
 use crate::units;
 
 /// What the actuator does during the next step.
@@ -91,13 +91,14 @@ impl DriveProgram for CosineStroke {
 ///
 /// # Errors
 /// [`SimError::MissingHandle`], or [`SimError::NonFinite`] for a non-finite command.
-pub fn apply_input(world: &mut LancetWorld, h: &LancetHandles, command: InputCommand, stiffness_n_per_m: f64, force_limit_mn: f64) -> Result<(), SimError> {
-    let t = world.time_s();
-    let limit_un = units::mn_to_un(force_limit_mn);
-    let axis_world = h.placement.rotation * Vector::new(0.0, 1.0);
+pub fn apply_input<W: LancetHost + ?Sized>(world: &mut W, h: &LancetHandles, command: InputCommand, stiffness_n_per_m: f64, force_limit_mn: f64) -> Result<(), SimError> {
     // Feed-forward: the motor is soft (see `LancetConfig::drive_stiffness_n_per_m`), so its
     // target leads the program by the last measured force / stiffness: F_m = kp (Δu − target).
     let lead_um = units::mn_to_un(actuator_force_mn(world, h)?) / stiffness_n_per_m;
+    let world = world.sets();
+    let t = world.time_s;
+    let limit_un = units::mn_to_un(force_limit_mn);
+    let axis_world = h.placement.rotation * Vector::new(0.0, 1.0);
     let joint = world.impulse_joints.get_mut(h.input, true).ok_or(SimError::MissingHandle { what: "input joint" })?;
     let (user_force_un, motor) = match command {
         InputCommand::Displacement { du_um, rate_um_per_s } => {

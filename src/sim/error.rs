@@ -19,6 +19,23 @@ pub enum SimError {
         /// What is wrong.
         problem: String,
     },
+    /// The host world's integration parameters lie outside the range the lancet was verified in
+    /// (see [`crate::sim::host`]): its results there would be silently inaccurate.
+    #[error("IntegrationParameters::{setting} = {value} {unit} is outside the range the lancet was verified in, {min} ..= {max} {unit}: {hint}")]
+    UnverifiedSetting {
+        /// Field of Rapier's `IntegrationParameters`.
+        setting: &'static str,
+        /// Its value, in `unit`.
+        value: f64,
+        /// Unit of `value`, `min` and `max` (µm, µs, substeps or iterations).
+        unit: &'static str,
+        /// Smallest admissible value, in `unit` (4 significant digits, rounded up).
+        min: f64,
+        /// Largest admissible value, in `unit` (4 significant digits, rounded down).
+        max: f64,
+        /// Why the range, and how to fix the setting.
+        hint: String,
+    },
     /// A non-finite number appeared in the simulated state.
     #[error("non-finite {what} at t = {time_s:.6e} s: the simulation diverged (reduce dt or raise substeps)")]
     NonFinite {

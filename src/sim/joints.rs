@@ -25,7 +25,7 @@ use crate::kinematics::Linkage;
 use crate::sim::bodies::{link_bodies, LinkBody, Outline};
 use crate::sim::config::LancetConfig;
 use crate::sim::error::SimError;
-use crate::sim::world::LancetWorld;
+use crate::sim::host::{check_integration_parameters, HostSets, LancetHost};
 use crate::units;
 
 /// Collision-group membership of every mechanism collider.
@@ -149,14 +149,14 @@ pub fn rapier_stiffness_un_um(linkage: &Linkage, config: &LancetConfig) -> f64 {
 }
 
 /// A dynamic body at `com` (seed frame) with exact mass properties and the frame's rotation.
-fn dynamic_body(world: &mut LancetWorld, placement: &Pose, body: &LinkBody) -> RigidBodyHandle {
+fn dynamic_body(bodies: &mut RigidBodySet, placement: &Pose, body: &LinkBody) -> RigidBodyHandle {
     let com = v(body.mass.com_um);
     let rb = RigidBodyBuilder::dynamic()
         .pose(*placement * Pose::from_translation(com))
         .additional_mass_properties(MassProperties::new(Vector::ZERO, body.mass.mass_ng, body.mass.inertia_ng_um2))
         .can_sleep(false)
         .build();
-    world.bodies.insert(rb)
+    bodies.insert(rb)
 }
 
 /// The outline as a massless collider, positioned relative to the body's COM.
@@ -189,22 +189,44 @@ fn revolute(anchor1: Vector, anchor2: Vector) -> RevoluteJointBuilder {
     RevoluteJointBuilder::new().local_anchor1(anchor1).local_anchor2(anchor2).contacts_enabled(false)
 }
 
-/// Inserts the lancet into `world` with the seed frame at `placement`, at the neutral pose
-/// (Δu = 0), the input's position motor holding Δu = 0.
+/// Inserts the lancet into `world` with the seed frame at `placement` (world frame, µm and rad),
+/// at the neutral pose (Δu = 0), the input's position motor holding Δu = 0.
 ///
-/// Masses come from `config` (density × thickness × outline), every collider has density 0.
-/// A zero-length step is taken at the end so mass properties and multibody dofs exist.
+/// `world` is a [`crate::sim::LancetWorld`] or any host world ([`LancetHost`]); what is added,
+/// the collision groups and the solver settings it needs are in [`crate::sim::host`]. Masses
+/// come from `config` (density × thickness × outline), every collider has density 0. In a
+/// `LancetWorld` a zero-length step is taken at the end so mass properties and multibody dofs
+/// exist; a host world computes them in its next step.
 ///
 /// # Errors
-/// [`SimError::InvalidConfig`] for a bad config, [`SimError::Kinematics`] if the neutral pose
-/// fails, [`SimError::TreeJointRejected`] if Rapier refuses a tree joint.
-pub fn insert_lancet(world: &mut LancetWorld, linkage: &Linkage, config: &LancetConfig, placement: Pose) -> Result<LancetHandles, SimError> {
+/// [`SimError::UnverifiedSetting`] when the world's length unit, dt, substeps or PGS iterations
+/// lie outside the verified range (nothing is inserted then); [`SimError::InvalidConfig`] for a
+/// bad config, [`SimError::Kinematics`] if the neutral pose fails, [`SimError::TreeJointRejected`]
+/// if Rapier refuses a tree joint.
+pub fn insert_lancet<W: LancetHost + ?Sized>(world: &mut W, linkage: &Linkage, config: &LancetConfig, placement: Pose) -> Result<LancetHandles, SimError> {
     config.validate()?;
+    check_integration_parameters(world.view().params, linkage, config)?;
     let pose0 = linkage.pose(0.0)?;
     let bodies = link_bodies(linkage, &pose0, config);
+    let reflected_mass_ng = crate::sim::dynamics::reflected_mass_ng(linkage, &bodies, 0.0)?;
+    let lancet = insert_bodies_and_joints(&mut world.sets(), linkage, config, placement, &pose0, bodies, reflected_mass_ng)?;
+    world.after_insertion();
+    Ok(lancet)
+}
+
+/// The bodies, colliders and joints of [`insert_lancet`], once its inputs are checked.
+fn insert_bodies_and_joints(
+    world: &mut HostSets,
+    linkage: &Linkage,
+    config: &LancetConfig,
+    placement: Pose,
+    pose0: &crate::kinematics::Pose,
+    bodies: [LinkBody; 5],
+    reflected_mass_ng: f64,
+) -> Result<LancetHandles, SimError> {
     let k = rapier_stiffness_un_um(linkage, config);
     let frame = world.bodies.insert(RigidBodyBuilder::fixed().pose(placement).build());
-    let handles: Vec<RigidBodyHandle> = bodies.iter().map(|b| dynamic_body(world, &placement, b)).collect();
+    let handles: Vec<RigidBodyHandle> = bodies.iter().map(|b| dynamic_body(world.bodies, &placement, b)).collect();
     let [link2, link3, link4, link6, slider] = [handles[0], handles[1], handles[2], handles[3], handles[4]];
     let mut link_colliders = [ColliderHandle::invalid(); 5];
     let com = |i: usize| v(bodies[i].mass.com_um);
@@ -215,7 +237,7 @@ pub fn insert_lancet(world: &mut LancetWorld, linkage: &Linkage, config: &Lancet
         // so that the tip, not a blunt bar end, meets the plaque.
         let outline = if i == 1 { Outline::Bar { from: pose0.m, to: pose0.f, width_um: config.link_width_um } } else { b.outline };
         let c = outline_collider(&outline, v(b.mass.com_um));
-        link_colliders[i] = world.colliders.insert_with_parent(c, handles[i], &mut world.bodies);
+        link_colliders[i] = world.colliders.insert_with_parent(c, handles[i], world.bodies);
     }
     let blade_collider = {
         let dir = (pose0.n - pose0.f).normalize();
@@ -223,10 +245,10 @@ pub fn insert_lancet(world: &mut LancetWorld, linkage: &Linkage, config: &Lancet
         let (hw, r) = (0.5 * config.link_width_um, config.tip_radius_um);
         let pts = [rel(pose0.f + nrm * hw, 1), rel(pose0.f - nrm * hw, 1), rel(pose0.n - nrm * r, 1), rel(pose0.n + nrm * r, 1)];
         let c = ColliderBuilder::convex_hull(&pts).ok_or(SimError::InvalidConfig { field: "tip_radius_um", problem: "the blade F-N is degenerate".into() })?;
-        world.colliders.insert_with_parent(c.density(0.0).collision_groups(MECHANISM_INTERACTION).build(), link3, &mut world.bodies)
+        world.colliders.insert_with_parent(c.density(0.0).collision_groups(MECHANISM_INTERACTION).build(), link3, world.bodies)
     };
     let tip = ColliderBuilder::ball(config.tip_radius_um).translation(rel(pose0.n, 1)).density(0.0).collision_groups(MECHANISM_INTERACTION).build();
-    let tip_collider = world.colliders.insert_with_parent(tip, link3, &mut world.bodies);
+    let tip_collider = world.colliders.insert_with_parent(tip, link3, world.bodies);
 
     let local = LocalPoints {
         m0_on_frame: arr(v(pose0.m0)),
@@ -245,9 +267,10 @@ pub fn insert_lancet(world: &mut LancetWorld, linkage: &Linkage, config: &Lancet
         b_on_5: arr(rel(pose0.b, 4)),
     };
     let vv = |p: [f64; 2]| Vector::new(p[0], p[1]);
+    let multibody_joints = &mut *world.multibody_joints;
     let mut tree = |b1, b2, a1: [f64; 2], a2: [f64; 2], name: &'static str| -> Result<MultibodyJointHandle, SimError> {
-        let h = world.multibody_joints.insert(b1, b2, revolute(vv(a1), vv(a2)), true).ok_or(SimError::TreeJointRejected { joint: name })?;
-        if let Some((mb, link_id)) = world.multibody_joints.get_mut(h) {
+        let h = multibody_joints.insert(b1, b2, revolute(vv(a1), vv(a2)), true).ok_or(SimError::TreeJointRejected { joint: name })?;
+        if let Some((mb, link_id)) = multibody_joints.get_mut(h) {
             if let Some(link) = mb.link_mut(link_id) {
                 link.joint.set_spring(JointAxis::AngX as usize, k, 0.0);
             }
@@ -266,7 +289,7 @@ pub fn insert_lancet(world: &mut LancetWorld, linkage: &Linkage, config: &Lancet
     let anchor = world.bodies.insert(RigidBodyBuilder::fixed().pose(placement).build());
     let a0 = world.impulse_joints.insert(link6, anchor, spring(revolute(vv(local.a0_on_6), vv(local.a0_on_frame))), true);
     let input = world.impulse_joints.insert(anchor, slider, input_joint(&local, config), true);
-    let lancet = LancetHandles {
+    Ok(LancetHandles {
         frame,
         anchor,
         link2,
@@ -285,10 +308,8 @@ pub fn insert_lancet(world: &mut LancetWorld, linkage: &Linkage, config: &Lancet
         k_un_um_per_rad: k,
         bodies,
         medium_damping_per_us: config.medium_damping_per_s * 1e-6,
-        reflected_mass_ng: crate::sim::dynamics::reflected_mass_ng(linkage, &bodies, 0.0)?,
-    };
-    world.settle_setup();
-    Ok(lancet)
+        reflected_mass_ng,
+    })
 }
 
 /// The prismatic input along the seed's +y through B0, holding Δu = 0 with the configured

@@ -2,6 +2,8 @@
 //!
 //! * [`config`] — link outlines, material, springs, drive and step settings;
 //! * [`bodies`] — outlines and exact mass properties (shared with [`dynamics`]);
+//! * [`host`] — **the lancet in your own Rapier world**: units, collision groups, the solver
+//!   settings it needs (checked by [`insert_lancet`]), the [`LancetHost`] access trait;
 //! * [`world`] — the [`LancetWorld`] bundle of Rapier sets with `step()`;
 //! * [`joints`] — [`insert_lancet`]: the tree frame–2–3–4–6, the impulse closures A0, B and
 //!   the prismatic input, hinge springs, collision groups;
@@ -26,6 +28,7 @@ pub mod drive;
 pub mod dynamics;
 pub mod equilibrium;
 pub mod error;
+pub mod host;
 pub mod joints;
 pub mod state;
 pub mod verify;
@@ -36,7 +39,10 @@ pub use drive::{apply_input, CosineStroke, DriveProgram, InputCommand};
 pub use dynamics::{dynamics_report, DynamicsConfig, DynamicsReport};
 pub use equilibrium::{equilibrium_check, EquilibriumReport};
 pub use error::SimError;
+pub use host::{check_integration_parameters, verified_dt_range_us, HostSets, HostView, LancetHost};
 pub use joints::{insert_lancet, HingeHandles, LancetHandles, MECHANISM_GROUP, MECHANISM_INTERACTION, SCENE_GROUP, SCENE_INTERACTION};
-pub use state::{actuator_force_mn, hinge_rotations_rad, joint_points, loop_residual_um, measured_du_um, read_state, step_lancet, JointPoints, LancetState};
+pub use state::{
+    actuator_force_mn, after_step, before_step, hinge_rotations_rad, joint_points, loop_residual_um, measured_du_um, read_state, step_lancet, JointPoints, LancetState, PreStep,
+};
 pub use verify::{verify, VerifyConfig, VerifyReport};
 pub use world::LancetWorld;

@@ -6,6 +6,7 @@ use serde::Serialize;
 
 use crate::kinematics::wrap;
 use crate::sim::error::{finite, SimError};
+use crate::sim::host::{HostView, LancetHost};
 use crate::sim::joints::LancetHandles;
 use crate::sim::world::LancetWorld;
 use crate::units;
@@ -39,15 +40,15 @@ pub struct LancetState {
     pub k_mn_um_per_rad: f64,
 }
 
-fn body<'a>(world: &'a LancetWorld, h: RigidBodyHandle, what: &'static str) -> Result<&'a RigidBody, SimError> {
+fn body<'a>(world: &HostView<'a>, h: RigidBodyHandle, what: &'static str) -> Result<&'a RigidBody, SimError> {
     world.bodies.get(h).ok_or(SimError::MissingHandle { what })
 }
 
 /// A body-local point in the seed frame.
-fn seed_point(world: &LancetWorld, handles: &LancetHandles, h: RigidBodyHandle, local: [f64; 2], what: &'static str) -> Result<Point2<f64>, SimError> {
+fn seed_point(world: &HostView, handles: &LancetHandles, h: RigidBodyHandle, local: [f64; 2], what: &'static str) -> Result<Point2<f64>, SimError> {
     let p_world = body(world, h, what)?.position().transform_point(Vector::new(local[0], local[1]));
     let p = handles.placement.inverse().transform_point(p_world);
-    let t = world.time_s();
+    let t = world.time_s;
     Ok(Point2::new(finite(p.x, what, t)?, finite(p.y, what, t)?))
 }
 
@@ -55,7 +56,11 @@ fn seed_point(world: &LancetWorld, handles: &LancetHandles, h: RigidBodyHandle, 
 ///
 /// # Errors
 /// [`SimError::MissingHandle`] or [`SimError::NonFinite`].
-pub fn measured_du_um(world: &LancetWorld, handles: &LancetHandles) -> Result<f64, SimError> {
+pub fn measured_du_um<W: LancetHost + ?Sized>(world: &W, handles: &LancetHandles) -> Result<f64, SimError> {
+    du_in(&world.view(), handles)
+}
+
+fn du_in(world: &HostView, handles: &LancetHandles) -> Result<f64, SimError> {
     Ok(seed_point(world, handles, handles.slider, handles.local.b_on_5, "slider")?.y - handles.u0_um)
 }
 
@@ -63,7 +68,11 @@ pub fn measured_du_um(world: &LancetWorld, handles: &LancetHandles) -> Result<f6
 ///
 /// # Errors
 /// As [`measured_du_um`].
-pub fn joint_points(world: &LancetWorld, h: &LancetHandles) -> Result<JointPoints, SimError> {
+pub fn joint_points<W: LancetHost + ?Sized>(world: &W, h: &LancetHandles) -> Result<JointPoints, SimError> {
+    points_in(&world.view(), h)
+}
+
+fn points_in(world: &HostView, h: &LancetHandles) -> Result<JointPoints, SimError> {
     let l = &h.local;
     Ok(JointPoints {
         m0: seed_point(world, h, h.link2, l.m0_on_2, "link 2")?,
@@ -77,16 +86,20 @@ pub fn joint_points(world: &LancetWorld, h: &LancetHandles) -> Result<JointPoint
 }
 
 /// Rotation of a body from its neutral orientation (= the frame's), rad.
-fn body_rotation(world: &LancetWorld, handles: &LancetHandles, h: RigidBodyHandle, what: &'static str) -> Result<f64, SimError> {
+fn body_rotation(world: &HostView, handles: &LancetHandles, h: RigidBodyHandle, what: &'static str) -> Result<f64, SimError> {
     let angle = body(world, h, what)?.rotation().angle() - handles.placement.rotation.angle();
-    finite(wrap(angle), what, world.time_s())
+    finite(wrap(angle), what, world.time_s)
 }
 
 /// Hinge rotations from neutral, rad, order [M0, M, F, A, A0, B].
 ///
 /// # Errors
 /// As [`measured_du_um`].
-pub fn hinge_rotations_rad(world: &LancetWorld, h: &LancetHandles) -> Result<[f64; 6], SimError> {
+pub fn hinge_rotations_rad<W: LancetHost + ?Sized>(world: &W, h: &LancetHandles) -> Result<[f64; 6], SimError> {
+    rotations_in(&world.view(), h)
+}
+
+fn rotations_in(world: &HostView, h: &LancetHandles) -> Result<[f64; 6], SimError> {
     let p2 = body_rotation(world, h, h.link2, "link 2")?;
     let p3 = body_rotation(world, h, h.link3, "link 3")?;
     let p4 = body_rotation(world, h, h.link4, "link 4")?;
@@ -103,12 +116,16 @@ pub fn hinge_rotations_rad(world: &LancetWorld, h: &LancetHandles) -> Result<[f6
 ///
 /// # Errors
 /// As [`measured_du_um`].
-pub fn actuator_force_mn(world: &LancetWorld, h: &LancetHandles) -> Result<f64, SimError> {
+pub fn actuator_force_mn<W: LancetHost + ?Sized>(world: &W, h: &LancetHandles) -> Result<f64, SimError> {
+    force_in(&world.view(), h)
+}
+
+fn force_in(world: &HostView, h: &LancetHandles) -> Result<f64, SimError> {
     let joint = world.impulse_joints.get(h.input).ok_or(SimError::MissingHandle { what: "input joint" })?;
     let motor_un = joint.data.motors[JointAxis::LinX as usize].impulse / world.substep_dt_us();
     let axis_world = h.placement.rotation * Vector::new(0.0, 1.0);
     let user_un = -body(world, h.slider, "slider")?.user_force().dot(axis_world);
-    finite(units::un_to_mn(motor_un + user_un), "actuator force", world.time_s())
+    finite(units::un_to_mn(motor_un + user_un), "actuator force", world.time_s)
 }
 
 /// Largest gap between the two bodies' copies of any joint point, and the slider's offset from
@@ -117,7 +134,11 @@ pub fn actuator_force_mn(world: &LancetWorld, h: &LancetHandles) -> Result<f64, 
 ///
 /// # Errors
 /// As [`measured_du_um`].
-pub fn loop_residual_um(world: &LancetWorld, h: &LancetHandles) -> Result<f64, SimError> {
+pub fn loop_residual_um<W: LancetHost + ?Sized>(world: &W, h: &LancetHandles) -> Result<f64, SimError> {
+    residual_in(&world.view(), h)
+}
+
+fn residual_in(world: &HostView, h: &LancetHandles) -> Result<f64, SimError> {
     let l = &h.local;
     let gap = |b1, p1, b2, p2, what| -> Result<f64, SimError> { Ok((seed_point(world, h, b1, p1, what)? - seed_point(world, h, b2, p2, what)?).norm()) };
     let pairs = [
@@ -136,19 +157,21 @@ pub fn loop_residual_um(world: &LancetWorld, h: &LancetHandles) -> Result<f64, S
 ///
 /// # Errors
 /// As [`measured_du_um`].
-pub fn read_state(world: &LancetWorld, h: &LancetHandles) -> Result<LancetState, SimError> {
-    let slider = body(world, h.slider, "slider")?;
+pub fn read_state<W: LancetHost + ?Sized>(world: &W, h: &LancetHandles) -> Result<LancetState, SimError> {
+    let world = world.view();
+    let slider = body(&world, h.slider, "slider")?;
     let axis_world = h.placement.rotation * Vector::new(0.0, 1.0);
     let rate_um_per_us = slider.linvel().dot(axis_world);
+    let du_um = du_in(&world, h)?;
     Ok(LancetState {
-        time_s: world.time_s(),
-        du_um: measured_du_um(world, h)?,
-        du_rate_um_per_s: finite(rate_um_per_us * 1e6, "slider velocity", world.time_s())?,
-        points: joint_points(world, h)?,
-        hinge_rotations_rad: hinge_rotations_rad(world, h)?,
-        actuator_force_mn: actuator_force_mn(world, h)?,
-        force_du_um: measured_du_um(world, h)?,
-        loop_residual_um: loop_residual_um(world, h)?,
+        time_s: world.time_s,
+        du_um,
+        du_rate_um_per_s: finite(rate_um_per_us * 1e6, "slider velocity", world.time_s)?,
+        points: points_in(&world, h)?,
+        hinge_rotations_rad: rotations_in(&world, h)?,
+        actuator_force_mn: force_in(&world, h)?,
+        force_du_um: du_um,
+        loop_residual_um: residual_in(&world, h)?,
         k_mn_um_per_rad: h.k_un_um_per_rad * 1e-3,
     })
 }
@@ -157,11 +180,12 @@ pub fn read_state(world: &LancetWorld, h: &LancetHandles) -> Result<LancetState,
 ///
 /// # Errors
 /// [`SimError::MissingHandle`].
-pub fn max_speeds(world: &LancetWorld, h: &LancetHandles) -> Result<(f64, f64), SimError> {
+pub fn max_speeds<W: LancetHost + ?Sized>(world: &W, h: &LancetHandles) -> Result<(f64, f64), SimError> {
+    let world = world.view();
     let mut v_max: f64 = 0.0;
     let mut w_max: f64 = 0.0;
     for b in [h.link2, h.link3, h.link4, h.link6, h.slider] {
-        let rb = body(world, b, "link")?;
+        let rb = body(&world, b, "link")?;
         v_max = v_max.max(rb.linvel().length());
         w_max = w_max.max(rb.angvel().abs());
     }
@@ -175,25 +199,52 @@ pub fn max_speeds(world: &LancetWorld, h: &LancetHandles) -> Result<(f64, f64), 
 ///
 /// # Errors
 /// [`SimError::MissingHandle`].
-pub fn apply_medium_damping(world: &mut LancetWorld, h: &LancetHandles) -> Result<(), SimError> {
+pub fn apply_medium_damping<W: LancetHost + ?Sized>(world: &mut W, h: &LancetHandles) -> Result<(), SimError> {
     if h.medium_damping_per_us == 0.0 {
         return Ok(());
     }
+    let world = world.sets();
     let scale = 1.0 / (1.0 + h.medium_damping_per_us * world.params.dt);
     let (mb, _) = world.multibody_joints.get_mut(h.hinges.m0).ok_or(SimError::MissingHandle { what: "multibody" })?;
     mb.generalized_velocity_mut().scale_mut(scale);
     Ok(())
 }
 
-/// Steps the world once (with the medium damping) and reads the state, recording the pre-step Δu as `force_du_um`.
+/// What [`after_step`] needs from before the step: the Δu Rapier computes the step's joint
+/// impulses from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PreStep {
+    /// Δu at the start of the step, µm.
+    pub du_um: f64,
+}
+
+/// Call right before your `PhysicsPipeline::step`: records the pre-step Δu (see
+/// [`LancetState::force_du_um`]).
+///
+/// # Errors
+/// As [`measured_du_um`].
+pub fn before_step<W: LancetHost + ?Sized>(world: &W, h: &LancetHandles) -> Result<PreStep, SimError> {
+    Ok(PreStep { du_um: measured_du_um(world, h)? })
+}
+
+/// Call right after your `PhysicsPipeline::step`: applies the medium damping
+/// ([`apply_medium_damping`]) and reads the state, with `force_du_um` from `pre`.
+///
+/// # Errors
+/// As [`read_state`]; [`SimError::NonFinite`] when the step diverged.
+pub fn after_step<W: LancetHost + ?Sized>(world: &mut W, h: &LancetHandles, pre: PreStep) -> Result<LancetState, SimError> {
+    apply_medium_damping(world, h)?;
+    let mut state = read_state(world, h)?;
+    state.force_du_um = pre.du_um;
+    Ok(state)
+}
+
+/// Steps a [`LancetWorld`] once: [`before_step`], [`LancetWorld::step`], [`after_step`].
 ///
 /// # Errors
 /// As [`read_state`]; [`SimError::NonFinite`] when the step diverged.
 pub fn step_lancet(world: &mut LancetWorld, h: &LancetHandles) -> Result<LancetState, SimError> {
-    let du_before = measured_du_um(world, h)?;
+    let pre = before_step(world, h)?;
     world.step();
-    apply_medium_damping(world, h)?;
-    let mut state = read_state(world, h)?;
-    state.force_du_um = du_before;
-    Ok(state)
+    after_step(world, h, pre)
 }
