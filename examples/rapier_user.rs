@@ -184,6 +184,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let c = calibrate(0.5, 100.0)?;
     println!("tip on the block at Δu = {:.4} µm (face at {:.1} µm)", c.du_um, c.du_contact_um);
     println!("block force {:.5} mN from Rapier's contacts, {:.5} mN by virtual work", c.block_force_mn, c.block_force_virtual_work_mn);
+    println!("force {:.1e} rad off the face normal; only the tip ball pushes: {}", c.force_angle_rad, c.only_the_tip_touches);
     let e = &c.equilibrium;
     println!(
         "equilibrium check: actuator {:.5} mN vs {:.5} mN by virtual work with that load; tip {:.2e} µm off the closed form",

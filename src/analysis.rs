@@ -86,7 +86,7 @@ pub struct NeutralReport {
     pub p31_um: Option<[f64; 2]>,
     /// P41, µm.
     pub p41_um: Option<[f64; 2]>,
-    /// ρ_k (eq. 36).
+    /// ρ_k (eq. 36), dimensionless (tip travel per slider travel).
     pub rho_k: f64,
     /// Angle of v_N from the y axis (the wall), deg.
     pub tip_velocity_wall_angle_deg: f64,
@@ -105,7 +105,7 @@ pub struct PathRow {
     pub tip_um: [f64; 2],
     /// N − N(0), µm.
     pub tip_disp_um: [f64; 2],
-    /// ρ_k (eq. 36).
+    /// ρ_k (eq. 36), dimensionless (tip travel per slider travel).
     pub rho_k: f64,
     /// Angle of v_N from the wall (y), deg.
     pub tip_velocity_wall_angle_deg: f64,

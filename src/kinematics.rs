@@ -51,15 +51,15 @@ pub fn solve_two_directions(e1: Vector2<f64>, e2: Vector2<f64>, z: Vector2<f64>)
 /// Link angles of a pose, rad (seed Figure 6).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Angles {
-    /// Direction of M0→M (link 2).
+    /// Direction of M0→M (link 2), rad.
     pub alpha: f64,
-    /// Direction of M→F (link 3).
+    /// Direction of M→F (link 3), rad.
     pub beta: f64,
-    /// Direction of A→A0 (link 6).
+    /// Direction of A→A0 (link 6), rad.
     pub gamma: f64,
-    /// Direction of B→A (link 4).
+    /// Direction of B→A (link 4), rad.
     pub delta: f64,
-    /// Direction of F→B, χ = δ + ζ + π (eq. 20).
+    /// Direction of F→B, χ = δ + ζ + π (eq. 20), rad.
     pub chi: f64,
 }
 
@@ -89,21 +89,21 @@ pub struct Pose {
     pub du_um: f64,
     /// Slider coordinate u = u0 + Δu, µm.
     pub u_um: f64,
-    /// Link angles.
+    /// Link angles, rad.
     pub angles: Angles,
-    /// Frame pivot of link 2.
+    /// Frame pivot of link 2, µm.
     pub m0: Point2<f64>,
-    /// Joint 2-3.
+    /// Joint 2-3, µm.
     pub m: Point2<f64>,
-    /// Joint 3-4.
+    /// Joint 3-4, µm.
     pub f: Point2<f64>,
-    /// Joint 4-5 (pin in slot), (0, u).
+    /// Joint 4-5 (pin in slot), (0, u), µm.
     pub b: Point2<f64>,
-    /// Joint 4-6.
+    /// Joint 4-6, µm.
     pub a: Point2<f64>,
-    /// Frame pivot of link 6.
+    /// Frame pivot of link 6, µm.
     pub a0: Point2<f64>,
-    /// Tip on line MF at FN = p beyond F (eq. 33).
+    /// Tip on line MF at FN = p beyond F (eq. 33), µm.
     pub n: Point2<f64>,
 }
 
@@ -111,19 +111,19 @@ pub struct Pose {
 /// closed form ([`Pose`]), the Rapier read-back and the clearance outline.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct JointPoints {
-    /// Frame pivot of link 2.
+    /// Frame pivot of link 2, µm.
     pub m0: Point2<f64>,
-    /// Joint 2-3.
+    /// Joint 2-3, µm.
     pub m: Point2<f64>,
-    /// Joint 3-4.
+    /// Joint 3-4, µm.
     pub f: Point2<f64>,
-    /// Joint 4-5 (slider).
+    /// Joint 4-5 (slider), µm.
     pub b: Point2<f64>,
-    /// Joint 4-6.
+    /// Joint 4-6, µm.
     pub a: Point2<f64>,
-    /// Frame pivot of link 6.
+    /// Frame pivot of link 6, µm.
     pub a0: Point2<f64>,
-    /// Tip.
+    /// Tip, µm.
     pub n: Point2<f64>,
 }
 
@@ -149,13 +149,13 @@ impl JointPoints {
 /// Angular rates of the links for a slider rate u̇, rad per unit of u̇'s time.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Rates {
-    /// α̇ (eq. 28, corrected).
+    /// α̇ (eq. 28, corrected), rad per unit of u̇'s time (rad/s for u̇ in µm/s).
     pub alpha: f64,
-    /// β̇ (eq. 27, corrected).
+    /// β̇ (eq. 27, corrected), rad per unit of u̇'s time.
     pub beta: f64,
-    /// γ̇ (eq. 26).
+    /// γ̇ (eq. 26), rad per unit of u̇'s time.
     pub gamma: f64,
-    /// δ̇ = χ̇ (loop I; the seed's eqs. 22-25).
+    /// δ̇ = χ̇ (loop I; the seed's eqs. 22-25), rad per unit of u̇'s time.
     pub delta: f64,
 }
 
@@ -196,9 +196,9 @@ pub struct Linkage {
     pub p_um: f64,
     /// Whether p was synthesised.
     pub p_synthesised: bool,
-    /// Sign of sin(γ − δ) at u0 (orientation of dyad B-A-A0).
+    /// Sign of sin(γ − δ) at u0 (orientation of dyad B-A-A0), ±1.
     pub orientation_i: f64,
-    /// Sign of sin(β − α) at u0 (orientation of dyad M0-M-F).
+    /// Sign of sin(β − α) at u0 (orientation of dyad M0-M-F), ±1.
     pub orientation_ii: f64,
     /// Angles at u0.
     pub neutral: Angles,
@@ -341,7 +341,7 @@ impl Linkage {
         (alpha, beta, disc)
     }
 
-    /// Link directions at slider coordinate `u` on the followed branch, without checking
+    /// Link directions at slider coordinate `u` (µm) on the followed branch, without checking
     /// assembly (the radicands are returned for the caller to check). Branch-free.
     #[inline(always)]
     pub fn directions_unchecked(&self, u: f64) -> Directions {
@@ -507,8 +507,9 @@ impl Linkage {
         Ok(Rates { alpha: alpha_dot, beta: beta_dot, gamma: gamma_dot, delta: delta_dot })
     }
 
-    /// Angular accelerations for slider rate `u_dot` and acceleration `u_ddot`, from the second
-    /// time derivatives of loops (14) and (19).
+    /// Angular rates and accelerations for slider rate `u_dot` (µm per any time unit) and
+    /// acceleration `u_ddot` (µm per that unit squared), rad per unit and per unit squared, from
+    /// the second time derivatives of loops (14) and (19).
     ///
     /// # Errors
     /// As [`Linkage::rates`].
@@ -577,7 +578,8 @@ impl Linkage {
         (1.0 / denom).sqrt()
     }
 
-    /// Tip position and ρ_k for many Δu at once, into caller-owned slices of equal length.
+    /// Tip position (µm) and ρ_k (dimensionless) for many Δu (µm) at once, into caller-owned
+    /// slices of equal length.
     /// The inner loop is branch-free so the compiler can vectorise it.
     ///
     /// # Errors
@@ -672,13 +674,15 @@ fn angles_of(d: &Directions) -> Angles {
     Angles { alpha: d.alpha.y.atan2(d.alpha.x), beta: d.beta.y.atan2(d.beta.x), gamma: d.gamma.y.atan2(d.gamma.x), delta: d.delta.y.atan2(d.delta.x), chi: d.chi.y.atan2(d.chi.x) }
 }
 
-/// Radicand of eq. (18) in compact form, 4g²(u² + h_a²) − (d² − g² − h_a² − u²)², µm⁴.
+/// Radicand of eq. (18) in compact form, 4g²(u² + h_a²) − (d² − g² − h_a² − u²)², µm⁴, for the
+/// lengths d, g, h_a and the slider coordinate u in µm.
 pub fn loop_i_discriminant(d: f64, g: f64, h_a: f64, u: f64) -> f64 {
     let k = d * d - g * g - h_a * h_a - u * u;
     4.0 * g * g * (u * u + h_a * h_a) - k * k
 }
 
-/// Intersection of the lines p1 + s·d1 and p2 + t·d2; `None` when parallel.
+/// Intersection of the lines p1 + s·d1 and p2 + t·d2 (points in µm, directions of any length),
+/// µm; `None` when parallel.
 pub fn line_intersection(p1: Point2<f64>, d1: Vector2<f64>, p2: Point2<f64>, d2: Vector2<f64>) -> Option<Point2<f64>> {
     let det = cross(d1, d2);
     if det.abs() < 1e-12 * d1.norm() * d2.norm() {

@@ -57,9 +57,9 @@ impl FreeParameter {
 pub struct Synthesis {
     /// The adjusted design (p synthesised).
     pub linkage: Linkage,
-    /// ρ_k reached at u0.
+    /// ρ_k reached at u0, dimensionless.
     pub rho_k: f64,
-    /// ρ_k − target.
+    /// ρ_k − target, dimensionless.
     pub residual_rho: f64,
     /// Angle between v_N and the y axis at u0, rad.
     pub residual_wall_angle_rad: f64,

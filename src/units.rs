@@ -71,5 +71,5 @@ pub const SILICON_DENSITY_KG_PER_M3: f64 = 2329.0;
 /// Out-of-plane thickness of the device layer, µm (seed, section 2.13).
 pub const DEVICE_THICKNESS_UM: f64 = 30.0;
 
-/// Young's modulus E11 of Si [100] used for beam stiffness, MPa (seed, Table 2: 165.7 GPa).
+/// Young's modulus E11 of Si \[100\] used for beam stiffness, MPa (seed, Table 2: 165.7 GPa).
 pub const SILICON_YOUNGS_MODULUS_MPA: f64 = 165_700.0;

@@ -48,7 +48,7 @@ impl Xoshiro256 {
         (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
 
-    /// Uniform in [−half_width, +half_width).
+    /// Uniform in [−half_width, +half_width), in `half_width`'s unit.
     pub fn symmetric(&mut self, half_width: f64) -> f64 {
         half_width * (2.0 * self.next_f64() - 1.0)
     }

@@ -73,20 +73,21 @@ impl Default for ToleranceSpec {
     }
 }
 
-/// Percentiles of a sample (linear interpolation between order statistics).
+/// Percentiles of a sample (linear interpolation between order statistics), every field in the
+/// unit of the sampled quantity (the `_um`, `_nm_per_rad` of the report field holding it).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Percentiles {
-    /// 5th percentile.
+    /// 5th percentile, in the sample's unit.
     pub p5: f64,
-    /// Median.
+    /// Median, in the sample's unit.
     pub p50: f64,
-    /// 95th percentile.
+    /// 95th percentile, in the sample's unit.
     pub p95: f64,
-    /// Smallest value.
+    /// Smallest value, in the sample's unit.
     pub min: f64,
-    /// Largest value.
+    /// Largest value, in the sample's unit.
     pub max: f64,
-    /// Mean.
+    /// Mean, in the sample's unit.
     pub mean: f64,
 }
 

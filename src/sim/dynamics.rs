@@ -47,7 +47,7 @@ pub struct QuasiStaticBand {
     pub force_tolerance_rel: f64,
     /// Position-driven cosine stroke (0 → −depth → 0): the inertial force M·(depth/2)·(2πf)²
     /// stays below the tolerance times 5 % of the peak force (the normalisation floor of
-    /// [`crate::sim::verify`], where the inertial term peaks at Δu → 0), Hz.
+    /// [`crate::sim::verify()`], where the inertial term peaks at Δu → 0), Hz.
     pub max_position_stroke_hz: f64,
     /// Force-driven harmonic program: dynamic amplification 1/(1 − (f/f_n)²) − 1 stays below the
     /// tolerance, Hz.
@@ -132,8 +132,8 @@ pub fn linear_natural_frequency_hz(linkage: &Linkage, config: &LancetConfig) -> 
     Ok((stiffness, mass, omega_per_us * 1e6 / std::f64::consts::TAU))
 }
 
-/// Mean period of the upward zero crossings of `x − mean(x)` sampled every `dt`, or `None` with
-/// fewer than two crossings.
+/// Mean period of the upward zero crossings of `x − mean(x)` (any unit) sampled every `dt`, in
+/// `dt`'s time unit, or `None` with fewer than two crossings.
 pub fn zero_crossing_period(x: &[f64], dt: f64) -> Option<f64> {
     let mean = x.iter().sum::<f64>() / x.len().max(1) as f64;
     let mut crossings = Vec::new();

@@ -57,33 +57,33 @@ pub struct HingeHandles {
 /// Joint points in body-local coordinates, µm: where each body carries each pin.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct LocalPoints {
-    /// M0 on the frame (seed frame coordinates).
+    /// M0 on the frame (seed frame coordinates), µm.
     pub m0_on_frame: [f64; 2],
-    /// A0 on the frame.
+    /// A0 on the frame, µm.
     pub a0_on_frame: [f64; 2],
-    /// B at neutral on the frame (anchor of the prismatic input).
+    /// B at neutral on the frame (anchor of the prismatic input), µm.
     pub b0_on_frame: [f64; 2],
-    /// M0 on link 2.
+    /// M0 on link 2, µm.
     pub m0_on_2: [f64; 2],
-    /// M on link 2.
+    /// M on link 2, µm.
     pub m_on_2: [f64; 2],
-    /// M on link 3.
+    /// M on link 3, µm.
     pub m_on_3: [f64; 2],
-    /// F on link 3.
+    /// F on link 3, µm.
     pub f_on_3: [f64; 2],
-    /// N (tip) on link 3.
+    /// N (tip) on link 3, µm.
     pub n_on_3: [f64; 2],
-    /// F on link 4.
+    /// F on link 4, µm.
     pub f_on_4: [f64; 2],
-    /// B on link 4.
+    /// B on link 4, µm.
     pub b_on_4: [f64; 2],
-    /// A on link 4.
+    /// A on link 4, µm.
     pub a_on_4: [f64; 2],
-    /// A on link 6.
+    /// A on link 6, µm.
     pub a_on_6: [f64; 2],
-    /// A0 on link 6.
+    /// A0 on link 6, µm.
     pub a0_on_6: [f64; 2],
-    /// B on the slider.
+    /// B on the slider, µm.
     pub b_on_5: [f64; 2],
 }
 

@@ -10,7 +10,7 @@
 //! * [`drive`] — position and force programs for the input;
 //! * [`state`] — reading Δu, joint points, hinge angles, actuator force, loop residual;
 //! * [`equilibrium`] — [`equilibrium_check`] of a measured state against the statics;
-//! * [`verify`] — the slow stroke and force-driven run against the analytic solver;
+//! * [`mod@verify`] — the slow stroke and force-driven run against the analytic solver;
 //! * [`dynamics`] — linearised first mode vs Rapier ringing, settling, quasi-static band.
 //!
 //! Units inside Rapier: µm, ng, µs (force µN, torque µN·µm, k µN·µm/rad). Public API: µm, mN,
