@@ -41,7 +41,7 @@
 //! | setting | admissible | why |
 //! |---|---|---|
 //! | `length_unit` | [`VERIFIED_LENGTH_UNIT_UM`] = 10 ..= 100 µm | scales Rapier's contact slop (0.005 ×), prediction distance (0.02 ×), corrective-velocity cap and contact recycling distance (0.05 ×); Rapier's default 1 is for metres and misses contacts of a tip moving 0.02 µm per step, 1000 lets the tip sink 5 µm into a 4 µm plaque cell |
-//! | `dt` | [`VERIFIED_STEPS_PER_PERIOD`] = 12 ..= 2000 steps per first-mode period of the design ([`verified_dt_range_us`]; 0.0164 ..= 2.74 µs for the seed's device, whose first mode is at 30.44 kHz) | the coarse end keeps the tip within 0.05 µm of the closed form and the actuator force within 1 % of virtual work on the verify stroke; the scenes step at 2.5 µs |
+//! | `dt` | [`VERIFIED_STEPS_PER_PERIOD`] = 12 ..= 2000 steps per first-mode period of the design ([`verified_dt_range_us`]; 0.01643 ..= 2.737 µs for the seed's device, whose first mode is at 30.44 kHz) | the coarse end keeps the tip within 0.05 µm of the closed form and the actuator force within 1 % of virtual work on the verify stroke; the scenes step at 2.5 µs |
 //! | `num_solver_iterations` (substeps) | [`VERIFIED_SUBSTEPS`] = 8 ..= 32 | the loop-closure error grows as the substep squared: 4 substeps at 2.5 µs put the tip 0.17 µm off |
 //! | `num_internal_pgs_iterations` | [`VERIFIED_PGS_ITERATIONS`] = 16 ..= 32 | the closure error falls about as 1 / iterations; Rapier's default 1 leaves 0.08 µm at dt = 0.5 µs |
 //!
