@@ -9,7 +9,6 @@
 //! cable needs, not the clearance; its spread is reported for that reason. u0 is set by the
 //! cable, not by fabrication, and stays nominal. The link outline width stays nominal.
 
-use rayon::prelude::*;
 use serde::Serialize;
 
 use super::rng::Xoshiro256;
@@ -74,20 +73,21 @@ impl Default for ToleranceSpec {
     }
 }
 
-/// Percentiles of a sample (linear interpolation between order statistics).
+/// Percentiles of a sample (linear interpolation between order statistics), every field in the
+/// unit of the sampled quantity (the `_um`, `_nm_per_rad` of the report field holding it).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Percentiles {
-    /// 5th percentile.
+    /// 5th percentile, in the sample's unit.
     pub p5: f64,
-    /// Median.
+    /// Median, in the sample's unit.
     pub p50: f64,
-    /// 95th percentile.
+    /// 95th percentile, in the sample's unit.
     pub p95: f64,
-    /// Smallest value.
+    /// Smallest value, in the sample's unit.
     pub min: f64,
-    /// Largest value.
+    /// Largest value, in the sample's unit.
     pub max: f64,
-    /// Mean.
+    /// Mean, in the sample's unit.
     pub mean: f64,
 }
 
@@ -230,14 +230,11 @@ pub fn monte_carlo_with_progress(scene: &Scene, spec: &ToleranceSpec, progress: 
         hinge_k_nm_per_rad: units::mn_um_to_nm_per_rad(linkage.design.hinges.k_mn_um_per_rad),
     };
     let total = spec.samples as u64;
-    let drawn: Vec<Option<DeviceSample>> = (0..total)
-        .into_par_iter()
-        .map(|i| {
-            let d = draw(linkage, spec, i).and_then(|(l, w)| evaluate(scene, &l, w, spec.clearance_samples));
-            progress.advance(1, total);
-            d
-        })
-        .collect();
+    let drawn: Vec<Option<DeviceSample>> = super::par::map_indices(spec.samples, |i| {
+        let d = draw(linkage, spec, i as u64).and_then(|(l, w)| evaluate(scene, &l, w, spec.clearance_samples));
+        progress.advance(1, total);
+        d
+    });
     let ok: Vec<DeviceSample> = drawn.iter().flatten().copied().collect();
     let column = |f: fn(&DeviceSample) -> f64| Percentiles::of(&ok.iter().map(f).collect::<Vec<_>>());
     let required = scene.clearance.min_margin_um;

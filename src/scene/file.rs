@@ -181,7 +181,7 @@ pub struct SimFile {
     /// Steps per stroke period (default 2000).
     #[serde(default)]
     pub steps_per_stroke: Option<u32>,
-    /// Solver substeps per step (default 4).
+    /// Solver substeps per step, 8 to 32 (default 8).
     #[serde(default)]
     pub substeps: Option<u32>,
     /// Viscous damping of the medium (blood), 1/s, as a body damping rate.

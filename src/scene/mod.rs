@@ -44,7 +44,7 @@ pub const DEFAULT_CELL_SIZE_UM: f64 = 4.0;
 /// Default steps per stroke period.
 pub const DEFAULT_STEPS_PER_STROKE: u32 = 2000;
 /// Default solver substeps.
-pub const DEFAULT_SUBSTEPS: u32 = 4;
+pub const DEFAULT_SUBSTEPS: u32 = 8;
 /// Default number of Δu samples of the analytic clearance sweep.
 pub const DEFAULT_CLEARANCE_SAMPLES: usize = 1001;
 /// Δu samples used to check that the device fits the lumen.
@@ -135,7 +135,7 @@ impl Scene {
         let device = ctx.device(&file.device)?;
         let stroke = ctx.stroke(&file.stroke, &device.linkage)?;
         ctx.check_fit(&device, &stroke, &lumen)?;
-        let sim = ctx.sim(file.sim.as_ref(), &stroke)?;
+        let sim = ctx.sim(file.sim.as_ref(), &stroke, &device)?;
         let outputs = ctx.outputs(file.output.as_ref());
         let clearance = ctx.clearance(file.clearance.as_ref())?;
         Ok(Scene {
@@ -534,7 +534,7 @@ impl<'a> Ctx<'a> {
         Ok(())
     }
 
-    fn sim(&self, f: Option<&SimFile>, stroke: &StrokeProgram) -> Result<SimSettings, InputError> {
+    fn sim(&self, f: Option<&SimFile>, stroke: &StrokeProgram, device: &Device) -> Result<SimSettings, InputError> {
         let c = self.at(Table::plain("sim"));
         let period = stroke.period_s();
         let (dt_s, steps) = match (f.and_then(|f| f.dt_s), f.and_then(|f| f.steps_per_stroke)) {
@@ -555,9 +555,27 @@ impl<'a> Ctx<'a> {
                 (period / f64::from(steps), steps)
             }
         };
+        let key = if f.and_then(|f| f.dt_s).is_some() { "dt_s" } else { "steps_per_stroke" };
+        let config = crate::sim::LancetConfig { link_width_um: device.link_width_um, tip_radius_um: device.tip_radius_um, ..Default::default() };
+        if let Ok((dt_min_us, dt_max_us)) = crate::sim::verified_dt_range_us(&device.linkage, &config) {
+            let dt_us = crate::units::s_to_us(dt_s);
+            if !(dt_min_us..=dt_max_us).contains(&dt_us) {
+                let (most, fewest) = ((period / crate::units::us_to_s(dt_min_us)).floor(), (period / crate::units::us_to_s(dt_max_us)).ceil());
+                return Err(c.invalid(
+                    key,
+                    format!("{key} gives a step of {dt_us:.4} µs, outside the {dt_min_us:.4}–{dt_max_us:.4} µs the lancet's multibody was verified with"),
+                    format!("give steps_per_stroke between {fewest} and {most} for this {period} s stroke"),
+                ));
+            }
+        }
         let substeps = f.and_then(|f| f.substeps).unwrap_or(DEFAULT_SUBSTEPS);
-        if substeps == 0 {
-            return Err(c.invalid("substeps", "must be at least 1", "give the number of solver substeps per step"));
+        let verified = &crate::sim::host::VERIFIED_SUBSTEPS;
+        if !verified.contains(&(substeps as usize)) {
+            return Err(c.invalid(
+                "substeps",
+                format!("{substeps} is outside {}..={}, the substeps the lancet's multibody was verified with", verified.start(), verified.end()),
+                "with fewer the tip leaves the closed form as the substep squared; give 8 to 32",
+            ));
         }
         let damping = c.non_negative("medium_damping_per_s", f.and_then(|f| f.medium_damping_per_s).unwrap_or(0.0), "1/s")?;
         Ok(SimSettings { dt_s, steps_per_stroke: steps, substeps, medium_damping_per_s: damping })
