@@ -251,12 +251,34 @@ pub struct SceneWorld {
     pub cell_colliders: Vec<Option<ColliderHandle>>,
 }
 
+/// Refuses a scene whose step lies outside the range the lancet's multibody was verified with,
+/// naming the scene's key (the host check would name Rapier's `dt`). Checked here, not at load:
+/// quasi-static uses of a scene (clearance) never step the multibody.
+fn check_scene_step(scene: &Scene) -> Result<(), SimError> {
+    let config = LancetConfig { link_width_um: scene.device.link_width_um, tip_radius_um: scene.device.tip_radius_um, ..LancetConfig::default() };
+    let (dt_min_us, dt_max_us) = sim::verified_dt_range_us(&scene.device.linkage, &config)?;
+    let dt_us = units::s_to_us(scene.sim.dt_s);
+    if (dt_min_us..=dt_max_us).contains(&dt_us) {
+        return Ok(());
+    }
+    let period_s = scene.stroke.period_s();
+    let (fewest, most) = ((period_s / units::us_to_s(dt_max_us)).ceil(), (period_s / units::us_to_s(dt_min_us)).floor());
+    Err(SimError::InvalidConfig {
+        field: "sim.steps_per_stroke",
+        problem: format!(
+            "{}: a step of {dt_us:.4} µs is outside the {dt_min_us:.4}–{dt_max_us:.4} µs the lancet's multibody was verified with; give steps_per_stroke between {fewest} and {most} for this {period_s} s stroke",
+            scene.source.display()
+        ),
+    })
+}
+
 /// Builds the scene's Rapier world.
 ///
 /// # Errors
 /// [`SimError`] when the lancet cannot be inserted.
 pub fn build_world(scene: &Scene) -> Result<SceneWorld, SimError> {
     let settings = StepSettings { dt_s: scene.sim.dt_s, substeps: scene.sim.substeps as usize, ..StepSettings::default() };
+    check_scene_step(scene)?;
     let mut world = LancetWorld::new(settings)?;
     // Contact recycling reuses a pair's contact points while the relative pose moves less than
     // 5 % of length_unit (5 µm here): a scraping tip then pushes on stale points that are

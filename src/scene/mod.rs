@@ -135,7 +135,7 @@ impl Scene {
         let device = ctx.device(&file.device)?;
         let stroke = ctx.stroke(&file.stroke, &device.linkage)?;
         ctx.check_fit(&device, &stroke, &lumen)?;
-        let sim = ctx.sim(file.sim.as_ref(), &stroke, &device)?;
+        let sim = ctx.sim(file.sim.as_ref(), &stroke)?;
         let outputs = ctx.outputs(file.output.as_ref());
         let clearance = ctx.clearance(file.clearance.as_ref())?;
         Ok(Scene {
@@ -534,7 +534,7 @@ impl<'a> Ctx<'a> {
         Ok(())
     }
 
-    fn sim(&self, f: Option<&SimFile>, stroke: &StrokeProgram, device: &Device) -> Result<SimSettings, InputError> {
+    fn sim(&self, f: Option<&SimFile>, stroke: &StrokeProgram) -> Result<SimSettings, InputError> {
         let c = self.at(Table::plain("sim"));
         let period = stroke.period_s();
         let (dt_s, steps) = match (f.and_then(|f| f.dt_s), f.and_then(|f| f.steps_per_stroke)) {
@@ -555,19 +555,6 @@ impl<'a> Ctx<'a> {
                 (period / f64::from(steps), steps)
             }
         };
-        let key = if f.and_then(|f| f.dt_s).is_some() { "dt_s" } else { "steps_per_stroke" };
-        let config = crate::sim::LancetConfig { link_width_um: device.link_width_um, tip_radius_um: device.tip_radius_um, ..Default::default() };
-        if let Ok((dt_min_us, dt_max_us)) = crate::sim::verified_dt_range_us(&device.linkage, &config) {
-            let dt_us = crate::units::s_to_us(dt_s);
-            if !(dt_min_us..=dt_max_us).contains(&dt_us) {
-                let (most, fewest) = ((period / crate::units::us_to_s(dt_min_us)).floor(), (period / crate::units::us_to_s(dt_max_us)).ceil());
-                return Err(c.invalid(
-                    key,
-                    format!("{key} gives a step of {dt_us:.4} µs, outside the {dt_min_us:.4}–{dt_max_us:.4} µs the lancet's multibody was verified with"),
-                    format!("give steps_per_stroke between {fewest} and {most} for this {period} s stroke"),
-                ));
-            }
-        }
         let substeps = f.and_then(|f| f.substeps).unwrap_or(DEFAULT_SUBSTEPS);
         let verified = &crate::sim::host::VERIFIED_SUBSTEPS;
         if !verified.contains(&(substeps as usize)) {
