@@ -158,6 +158,8 @@ pub struct EnergyCheck {
 /// The whole `analyze` report.
 #[derive(Debug, Clone, Serialize)]
 pub struct AnalysisReport {
+    /// `"prbm"` (the compliant mechanism's report, [`crate::cm::CmAnalysisReport`], says `"cm"`).
+    pub model: &'static str,
     /// FN, µm (also in `design`).
     pub p_um: f64,
     /// Topology.
@@ -281,6 +283,7 @@ pub fn analyze(linkage: &Linkage, opts: &AnalyzeOptions) -> Result<AnalysisRepor
         clapeyron_work_nj: energy::clapeyron_work(f_end, du_end),
     };
     Ok(AnalysisReport {
+        model: "prbm",
         p_um: linkage.p_um,
         topology: topology_report(),
         design: DesignReport {

@@ -10,6 +10,10 @@ use serde::{Deserialize, Serialize};
 use crate::error::{InputError, Location};
 use crate::units;
 
+pub mod flexures;
+
+pub use flexures::{BeamShape, Bulge, Discretisation, Flexure, Flexures};
+
 /// The seed's Table 1 design, as shipped in `scenes/paper-design.toml`.
 pub const PAPER_DESIGN_TOML: &str = include_str!("../scenes/paper-design.toml");
 
@@ -88,7 +92,7 @@ pub struct HingesFile {
     pub youngs_modulus_mpa: f64,
 }
 
-/// A design file: `[geometry]` and `[hinges]`.
+/// A design file: `[geometry]`, `[hinges]` and the optional `[flexures]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DesignFile {
@@ -96,6 +100,9 @@ pub struct DesignFile {
     pub geometry: GeometryFile,
     /// Hinge stiffness.
     pub hinges: HingesFile,
+    /// The flexures as beams, for the compliant-mechanism model ([`flexures`]).
+    #[serde(default)]
+    pub flexures: Option<flexures::FlexuresFile>,
 }
 
 /// Where the hinge stiffness came from.
@@ -181,6 +188,9 @@ pub struct Design {
     pub assembly_loop_ii: RootSign,
     /// Flexure hinges.
     pub hinges: Hinges,
+    /// The flexures as beams (the compliant-mechanism model); the documented defaults when
+    /// the file has no `[flexures]` table.
+    pub flexures: Flexures,
 }
 
 /// Angle opposite side `opposite` in a triangle with sides `s1`, `s2` adjacent to it (law of
@@ -324,6 +334,11 @@ impl Design {
                 ));
             }
         };
+        // Half the shortest pin-to-pin side of the moving links next to each hinge [M0, M, F, A, A0, B]:
+        // link 2 = a, link 3 = b, link 4 = the triangle c, d, e, link 6 = g; the frame and the slider do not limit.
+        let plate = c.min(d).min(e);
+        let half_sizes = [Some(0.5 * a), Some(0.5 * a.min(b)), Some(0.5 * b.min(plate)), Some(0.5 * plate.min(gg)), Some(0.5 * gg), Some(0.5 * plate)];
+        let flexures = flexures::validate(file.flexures.as_ref(), &hinges, half_sizes, text, path)?;
         Ok(Design {
             a_um: a,
             b_um: b,
@@ -340,6 +355,7 @@ impl Design {
             assembly_loop_i: g.assembly_loop_i,
             assembly_loop_ii: g.assembly_loop_ii,
             hinges,
+            flexures,
         })
     }
 }

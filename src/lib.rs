@@ -24,6 +24,7 @@
 
 pub mod analysis;
 pub mod clearance;
+pub mod cm;
 pub mod cutting;
 pub mod design;
 pub mod energy;

@@ -32,6 +32,15 @@ enum Format {
     Csv,
 }
 
+/// Which mechanical model `analyze` and `verify` use.
+#[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
+enum Model {
+    /// Pseudo-rigid-body model: ideal pivots with torsional springs k.
+    Prbm,
+    /// Compliant mechanism: the flexures as curved beams (the design's `[flexures]`).
+    Cm,
+}
+
 /// Output formats of the reports of `verify`, `simulate` and `clearance`.
 #[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
 enum ReportFormat {
@@ -65,6 +74,9 @@ enum Command {
         /// Output format.
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
+        /// Mechanical model: `prbm` (ideal pivots) or `cm` (flexures as curved beams).
+        #[arg(long, value_enum, default_value_t = Model::Prbm)]
+        model: Model,
         /// Rerun output of the seed's figures (8, 12, 13, 16); none unless asked for.
         #[command(flatten)]
         rec: RecordArgs,
@@ -124,6 +136,9 @@ enum Command {
         /// Output format.
         #[arg(long, value_enum, default_value_t = ReportFormat::Table)]
         format: ReportFormat,
+        /// Mechanical model: `prbm` against the closed form, or `cm` against its static solve.
+        #[arg(long, value_enum, default_value_t = Model::Prbm)]
+        model: Model,
     },
 }
 
@@ -199,7 +214,8 @@ fn emit(text: &str) -> anyhow::Result<()> {
 
 fn run(cli: Cli) -> anyhow::Result<Result<(), CheckFailed>> {
     match cli.command {
-        Command::Analyze { design, du_min, du_max, steps, k, isa, format, rec } => {
+        Command::Analyze { design, du_min, du_max, steps, k, isa, format, model, rec } => {
+            reject_k_for_cm(model, k)?;
             let linkage = load_linkage(design.as_deref(), k)?;
             if !(du_min.is_finite() && du_max.is_finite()) || du_min > du_max {
                 return Err(anyhow!("--du-min {du_min} --du-max {du_max}: need finite values with du-min <= du-max (µm)"));
@@ -221,6 +237,18 @@ fn run(cli: Cli) -> anyhow::Result<Result<(), CheckFailed>> {
                 return Err(anyhow!("--isa {f}:{du}: Δu outside the assembling range: {hint}"));
             }
             let opts = AnalyzeOptions { du_min_um: du_min, du_max_um: du_max, steps, isa_pairs };
+            if model == Model::Cm {
+                if rec.target(None) != RecordTarget::None {
+                    return Err(anyhow!("--record, --spawn and --connect record the PRBM's figures: not available with --model cm; hint: drop the flag, or use --model prbm"));
+                }
+                let report = microlancet::cm::analyze_cm(&linkage, &opts, &microlancet::sim::LancetConfig::default())?;
+                emit(&match format {
+                    Format::Table => report.table(),
+                    Format::Json => serde_json::to_string_pretty(&report)? + "\n",
+                    Format::Csv => report.path_csv(),
+                })?;
+                return Ok(Ok(()));
+            }
             let report = analysis::analyze(&linkage, &opts)?;
             let text = match format {
                 Format::Table => report.table(),
@@ -248,7 +276,13 @@ fn run(cli: Cli) -> anyhow::Result<Result<(), CheckFailed>> {
             });
             clearance(scene.as_deref(), min_margin, dynamic, sweep, mc, format)
         }
-        Command::Verify { design, k, format } => verify(design.as_deref(), k, format),
+        Command::Verify { design, k, format, model } => {
+            reject_k_for_cm(model, k)?;
+            match model {
+                Model::Prbm => verify(design.as_deref(), k, format),
+                Model::Cm => verify_cm(design.as_deref(), format),
+            }
+        }
     }
 }
 
@@ -441,6 +475,38 @@ const SEED_K_NM_PER_RAD: f64 = 5.65e-7;
 fn verify(design: Option<&Path>, k: Option<f64>, format: ReportFormat) -> anyhow::Result<Result<(), CheckFailed>> {
     let linkage = load_linkage(design, k)?;
     let report = microlancet::sim::verify(&linkage, &verify_config(&linkage))?;
+    let text = match format {
+        ReportFormat::Json => serde_json::to_string_pretty(&report)? + "\n",
+        ReportFormat::Table => report.table(),
+    };
+    emit(&text)?;
+    Ok(if report.passed { Ok(()) } else { Err(CheckFailed) })
+}
+
+/// `--k` sets the PRBM's pivot stiffness; the CM's follows from the beam geometry (eq. 1).
+fn reject_k_for_cm(model: Model, k: Option<f64>) -> anyhow::Result<()> {
+    if model == Model::Cm && k.is_some() {
+        return Err(anyhow!(
+            "--k with --model cm: the compliant mechanism's stiffness follows from its beams (eq. 1, k = E I / L); hint: edit the design's [flexures] table instead"
+        ));
+    }
+    Ok(())
+}
+
+/// The CM's verification, scaled to the design's beams as [`verify_config`] scales the PRBM's.
+fn verify_cm(design: Option<&Path>, format: ReportFormat) -> anyhow::Result<Result<(), CheckFailed>> {
+    let linkage = load_linkage(design, None)?;
+    let flexures = &linkage.design.flexures;
+    let k_mean = flexures.hinges.iter().map(|f| f.eq1_stiffness_mn_um_per_rad()).sum::<f64>() / 6.0;
+    let ratio = k_mean / units::nm_per_rad_to_mn_um(SEED_K_NM_PER_RAD);
+    let mut cfg = microlancet::cm::CmVerifyConfig::default();
+    cfg.force_driven_mn *= ratio;
+    if ratio > 1.0 {
+        cfg.step.dt_s /= ratio.sqrt();
+    } else {
+        cfg.stroke_period_s /= ratio;
+    }
+    let report = microlancet::cm::verify_cm(&linkage, flexures, &cfg)?;
     let text = match format {
         ReportFormat::Json => serde_json::to_string_pretty(&report)? + "\n",
         ReportFormat::Table => report.table(),

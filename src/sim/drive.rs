@@ -10,6 +10,35 @@ use crate::sim::state::actuator_force_mn;
 use crate::sim::world::LancetWorld;
 use crate::units;
 
+/// The handles through which a lancet model is driven and its actuator force read: implemented
+/// by the PRBM's [`LancetHandles`] and the compliant mechanism's `cm::CmHandles`, so one drive
+/// serves both.
+pub trait InputHandles {
+    /// The prismatic input (anchor → slider, axis = seed +y).
+    fn input_joint(&self) -> ImpulseJointHandle;
+    /// The slider body.
+    fn slider_body(&self) -> RigidBodyHandle;
+    /// Where the seed frame sits in the world.
+    fn seed_placement(&self) -> Pose;
+    /// Mass reflected to the slider at neutral, ng: sets the position motor's damping.
+    fn drive_mass_ng(&self) -> f64;
+}
+
+impl InputHandles for LancetHandles {
+    fn input_joint(&self) -> ImpulseJointHandle {
+        self.input
+    }
+    fn slider_body(&self) -> RigidBodyHandle {
+        self.slider
+    }
+    fn seed_placement(&self) -> Pose {
+        self.placement
+    }
+    fn drive_mass_ng(&self) -> f64 {
+        self.reflected_mass_ng
+    }
+}
+
 /// What the actuator does during the next step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum InputCommand {
@@ -91,21 +120,21 @@ impl DriveProgram for CosineStroke {
 ///
 /// # Errors
 /// [`SimError::MissingHandle`], or [`SimError::NonFinite`] for a non-finite command.
-pub fn apply_input(world: &mut LancetWorld, h: &LancetHandles, command: InputCommand, stiffness_n_per_m: f64, force_limit_mn: f64) -> Result<(), SimError> {
+pub fn apply_input(world: &mut LancetWorld, h: &impl InputHandles, command: InputCommand, stiffness_n_per_m: f64, force_limit_mn: f64) -> Result<(), SimError> {
     let t = world.time_s();
     let limit_un = units::mn_to_un(force_limit_mn);
-    let axis_world = h.placement.rotation * Vector::new(0.0, 1.0);
+    let axis_world = h.seed_placement().rotation * Vector::new(0.0, 1.0);
     // Feed-forward: the motor is soft (see `LancetConfig::drive_stiffness_n_per_m`), so its
     // target leads the program by the last measured force / stiffness: F_m = kp (Δu − target).
     let lead_um = units::mn_to_un(actuator_force_mn(world, h)?) / stiffness_n_per_m;
-    let joint = world.impulse_joints.get_mut(h.input, true).ok_or(SimError::MissingHandle { what: "input joint" })?;
+    let joint = world.impulse_joints.get_mut(h.input_joint(), true).ok_or(SimError::MissingHandle { what: "input joint" })?;
     let (user_force_un, motor) = match command {
         InputCommand::Displacement { du_um, rate_um_per_s } => {
             finite(du_um, "commanded Δu", t)?;
             finite(rate_um_per_s, "commanded rate", t)?;
             // Critical damping of the motor against the mechanism's reflected mass; the target
             // velocity is the program's rate, so the damper does not drag on a moving target.
-            let damping = 2.0 * (stiffness_n_per_m * h.reflected_mass_ng).sqrt();
+            let damping = 2.0 * (stiffness_n_per_m * h.drive_mass_ng()).sqrt();
             (0.0, (du_um - lead_um, rate_um_per_s * 1e-6, stiffness_n_per_m, damping))
         }
         InputCommand::Force { force_mn } => {
@@ -119,7 +148,7 @@ pub fn apply_input(world: &mut LancetWorld, h: &LancetHandles, command: InputCom
     // the force program by allowing it no force at all.
     let motor_limit_un = if matches!(command, InputCommand::Force { .. }) { 0.0 } else { limit_un };
     joint.data.set_motor_max_force(JointAxis::LinX, motor_limit_un);
-    let slider = world.bodies.get_mut(h.slider).ok_or(SimError::MissingHandle { what: "slider" })?;
+    let slider = world.bodies.get_mut(h.slider_body()).ok_or(SimError::MissingHandle { what: "slider" })?;
     slider.reset_forces(true);
     // The cable pulls B along −y.
     slider.add_force(-axis_world * user_force_un, true);

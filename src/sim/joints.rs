@@ -149,7 +149,7 @@ pub fn rapier_stiffness_un_um(linkage: &Linkage, config: &LancetConfig) -> f64 {
 }
 
 /// A dynamic body at `com` (seed frame) with exact mass properties and the frame's rotation.
-fn dynamic_body(world: &mut LancetWorld, placement: &Pose, body: &LinkBody) -> RigidBodyHandle {
+pub(crate) fn dynamic_body(world: &mut LancetWorld, placement: &Pose, body: &LinkBody) -> RigidBodyHandle {
     let com = v(body.mass.com_um);
     let rb = RigidBodyBuilder::dynamic()
         .pose(*placement * Pose::from_translation(com))
@@ -206,44 +206,8 @@ pub fn insert_lancet(world: &mut LancetWorld, linkage: &Linkage, config: &Lancet
     let frame = world.bodies.insert(RigidBodyBuilder::fixed().pose(placement).build());
     let handles: Vec<RigidBodyHandle> = bodies.iter().map(|b| dynamic_body(world, &placement, b)).collect();
     let [link2, link3, link4, link6, slider] = [handles[0], handles[1], handles[2], handles[3], handles[4]];
-    let mut link_colliders = [ColliderHandle::invalid(); 5];
-    let com = |i: usize| v(bodies[i].mass.com_um);
-    let rel = |p: Point2<f64>, i: usize| v(p) - com(i);
-    for (i, b) in bodies.iter().enumerate() {
-        // Link 3's mass is its whole bar M-N, but its contact outline is the bar M-F and a blade
-        // tapering from the link width at F to the tip radius at N (as in the clearance outline),
-        // so that the tip, not a blunt bar end, meets the plaque.
-        let outline = if i == 1 { Outline::Bar { from: pose0.m, to: pose0.f, width_um: config.link_width_um } } else { b.outline };
-        let c = outline_collider(&outline, v(b.mass.com_um));
-        link_colliders[i] = world.colliders.insert_with_parent(c, handles[i], &mut world.bodies);
-    }
-    let blade_collider = {
-        let dir = (pose0.n - pose0.f).normalize();
-        let nrm = nalgebra::Vector2::new(-dir.y, dir.x);
-        let (hw, r) = (0.5 * config.link_width_um, config.tip_radius_um);
-        let pts = [rel(pose0.f + nrm * hw, 1), rel(pose0.f - nrm * hw, 1), rel(pose0.n - nrm * r, 1), rel(pose0.n + nrm * r, 1)];
-        let c = ColliderBuilder::convex_hull(&pts).ok_or(SimError::InvalidConfig { field: "tip_radius_um", problem: "the blade F-N is degenerate".into() })?;
-        world.colliders.insert_with_parent(c.density(0.0).collision_groups(MECHANISM_INTERACTION).build(), link3, &mut world.bodies)
-    };
-    let tip = ColliderBuilder::ball(config.tip_radius_um).translation(rel(pose0.n, 1)).density(0.0).collision_groups(MECHANISM_INTERACTION).build();
-    let tip_collider = world.colliders.insert_with_parent(tip, link3, &mut world.bodies);
-
-    let local = LocalPoints {
-        m0_on_frame: arr(v(pose0.m0)),
-        a0_on_frame: arr(v(pose0.a0)),
-        b0_on_frame: arr(v(pose0.b)),
-        m0_on_2: arr(rel(pose0.m0, 0)),
-        m_on_2: arr(rel(pose0.m, 0)),
-        m_on_3: arr(rel(pose0.m, 1)),
-        f_on_3: arr(rel(pose0.f, 1)),
-        n_on_3: arr(rel(pose0.n, 1)),
-        f_on_4: arr(rel(pose0.f, 2)),
-        b_on_4: arr(rel(pose0.b, 2)),
-        a_on_4: arr(rel(pose0.a, 2)),
-        a_on_6: arr(rel(pose0.a, 3)),
-        a0_on_6: arr(rel(pose0.a0, 3)),
-        b_on_5: arr(rel(pose0.b, 4)),
-    };
+    let (link_colliders, blade_collider, tip_collider) = insert_link_colliders(world, &pose0, &bodies, [link2, link3, link4, link6, slider], config)?;
+    let local = local_points(&pose0, &bodies);
     let vv = |p: [f64; 2]| Vector::new(p[0], p[1]);
     let mut tree = |b1, b2, a1: [f64; 2], a2: [f64; 2], name: &'static str| -> Result<MultibodyJointHandle, SimError> {
         let h = world.multibody_joints.insert(b1, b2, revolute(vv(a1), vv(a2)), true).ok_or(SimError::TreeJointRejected { joint: name })?;
@@ -291,9 +255,65 @@ pub fn insert_lancet(world: &mut LancetWorld, linkage: &Linkage, config: &Lancet
     Ok(lancet)
 }
 
+/// Body-local pin positions of the five links (every body at its centre of mass with the frame's
+/// rotation at neutral, so a local point is the seed-frame point minus the body's COM).
+pub(crate) fn local_points(pose0: &crate::kinematics::Pose, bodies: &[LinkBody; 5]) -> LocalPoints {
+    let rel = |p: Point2<f64>, i: usize| v(p) - v(bodies[i].mass.com_um);
+    LocalPoints {
+        m0_on_frame: arr(v(pose0.m0)),
+        a0_on_frame: arr(v(pose0.a0)),
+        b0_on_frame: arr(v(pose0.b)),
+        m0_on_2: arr(rel(pose0.m0, 0)),
+        m_on_2: arr(rel(pose0.m, 0)),
+        m_on_3: arr(rel(pose0.m, 1)),
+        f_on_3: arr(rel(pose0.f, 1)),
+        n_on_3: arr(rel(pose0.n, 1)),
+        f_on_4: arr(rel(pose0.f, 2)),
+        b_on_4: arr(rel(pose0.b, 2)),
+        a_on_4: arr(rel(pose0.a, 2)),
+        a_on_6: arr(rel(pose0.a, 3)),
+        a0_on_6: arr(rel(pose0.a0, 3)),
+        b_on_5: arr(rel(pose0.b, 4)),
+    }
+}
+
+/// The outline colliders of the five links, the blade F-N and the tip ball, on the given bodies
+/// [link 2, link 3, link 4, link 6, slider]; returns (outlines, blade, tip).
+pub(crate) fn insert_link_colliders(
+    world: &mut LancetWorld,
+    pose0: &crate::kinematics::Pose,
+    bodies: &[LinkBody; 5],
+    handles: [RigidBodyHandle; 5],
+    config: &LancetConfig,
+) -> Result<([ColliderHandle; 5], ColliderHandle, ColliderHandle), SimError> {
+    let link3 = handles[1];
+    let mut link_colliders = [ColliderHandle::invalid(); 5];
+    let com = |i: usize| v(bodies[i].mass.com_um);
+    let rel = |p: Point2<f64>, i: usize| v(p) - com(i);
+    for (i, b) in bodies.iter().enumerate() {
+        // Link 3's mass is its whole bar M-N, but its contact outline is the bar M-F and a blade
+        // tapering from the link width at F to the tip radius at N (as in the clearance outline),
+        // so that the tip, not a blunt bar end, meets the plaque.
+        let outline = if i == 1 { Outline::Bar { from: pose0.m, to: pose0.f, width_um: config.link_width_um } } else { b.outline };
+        let c = outline_collider(&outline, v(b.mass.com_um));
+        link_colliders[i] = world.colliders.insert_with_parent(c, handles[i], &mut world.bodies);
+    }
+    let blade_collider = {
+        let dir = (pose0.n - pose0.f).normalize();
+        let nrm = nalgebra::Vector2::new(-dir.y, dir.x);
+        let (hw, r) = (0.5 * config.link_width_um, config.tip_radius_um);
+        let pts = [rel(pose0.f + nrm * hw, 1), rel(pose0.f - nrm * hw, 1), rel(pose0.n - nrm * r, 1), rel(pose0.n + nrm * r, 1)];
+        let c = ColliderBuilder::convex_hull(&pts).ok_or(SimError::InvalidConfig { field: "tip_radius_um", problem: "the blade F-N is degenerate".into() })?;
+        world.colliders.insert_with_parent(c.density(0.0).collision_groups(MECHANISM_INTERACTION).build(), link3, &mut world.bodies)
+    };
+    let tip = ColliderBuilder::ball(config.tip_radius_um).translation(rel(pose0.n, 1)).density(0.0).collision_groups(MECHANISM_INTERACTION).build();
+    let tip_collider = world.colliders.insert_with_parent(tip, link3, &mut world.bodies);
+    Ok((link_colliders, blade_collider, tip_collider))
+}
+
 /// The prismatic input along the seed's +y through B0, holding Δu = 0 with the configured
 /// stiffness, critical-ish damping per unit stiffness, and force limit.
-fn input_joint(local: &LocalPoints, config: &LancetConfig) -> PrismaticJointBuilder {
+pub(crate) fn input_joint(local: &LocalPoints, config: &LancetConfig) -> PrismaticJointBuilder {
     let kp = config.drive_stiffness_n_per_m; // N/m = µN/µm
     PrismaticJointBuilder::new(Vector::new(0.0, 1.0))
         .local_anchor1(Vector::new(local.b0_on_frame[0], local.b0_on_frame[1]))

@@ -32,7 +32,7 @@ pub mod verify;
 pub mod world;
 
 pub use config::{LancetConfig, StepSettings};
-pub use drive::{apply_input, CosineStroke, DriveProgram, InputCommand};
+pub use drive::{apply_input, CosineStroke, DriveProgram, InputCommand, InputHandles};
 pub use dynamics::{dynamics_report, DynamicsConfig, DynamicsReport};
 pub use equilibrium::{equilibrium_check, EquilibriumReport};
 pub use error::SimError;

@@ -5,6 +5,7 @@ use rapier2d_f64::prelude::*;
 use serde::Serialize;
 
 use crate::kinematics::wrap;
+use crate::sim::drive::InputHandles;
 use crate::sim::error::{finite, SimError};
 use crate::sim::joints::LancetHandles;
 use crate::sim::world::LancetWorld;
@@ -103,11 +104,11 @@ pub fn hinge_rotations_rad(world: &LancetWorld, h: &LancetHandles) -> Result<[f6
 ///
 /// # Errors
 /// As [`measured_du_um`].
-pub fn actuator_force_mn(world: &LancetWorld, h: &LancetHandles) -> Result<f64, SimError> {
-    let joint = world.impulse_joints.get(h.input).ok_or(SimError::MissingHandle { what: "input joint" })?;
+pub fn actuator_force_mn(world: &LancetWorld, h: &impl InputHandles) -> Result<f64, SimError> {
+    let joint = world.impulse_joints.get(h.input_joint()).ok_or(SimError::MissingHandle { what: "input joint" })?;
     let motor_un = joint.data.motors[JointAxis::LinX as usize].impulse / world.substep_dt_us();
-    let axis_world = h.placement.rotation * Vector::new(0.0, 1.0);
-    let user_un = -body(world, h.slider, "slider")?.user_force().dot(axis_world);
+    let axis_world = h.seed_placement().rotation * Vector::new(0.0, 1.0);
+    let user_un = -body(world, h.slider_body(), "slider")?.user_force().dot(axis_world);
     finite(units::un_to_mn(motor_un + user_un), "actuator force", world.time_s())
 }
 

@@ -1,0 +1,69 @@
+//! `microlancet analyze --model cm` prints a table, JSON with the documented CM keys beside the PRBM's, and CSV with units; `verify --model cm` passes; `--k` and recording flags are refused with `--model cm` (exit 2, one line).
+
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_microlancet"))
+}
+
+#[test]
+fn analyze_cm_json_carries_the_cm_keys_beside_the_prbm_keys() {
+    let out = bin().args(["analyze", "--model", "cm", "--format", "json", "--steps", "5"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["model"], "cm");
+    for key in ["topology", "design", "neutral", "isa", "energy_check", "flexures"] {
+        assert!(!v[key].is_null(), "{key}");
+    }
+    let k = v["k_fea_Nm_per_rad"].as_f64().unwrap();
+    assert!(k > 5e-7 && k < 8e-7, "{k}");
+    assert_eq!(v["first_modes_Hz"].as_array().unwrap().len(), 3);
+    assert_eq!(v["prbm_first_modes_Hz"].as_array().unwrap().len(), 1);
+    let path = v["path"].as_array().unwrap();
+    assert_eq!(path.len(), 5);
+    for row in path {
+        for key in ["du_um", "tip_um", "rho", "input_force_mN", "U_E_nJ", "U_O_nJ", "U_R_nJ"] {
+            assert!(row[key].as_f64().is_some() || row[key].is_array(), "path[].{key}");
+        }
+        assert_eq!(row["axis_drift_um"].as_array().unwrap().len(), 6);
+        assert_eq!(row["stress_MPa"].as_array().unwrap().len(), 6);
+        assert!(row["prbm"]["input_force_mN"].as_f64().is_some() && row["prbm"]["rho_k"].as_f64().is_some());
+    }
+    // The CM's input work on its static path is its strain energy.
+    let e = &v["energy_check_cm"];
+    assert!((e["input_work_nj"].as_f64().unwrap() / e["strain_energy_nj"].as_f64().unwrap() - 1.0).abs() < 1e-6);
+    // The PRBM report says which model it is, too.
+    let prbm: serde_json::Value = serde_json::from_slice(&bin().args(["analyze", "--format", "json", "--steps", "2"]).output().unwrap().stdout).unwrap();
+    assert_eq!(prbm["model"], "prbm");
+}
+
+#[test]
+fn analyze_cm_table_and_csv_carry_units() {
+    let text = String::from_utf8(bin().args(["analyze", "--model", "cm"]).output().unwrap().stdout).unwrap();
+    assert!(text.contains("Δu [µm]") && text.contains("σmax [MPa]") && text.contains("k_FEA") && text.contains("Hz"));
+    let csv = String::from_utf8(bin().args(["analyze", "--model", "cm", "--format", "csv", "--steps", "3"]).output().unwrap().stdout).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 4);
+    assert!(lines[0].starts_with("du_um,") && lines[0].contains("drift_B_x_um") && lines[0].contains("stress_M0_MPa"));
+}
+
+#[test]
+fn verify_cm_passes() {
+    let out = bin().args(["verify", "--model", "cm", "--format", "json"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stdout));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["passed"], true);
+    assert!(v["max_tip_error_um"].as_f64().unwrap() < 0.01 && v["max_loop_residual_um"].as_f64().unwrap() < 0.01);
+}
+
+#[test]
+fn prbm_only_flags_are_refused_with_cm() {
+    for args in [vec!["analyze", "--model", "cm", "--k", "6e-7"], vec!["verify", "--model", "cm", "--k", "6e-7"], vec!["analyze", "--model", "cm", "--record", "x.rrd"]] {
+        let out = bin().args(&args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(err.trim_end().lines().count(), 1);
+        assert!(err.contains("--model cm") && err.contains("hint:"), "{err}");
+    }
+    assert!(!std::path::Path::new("x.rrd").exists());
+}

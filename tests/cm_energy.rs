@@ -1,0 +1,81 @@
+//! Energy balance and internal consistency of the compliant mechanism's static path: the input work ∫F_m d(−u) (composite Simpson over the static solves) equals the strain energy to 1e-6; the input force (a Lagrange multiplier) equals −dU/du by finite differences; every beam's moment and tension from the free body beyond it equal its joint springs; the stress follows from them.
+
+use microlancet::cm::chain::CmModel;
+use microlancet::cm::energy::{beam_loads, evaluate};
+use microlancet::cm::report::input_work_nj;
+use microlancet::cm::statics::{solve, Drive, Loads};
+use microlancet::kinematics::Linkage;
+use microlancet::sim::LancetConfig;
+use nalgebra::Vector2;
+
+fn model() -> (Linkage, CmModel) {
+    let linkage = Linkage::paper();
+    let model = CmModel::new(&linkage, &linkage.design.flexures, &LancetConfig::default()).unwrap();
+    (linkage, model)
+}
+
+#[test]
+fn input_work_equals_strain_energy() {
+    // Simpson's rule on the smooth F_m(Δu): its error falls as h⁴, so 32 → 64 intervals must cut
+    // it by about 16 and 64 intervals leave far less than 1e-6.
+    let (_, m) = model();
+    let du = -20.0;
+    let (w32, end) = input_work_nj(&m, du, 32).unwrap();
+    let (w64, _) = input_work_nj(&m, du, 64).unwrap();
+    let u = m.strain_energy_nj(&end.q);
+    let (e32, e64) = ((w32 - u).abs() / u, (w64 - u).abs() / u);
+    println!("U_O(−20 µm) = {u:.9} nJ; ∫F du: 32 intervals {e32:.2e}, 64 intervals {e64:.2e}");
+    assert!(e64 < 1e-6, "{e64}");
+    assert!(e32 / e64 > 8.0, "Simpson's h⁴: {e32} → {e64}");
+}
+
+#[test]
+fn input_force_is_minus_the_energy_gradient() {
+    let (_, m) = model();
+    let h = 1e-3;
+    for du in [-2.0, -12.0] {
+        let sol = solve(&m, Loads::displacement(du), None).unwrap();
+        let up = m.strain_energy_nj(&solve(&m, Loads::displacement(du + h), Some(&sol)).unwrap().q);
+        let dn = m.strain_energy_nj(&solve(&m, Loads::displacement(du - h), Some(&sol)).unwrap().q);
+        let fd = -(up - dn) / (2.0 * h);
+        assert!((sol.input_force_mn / fd - 1.0).abs() < 1e-6, "Δu {du}: λ {} vs −dU/du {fd}", sol.input_force_mn);
+    }
+}
+
+#[test]
+fn beam_free_bodies_match_the_joint_springs() {
+    let (linkage, m) = model();
+    for loads in [Loads::displacement(-15.0), Loads { drive: Drive::Force { force_mn: 2.0 }, tip_force_mn: Vector2::new(-0.3, 0.5) }] {
+        let sol = solve(&m, loads, None).unwrap();
+        let pose = m.forward(&sol.q);
+        let beams = beam_loads(&m, &sol, &pose);
+        for (h, load) in beams.iter().enumerate() {
+            for &j in &m.hinge_joints[h] {
+                let jt = &m.joints[j];
+                let theta = sol.q[CmModel::rotation_dof(j)];
+                let e = sol.q[CmModel::axial_dof(j)];
+                // The spring's torque on the child is −k θ: the moment the first side passes on.
+                let moment = load.moment_at(pose.centres[j]);
+                assert!((moment + jt.k_bend_mn_um_per_rad * theta).abs() < 1e-7 * (1.0 + moment.abs()), "hinge {h} joint {j}: {moment} vs {}", -jt.k_bend_mn_um_per_rad * theta);
+                let tension = load.tension_mn(pose.axes[j]);
+                assert!((tension - jt.k_axial_mn_per_um * e).abs() < 1e-7 * (1.0 + tension.abs()), "hinge {h} joint {j}: {tension} vs {}", jt.k_axial_mn_per_um * e);
+            }
+        }
+        // The peak stress is at least the stress at each joint computed from its springs alone (to
+        // 1e-3: at a joint the chain kinks by θ_k, and the spring's axial direction is the parent's
+        // tangent while the stress samples the child's, which mixes θ_k of the shear into N).
+        let p = evaluate(&linkage, &m, &sol).unwrap();
+        for h in 0..6 {
+            let f = &m.beams[h].flexure;
+            for &j in &m.hinge_joints[h] {
+                let jt = &m.joints[j];
+                let sigma = (jt.k_bend_mn_um_per_rad * sol.q[CmModel::rotation_dof(j)]).abs() * 0.5 * f.width_um / f.second_moment_um4()
+                    + (jt.k_axial_mn_per_um * sol.q[CmModel::axial_dof(j)]).abs() / f.area_um2();
+                assert!(p.stress_mpa[h] >= 1e3 * sigma * (1.0 - 1e-3), "hinge {h}: {} < {}", p.stress_mpa[h], 1e3 * sigma);
+            }
+        }
+        // U_E with the CM's own forces is a positive share of U_O; the strain energy exceeds U_R.
+        let en = p.energies;
+        assert!(en.u_e_cm_forces_nj > 0.0 && en.u_e_cm_forces_nj < en.u_o_nj && en.u_o_nj > en.u_r_nj, "{en:?}");
+    }
+}
