@@ -1,9 +1,10 @@
-//! Energy balance and internal consistency of the compliant mechanism's static path: the input work ∫F_m d(−u) (composite Simpson over the static solves) equals the strain energy to 1e-6; the input force (a Lagrange multiplier) equals −dU/du by finite differences; every beam's moment and tension from the free body beyond it equal its joint springs; the stress follows from them.
+//! Energy balance and internal consistency of the compliant mechanism's static path: the input work ∫F_m d(−u) (composite Simpson over the static solves) equals the strain energy to 1e-6; the input force (a Lagrange multiplier) equals −dU/du by finite differences; every beam's moment and tension from the free body beyond it equal its joint springs; the stress follows from them; a point load at N is the tip force, and its work is the energy too.
 
 use microlancet::cm::chain::CmModel;
+use microlancet::cm::chain::LINK_BODIES;
 use microlancet::cm::energy::{beam_loads, evaluate};
 use microlancet::cm::report::input_work_nj;
-use microlancet::cm::statics::{solve, Drive, Loads};
+use microlancet::cm::statics::{solve, Loads, PointLoad};
 use microlancet::kinematics::Linkage;
 use microlancet::sim::LancetConfig;
 use nalgebra::Vector2;
@@ -45,7 +46,7 @@ fn input_force_is_minus_the_energy_gradient() {
 #[test]
 fn beam_free_bodies_match_the_joint_springs() {
     let (linkage, m) = model();
-    for loads in [Loads::displacement(-15.0), Loads { drive: Drive::Force { force_mn: 2.0 }, tip_force_mn: Vector2::new(-0.3, 0.5) }] {
+    for loads in [Loads::displacement(-15.0), Loads::force(2.0).with_tip_force(Vector2::new(-0.3, 0.5))] {
         let sol = solve(&m, loads, None).unwrap();
         let pose = m.forward(&sol.q);
         let beams = beam_loads(&m, &sol, &pose);
@@ -78,4 +79,36 @@ fn beam_free_bodies_match_the_joint_springs() {
         let en = p.energies;
         assert!(en.u_e_cm_forces_nj > 0.0 && en.u_e_cm_forces_nj < en.u_o_nj && en.u_o_nj > en.u_r_nj, "{en:?}");
     }
+}
+
+#[test]
+fn a_point_load_at_the_tip_is_the_tip_force_and_does_its_work() {
+    let (_, m) = model();
+    let f = Vector2::new(0.2, -0.4);
+    let by_tip = solve(&m, Loads::displacement(-6.0).with_tip_force(f), None).unwrap();
+    let by_point = solve(&m, Loads::displacement(-6.0).with_point_load(PointLoad { body: LINK_BODIES[1], point0_um: m.pose0.n, force_mn: f }), None).unwrap();
+    assert!((&by_tip.q - &by_point.q).amax() < 1e-12 && (by_tip.input_force_mn - by_point.input_force_mn).abs() < 1e-12);
+    // A point given on the deformed pose maps back to where it sat at neutral.
+    let pose = m.forward(&by_tip.q);
+    let n_now = pose.carried(&m, LINK_BODIES[1], m.pose0.n);
+    assert!((m.point_at_neutral(&pose, LINK_BODIES[1], n_now) - m.pose0.n).norm() < 1e-12);
+    // Slider held at 0, a tip load alone: its work ∫F·dN is U_O.
+    let steps = 128;
+    let mut work = 0.0;
+    let mut prev_tip = m.pose0.n;
+    let mut prev_sol = None;
+    let mut last = None;
+    for i in 1..=steps {
+        // The midpoint load times each displacement increment: exact for a linear response, O(h²)
+        // in the geometric nonlinearity (1.3e-6 with 32 steps, so 128 leave < 1e-7).
+        let t = i as f64 / steps as f64;
+        let sol = solve(&m, Loads::displacement(0.0).with_tip_force(f * t), prev_sol.as_ref()).unwrap();
+        let tip = m.forward(&sol.q).carried(&m, LINK_BODIES[1], m.pose0.n);
+        work += (f * (t - 0.5 / steps as f64)).dot(&(tip - prev_tip));
+        prev_tip = tip;
+        last = Some(sol.clone());
+        prev_sol = Some(sol);
+    }
+    let u = m.strain_energy_nj(&last.unwrap().q);
+    assert!((work / u - 1.0).abs() < 1e-6, "work {work} nJ vs U_O {u} nJ");
 }

@@ -2,7 +2,7 @@
 
 use microlancet::cm::modes::cm_modes_hz;
 use microlancet::cm::rapier::{body_poses, chain_coordinates};
-use microlancet::cm::statics::{solve, Drive, Loads};
+use microlancet::cm::statics::{solve, Loads};
 use microlancet::cm::verify::state_errors;
 use microlancet::cm::{insert_cm_lancet, step_cm, CmHandles, CmModel, CM_STEP_SETTINGS};
 use microlancet::kinematics::Linkage;
@@ -64,7 +64,7 @@ fn settled_force_drive_with_a_tip_load_matches_the_static_solve() {
         state = Some(step_cm(&mut world, &h).unwrap());
     }
     let state = state.unwrap();
-    let sol = solve(&h.model, Loads { drive: Drive::Force { force_mn: 1.2 }, tip_force_mn }, None).unwrap();
+    let sol = solve(&h.model, Loads::force(1.2).with_tip_force(tip_force_mn), None).unwrap();
     let (tip, bodies, ..) = state_errors(&world, &h, &state, &sol).unwrap();
     println!("F_m = 1.2 mN, tip load {tip_force_mn:?} mN: Δu sim {:.6} static {:.6} µm; tip {tip:.3e} µm, bodies {bodies:.3e} µm", state.lancet.du_um, sol.du_um);
     assert!(tip < 0.01 && bodies < 0.01 && (state.lancet.du_um - sol.du_um).abs() < 0.01);

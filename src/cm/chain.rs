@@ -213,6 +213,12 @@ impl CmModel {
         0.5 * self.stiffness_diagonal().iter().zip(q.iter()).map(|(k, x)| k * x * x).sum::<f64>()
     }
 
+    /// Where a point of `body` at `pose` (seed frame, µm) sits on that body at the neutral pose:
+    /// the body-fixed coordinates [`crate::cm::statics::PointLoad`] takes, µm.
+    pub fn point_at_neutral(&self, pose: &ChainPose, body: usize, p_um: Point2<f64>) -> Point2<f64> {
+        Point2::from(self.body_origin(body)) + (pose.bodies[body].inverse() * p_um).coords
+    }
+
     /// Whether `body` lies in the subtree carried by `joint` (beyond it, away from the root).
     pub fn beyond(&self, joint: usize, body: usize) -> bool {
         self.ancestors[body].contains(&joint)

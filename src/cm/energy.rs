@@ -154,8 +154,9 @@ pub struct CmPoint {
     pub energies: Energies,
 }
 
-/// The PRBM's six-hinge inverse-static reactions at Δu for input force F_m, as the force each
-/// hinge's first link exerts on its second [M0, M, F, A, A0, B], mN; zero at Δu = 0.
+/// The PRBM's six-hinge inverse-static reactions at Δu for input force F_m and a tip force, as
+/// the force each hinge's first link exerts on its second [M0, M, F, A, A0, B], mN; zero at
+/// Δu = 0. (The PRBM's statics take a tip force only: further point loads are not in it.)
 fn prbm_hinge_forces(linkage: &Linkage, du_um: f64, force_mn: f64, tip_force_mn: Vector2<f64>) -> Result<[Vector2<f64>; 6], CmError> {
     if du_um.abs() < 1e-9 {
         return Ok([Vector2::zeros(); 6]);

@@ -49,8 +49,8 @@ pub struct CmHandles {
     pub link6: RigidBodyHandle,
     /// Link 5, the slider.
     pub slider: RigidBodyHandle,
-    /// Every body of the chain model, by [`CmModel::bodies`] index (the frame included).
-    pub bodies: Vec<RigidBodyHandle>,
+    /// Every Rapier body of the chain model, by [`CmModel::bodies`] index (the frame included).
+    pub chain_bodies: Vec<RigidBodyHandle>,
     /// The chain joints of each hinge [M0, M, F, A, A0, B], in order along the beam.
     pub chains: [Vec<MultibodyJointHandle>; 6],
     /// Every chain joint, by [`CmModel::joints`] index.
@@ -71,8 +71,8 @@ pub struct CmHandles {
     pub local: LocalPoints,
     /// Neutral slider coordinate u0, µm.
     pub u0_um: f64,
-    /// Outlines and mass properties of the five links.
-    pub links: [LinkBody; 5],
+    /// Outlines and mass properties of the five links (as [`crate::sim::LancetHandles::bodies`]).
+    pub bodies: [LinkBody; 5],
     /// Medium damping c, 1/µs, applied by [`step_cm`].
     pub medium_damping_per_us: f64,
     /// Mass reflected to the slider at neutral (links + slider, the PRBM's), ng; sets the drive's damping.
@@ -129,14 +129,14 @@ pub fn insert_cm_lancet(world: &mut LancetWorld, linkage: &Linkage, flexures: &F
     config.validate()?;
     let model = CmModel::new(linkage, flexures, config).map_err(from_cm)?;
     let frame = world.bodies.insert(RigidBodyBuilder::fixed().pose(placement).build());
-    let mut bodies = vec![frame];
+    let mut chain_bodies = vec![frame];
     for b in &model.bodies[1..] {
-        bodies.push(dynamic(world, &placement, &b.mass));
+        chain_bodies.push(dynamic(world, &placement, &b.mass));
     }
-    let link = |i: usize| bodies[LINK_BODIES[i]];
+    let link = |i: usize| chain_bodies[LINK_BODIES[i]];
     let (link2, link3, link4, link6, slider) = (link(0), link(1), link(2), link(3), link(4));
     let (link_colliders, blade_collider, tip_collider) = insert_link_colliders(world, &model.pose0, &model.links, [link2, link3, link4, link6, slider], config)?;
-    let joints = insert_chain_joints(world, &model.bodies, &model.joints, &bodies)?;
+    let joints = insert_chain_joints(world, &model.bodies, &model.joints, &chain_bodies)?;
     let chains = std::array::from_fn(|h| model.hinge_joints[h].iter().map(|&j| joints[j]).collect());
     let anchor = world.bodies.insert(RigidBodyBuilder::fixed().pose(placement).build());
     let weld_local = model.weld_point_um.coords - model.body_origin(A0_END);
@@ -144,7 +144,7 @@ pub fn insert_cm_lancet(world: &mut LancetWorld, linkage: &Linkage, flexures: &F
         .local_frame1(Pose::from_translation(Vector::new(weld_local.x, weld_local.y)))
         .local_frame2(Pose::from_translation(Vector::new(model.weld_point_um.x, model.weld_point_um.y)))
         .contacts_enabled(false);
-    let weld = world.impulse_joints.insert(bodies[A0_END], anchor, weld_joint, true);
+    let weld = world.impulse_joints.insert(chain_bodies[A0_END], anchor, weld_joint, true);
     let local = local_points(&model.pose0, &model.links);
     let input = world.impulse_joints.insert(anchor, slider, input_joint(&local, config), true);
     let reflected_mass_ng = crate::sim::dynamics::reflected_mass_ng(linkage, &model.links, 0.0)?;
@@ -156,7 +156,7 @@ pub fn insert_cm_lancet(world: &mut LancetWorld, linkage: &Linkage, flexures: &F
         link4,
         link6,
         slider,
-        bodies,
+        chain_bodies,
         chains,
         joints,
         weld,
@@ -167,7 +167,7 @@ pub fn insert_cm_lancet(world: &mut LancetWorld, linkage: &Linkage, flexures: &F
         placement,
         local,
         u0_um: linkage.design.u0_um,
-        links: model.links,
+        bodies: model.links,
         medium_damping_per_us: config.medium_damping_per_s * 1e-6,
         reflected_mass_ng,
         model,
@@ -252,7 +252,7 @@ pub fn chain_coordinates(world: &LancetWorld, h: &CmHandles) -> Result<DVector<f
 /// [`SimError::MissingHandle`] or [`SimError::NonFinite`].
 pub fn body_poses(world: &LancetWorld, h: &CmHandles) -> Result<Vec<Isometry2<f64>>, SimError> {
     let inv = h.placement.inverse();
-    h.bodies
+    h.chain_bodies
         .iter()
         .enumerate()
         .map(|(i, &b)| {
@@ -349,7 +349,7 @@ pub fn step_cm(world: &mut LancetWorld, h: &CmHandles) -> Result<CmState, SimErr
     Ok(state)
 }
 
-/// Whether a body of the model is one of the five links (for callers iterating [`CmHandles::bodies`]).
+/// Whether a body of the model is one of the five links (for callers iterating [`CmHandles::chain_bodies`]).
 pub fn is_link(model: &CmModel, body: usize) -> bool {
     matches!(model.bodies[body].role, BodyRole::Link(_))
 }

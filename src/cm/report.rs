@@ -231,7 +231,7 @@ fn path_row(linkage: &Linkage, p: &CmPoint, rho: f64, tip0: nalgebra::Point2<f64
 
 /// A static load case by force.
 fn load_case(linkage: &Linkage, model: &CmModel, force_mn: f64, tip_force_mn: Vector2<f64>) -> Result<LoadCase, CmError> {
-    let sol = solve(model, Loads { drive: crate::cm::Drive::Force { force_mn }, tip_force_mn }, None)?;
+    let sol = solve(model, Loads::force(force_mn).with_tip_force(tip_force_mn), None)?;
     let p = evaluate(linkage, model, &sol)?;
     Ok(LoadCase {
         input_force_mn: force_mn,

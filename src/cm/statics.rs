@@ -35,24 +35,52 @@ pub enum Drive {
     },
 }
 
-/// The loads of one static solve.
+/// A force on a body-fixed point of the model (e.g. a contact), dead load in the seed frame.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PointLoad {
+    /// Body index in [`CmModel::bodies`] (the links are [`LINK_BODIES`]).
+    pub body: usize,
+    /// The point where it sits on the body at the neutral pose, seed frame, µm
+    /// ([`CmModel::point_at_neutral`] converts a point of a deformed pose).
+    pub point0_um: Point2<f64>,
+    /// The force on the body, seed frame, mN.
+    pub force_mn: Vector2<f64>,
+}
+
+/// The loads of one static solve.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Loads {
     /// The input.
     pub drive: Drive,
     /// External force acting on the tip N (seed frame), mN.
     pub tip_force_mn: Vector2<f64>,
+    /// Further forces on body points (contacts), mN.
+    pub point_loads: Vec<PointLoad>,
 }
 
 impl Loads {
-    /// The slider held at Δu, no tip force.
+    /// The slider held at Δu, no other load.
     pub fn displacement(du_um: f64) -> Self {
-        Loads { drive: Drive::Displacement { du_um }, tip_force_mn: Vector2::zeros() }
+        Loads { drive: Drive::Displacement { du_um }, tip_force_mn: Vector2::zeros(), point_loads: Vec::new() }
     }
 
-    /// A cable force F_m, no tip force.
+    /// A cable force F_m, no other load.
     pub fn force(force_mn: f64) -> Self {
-        Loads { drive: Drive::Force { force_mn }, tip_force_mn: Vector2::zeros() }
+        Loads { drive: Drive::Force { force_mn }, tip_force_mn: Vector2::zeros(), point_loads: Vec::new() }
+    }
+
+    /// These loads with a force on the tip N, mN.
+    #[must_use]
+    pub fn with_tip_force(mut self, force_mn: Vector2<f64>) -> Self {
+        self.tip_force_mn = force_mn;
+        self
+    }
+
+    /// These loads with one more point load.
+    #[must_use]
+    pub fn with_point_load(mut self, load: PointLoad) -> Self {
+        self.point_loads.push(load);
+        self
     }
 }
 
@@ -143,7 +171,7 @@ fn add_point_load(model: &CmModel, pose: &ChainPose, body: usize, point0: Point2
 /// [`CmError::NoConvergence`] when even small increments fail (e.g. beyond a dead centre).
 pub fn solve(model: &CmModel, loads: Loads, from: Option<&CmSolution>) -> Result<CmSolution, CmError> {
     let start = from.cloned().unwrap_or_else(|| rest(model));
-    solve_increment(model, &start, loads, 0)
+    solve_increment(model, &start, &loads, 0)
 }
 
 /// The unloaded neutral state.
@@ -151,33 +179,31 @@ pub fn rest(model: &CmModel) -> CmSolution {
     CmSolution { q: DVector::zeros(model.ndofs()), lambda: vec![0.0; 6], loads: Loads::displacement(0.0), du_um: 0.0, input_force_mn: 0.0, iterations: 0 }
 }
 
-fn blend(a: &Loads, b: &Loads, t: f64) -> Loads {
-    let drive = match (a.drive, b.drive) {
-        (Drive::Displacement { du_um: x }, Drive::Displacement { du_um: y }) => Drive::Displacement { du_um: x + t * (y - x) },
-        (Drive::Force { force_mn: x }, Drive::Force { force_mn: y }) => Drive::Force { force_mn: x + t * (y - x) },
-        (_, target) => target,
+/// The loads a fraction `t` of the way from the start's state to `b` (the start's point loads
+/// scaled by 1 − t, `b`'s by t).
+fn blend(from: &CmSolution, b: &Loads, t: f64) -> Loads {
+    let drive = match b.drive {
+        Drive::Displacement { du_um } => Drive::Displacement { du_um: from.du_um + t * (du_um - from.du_um) },
+        Drive::Force { force_mn } => Drive::Force { force_mn: from.input_force_mn + t * (force_mn - from.input_force_mn) },
     };
-    Loads { drive, tip_force_mn: a.tip_force_mn + (b.tip_force_mn - a.tip_force_mn) * t }
+    let scaled = |l: &PointLoad, w: f64| PointLoad { force_mn: l.force_mn * w, ..*l };
+    let point_loads = from.loads.point_loads.iter().map(|l| scaled(l, 1.0 - t)).chain(b.point_loads.iter().map(|l| scaled(l, t))).collect();
+    Loads { drive, tip_force_mn: from.loads.tip_force_mn + (b.tip_force_mn - from.loads.tip_force_mn) * t, point_loads }
 }
 
-fn solve_increment(model: &CmModel, from: &CmSolution, loads: Loads, depth: usize) -> Result<CmSolution, CmError> {
+fn solve_increment(model: &CmModel, from: &CmSolution, loads: &Loads, depth: usize) -> Result<CmSolution, CmError> {
     match newton(model, &from.q, &from.lambda, loads) {
         Ok(sol) => Ok(sol),
         Err(e) if depth >= 10 => Err(e),
         Err(_) => {
-            // The start's own loads, in the target's drive kind, so the increment can be halved.
-            let start_loads = match loads.drive {
-                Drive::Displacement { .. } => Loads { drive: Drive::Displacement { du_um: from.du_um }, tip_force_mn: from.loads.tip_force_mn },
-                Drive::Force { .. } => Loads { drive: Drive::Force { force_mn: from.input_force_mn }, tip_force_mn: from.loads.tip_force_mn },
-            };
-            let mid = solve_increment(model, from, blend(&start_loads, &loads, 0.5), depth + 1)?;
+            let mid = solve_increment(model, from, &blend(from, loads, 0.5), depth + 1)?;
             solve_increment(model, &mid, loads, depth + 1)
         }
     }
 }
 
 /// Newton iterations on the KKT system from coordinates `q0`.
-fn newton(model: &CmModel, q0: &DVector<f64>, lambda0: &[f64], loads: Loads) -> Result<CmSolution, CmError> {
+fn newton(model: &CmModel, q0: &DVector<f64>, lambda0: &[f64], loads: &Loads) -> Result<CmSolution, CmError> {
     let cs = closures(model, loads.drive);
     let (d, m) = (model.ndofs(), cs.len());
     let k = model.stiffness_diagonal();
@@ -190,6 +216,9 @@ fn newton(model: &CmModel, q0: &DVector<f64>, lambda0: &[f64], loads: Loads) -> 
         let mut grad = k.component_mul(&q);
         let mut hess = DMatrix::from_diagonal(&k);
         add_point_load(model, &pose, tip.0, tip.1, loads.tip_force_mn, &mut grad, &mut hess);
+        for l in &loads.point_loads {
+            add_point_load(model, &pose, l.body, l.point0_um, l.force_mn, &mut grad, &mut hess);
+        }
         if let Drive::Force { force_mn } = loads.drive {
             add_point_load(model, &pose, slider, model.pose0.b, Vector2::new(0.0, -force_mn), &mut grad, &mut hess);
         }
@@ -208,7 +237,7 @@ fn newton(model: &CmModel, q0: &DVector<f64>, lambda0: &[f64], loads: Loads) -> 
         }
         let worst_f = grad.amax();
         if worst_g < TOL_CLOSURE_UM && worst_f < TOL_FORCE {
-            return finish(model, q, lambda, loads, it);
+            return finish(model, q, lambda, loads.clone(), it);
         }
         kkt.view_mut((0, 0), (d, d)).copy_from(&hess);
         rhs.rows_mut(0, d).copy_from(&(-grad));
@@ -242,8 +271,8 @@ fn finish(model: &CmModel, q: DVector<f64>, mut lambda: Vec<f64>, loads: Loads, 
 }
 
 /// The closure reactions of a solution as loads on the bodies: (body, point, force mN,
-/// torque mN·µm), plus the applied tip and cable forces; the set of external loads on the
-/// mechanism's moving bodies.
+/// torque mN·µm), plus the applied tip, point and cable forces; the set of external loads on
+/// the mechanism's moving bodies.
 pub fn external_loads(model: &CmModel, sol: &CmSolution, pose: &ChainPose) -> Vec<(usize, Point2<f64>, Vector2<f64>, f64)> {
     let l = &sol.lambda;
     let slider = LINK_BODIES[4];

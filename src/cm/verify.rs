@@ -24,13 +24,14 @@ use crate::sim::drive::{apply_input, CosineStroke, DriveProgram, InputCommand};
 use crate::sim::error::SimError;
 use crate::sim::world::LancetWorld;
 
-/// Step settings for the CM in Rapier: one substep of 0.5 µs with 128 PGS iterations.
+/// Step settings for the CM in Rapier: one substep of 0.5 µs with 64 PGS iterations.
 ///
-/// Rapier 0.36 rebuilds and LU-factorises the multibody's dense mass matrix every substep, so
-/// substeps cost as the cube of the chain's coordinates, while the closures (weld and input),
-/// solved by PGS on that multibody, converge with iterations: 8 substeps × 16 iterations leave
-/// 0.01 µm in the weld, one substep × 128 iterations 1e-8 µm, at a fifth of the cost.
-pub const CM_STEP_SETTINGS: StepSettings = StepSettings { dt_s: 0.5e-6, substeps: 1, length_unit_um: 100.0, pgs_iterations: 128 };
+/// Rapier 0.36 rebuilds and LU-factorises the multibody's dense mass matrix every substep, so a
+/// substep costs as the cube of the chain's coordinates (36 here), while the closures (weld and
+/// input), solved by PGS on that multibody, converge with iterations. Measured on the verify
+/// stroke: 8 substeps × 16 iterations leave 0.01 µm in the weld at 5× the cost of one substep;
+/// one substep × 16 iterations 0.1 µm, × 32 9e-3 µm, × 64 6e-5 µm, × 128 6e-7 µm (+15 % time).
+pub const CM_STEP_SETTINGS: StepSettings = StepSettings { dt_s: 0.5e-6, substeps: 1, length_unit_um: 100.0, pgs_iterations: 64 };
 
 /// Pass/fail limits of [`verify_cm`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
