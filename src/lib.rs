@@ -13,6 +13,8 @@
 //!    energies, hinge stress.
 //! 4. [`sim`] — the PRBM as a Rapier 2D multibody with torsional-spring hinges and a prismatic
 //!    input, verified quasi-statically against stages 2-3.
+//!    [`cm`] — beyond the PRBM, the compliant mechanism itself: the flexures as curved beams,
+//!    discretised into the same kind of Rapier multibody and verified against its own static solve.
 //! 5. [`scene`] — lumen, plaque and stroke program from TOML; the cutting strokes.
 //! 6. [`clearance`] — distance from the device to the healthy wall.
 //! 7. [`record`] — Rerun recordings of all of the above.

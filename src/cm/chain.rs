@@ -30,7 +30,7 @@ use serde::Serialize;
 
 use crate::cm::beam::{joint_stations_um, place_beams, PlacedBeam};
 use crate::cm::CmError;
-use crate::design::flexures::{Flexures, HINGE_NAMES};
+use crate::design::flexures::Flexures;
 use crate::kinematics::{perp, Linkage, Pose};
 use crate::sim::bodies::{link_bodies, LinkBody, MassProps, Outline};
 use crate::sim::config::LancetConfig;
@@ -305,11 +305,6 @@ impl CmModel {
             None => self.joints[js[0]].parent,
             Some(k) => self.joints[js[k]].child,
         }
-    }
-
-    /// Names of the hinges, order [M0, M, F, A, A0, B].
-    pub fn hinge_names() -> [&'static str; 6] {
-        HINGE_NAMES
     }
 }
 

@@ -18,7 +18,7 @@
 //!   centre, B the elastic centre; primes after deformation) instead contains the rotation of
 //!   AB: with A' and B' carried by the midsection, AB − A'B' = (I − R(θ_A)) AB + (drift of B
 //!   relative to the midsection), whose first term, of size 2|AB| sin(θ_A/2) (|AB| = R(1 − sinc φ/2)
-//!   = 5.77 µm for the default arc), is there even for an ideal pivot; δ here is that vector
+//!   = 5.82 µm for the default arc), is there even for an ideal pivot; δ here is that vector
 //!   without it.
 //! * Stress: σ(s) = K_t (|N(s)|/(t w) + 6|M(s)|/(t w²)) along the deformed axis, with the beam's
 //!   resultant force and bending moment from the free body of everything beyond it (exact for

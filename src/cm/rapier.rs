@@ -19,7 +19,7 @@ use nalgebra::{DVector, Isometry2, Point2, Vector2};
 use rapier2d_f64::prelude::*;
 use serde::Serialize;
 
-use crate::cm::chain::{joint_frames, BodyRole, ChainBody, ChainJoint, ChainPose, CmModel, A0_END, LINK_BODIES};
+use crate::cm::chain::{joint_frames, ChainBody, ChainJoint, ChainPose, CmModel, A0_END, LINK_BODIES};
 use crate::cm::CmError;
 use crate::design::flexures::Flexures;
 use crate::kinematics::{wrap, JointPoints, Linkage};
@@ -347,9 +347,4 @@ pub fn step_cm(world: &mut LancetWorld, h: &CmHandles) -> Result<CmState, SimErr
     let mut state = read_state(world, h)?;
     state.lancet.force_du_um = du_before;
     Ok(state)
-}
-
-/// Whether a body of the model is one of the five links (for callers iterating [`CmHandles::chain_bodies`]).
-pub fn is_link(model: &CmModel, body: usize) -> bool {
-    matches!(model.bodies[body].role, BodyRole::Link(_))
 }

@@ -202,51 +202,65 @@ fn solve_increment(model: &CmModel, from: &CmSolution, loads: &Loads, depth: usi
     }
 }
 
-/// Newton iterations on the KKT system from coordinates `q0`.
+/// The KKT system at coordinates q with multipliers λ: matrix, right-hand side, and the largest
+/// closure error (µm) and stationarity residual (mN, mN·µm) it stands for.
+struct Kkt {
+    matrix: DMatrix<f64>,
+    rhs: DVector<f64>,
+    worst_closure_um: f64,
+    worst_residual: f64,
+}
+
+fn assemble(model: &CmModel, q: &DVector<f64>, lambda: &[f64], loads: &Loads, closures: &[Closure], k: &DVector<f64>) -> Kkt {
+    let (d, m) = (model.ndofs(), closures.len());
+    let pose = model.forward(q);
+    let mut grad = k.component_mul(q);
+    let mut hess = DMatrix::from_diagonal(k);
+    add_point_load(model, &pose, LINK_BODIES[1], model.pose0.n, loads.tip_force_mn, &mut grad, &mut hess);
+    for l in &loads.point_loads {
+        add_point_load(model, &pose, l.body, l.point0_um, l.force_mn, &mut grad, &mut hess);
+    }
+    if let Drive::Force { force_mn } = loads.drive {
+        add_point_load(model, &pose, LINK_BODIES[4], model.pose0.b, Vector2::new(0.0, -force_mn), &mut grad, &mut hess);
+    }
+    let mut matrix = DMatrix::zeros(d + m, d + m);
+    let mut rhs = DVector::zeros(d + m);
+    let mut worst_closure_um: f64 = 0.0;
+    for (c, closure) in closures.iter().enumerate() {
+        let (g, jac) = closure_terms(model, &pose, closure, lambda[c], Some(&mut hess));
+        worst_closure_um = worst_closure_um.max(g.abs());
+        rhs[d + c] = -g;
+        for (i, v) in jac {
+            matrix[(d + c, i)] += v;
+            matrix[(i, d + c)] += v;
+            grad[i] += lambda[c] * v;
+        }
+    }
+    matrix.view_mut((0, 0), (d, d)).copy_from(&hess);
+    let worst_residual = grad.amax();
+    rhs.rows_mut(0, d).copy_from(&(-grad));
+    Kkt { matrix, rhs, worst_closure_um, worst_residual }
+}
+
+/// Newton iterations on the KKT system from coordinates `q0`, each step limited to
+/// [`MAX_STEP_RAD`] of joint rotation.
 fn newton(model: &CmModel, q0: &DVector<f64>, lambda0: &[f64], loads: &Loads) -> Result<CmSolution, CmError> {
     let cs = closures(model, loads.drive);
     let (d, m) = (model.ndofs(), cs.len());
     let k = model.stiffness_diagonal();
     let mut q = q0.clone();
     let mut lambda: Vec<f64> = (0..m).map(|i| lambda0.get(i).copied().unwrap_or(0.0)).collect();
-    let slider = LINK_BODIES[4];
-    let tip = (LINK_BODIES[1], model.pose0.n);
     for it in 0..MAX_ITERATIONS {
-        let pose = model.forward(&q);
-        let mut grad = k.component_mul(&q);
-        let mut hess = DMatrix::from_diagonal(&k);
-        add_point_load(model, &pose, tip.0, tip.1, loads.tip_force_mn, &mut grad, &mut hess);
-        for l in &loads.point_loads {
-            add_point_load(model, &pose, l.body, l.point0_um, l.force_mn, &mut grad, &mut hess);
-        }
-        if let Drive::Force { force_mn } = loads.drive {
-            add_point_load(model, &pose, slider, model.pose0.b, Vector2::new(0.0, -force_mn), &mut grad, &mut hess);
-        }
-        let mut kkt = DMatrix::zeros(d + m, d + m);
-        let mut rhs = DVector::zeros(d + m);
-        let mut worst_g: f64 = 0.0;
-        for (c, closure) in cs.iter().enumerate() {
-            let (g, jac) = closure_terms(model, &pose, closure, lambda[c], Some(&mut hess));
-            worst_g = worst_g.max(g.abs());
-            rhs[d + c] = -g;
-            for (i, v) in jac {
-                kkt[(d + c, i)] += v;
-                kkt[(i, d + c)] += v;
-                grad[i] += lambda[c] * v;
-            }
-        }
-        let worst_f = grad.amax();
-        if worst_g < TOL_CLOSURE_UM && worst_f < TOL_FORCE {
+        let kkt = assemble(model, &q, &lambda, loads, &cs, &k);
+        if kkt.worst_closure_um < TOL_CLOSURE_UM && kkt.worst_residual < TOL_FORCE {
             return finish(model, q, lambda, loads.clone(), it);
         }
-        kkt.view_mut((0, 0), (d, d)).copy_from(&hess);
-        rhs.rows_mut(0, d).copy_from(&(-grad));
-        let step = kkt.lu().solve(&rhs).ok_or(CmError::NoConvergence { what: "singular KKT system (a dead centre?)".into() })?;
-        let biggest_turn = (0..d / 2).map(|j| step[CmModel::rotation_dof(j)].abs()).fold(0.0, f64::max);
-        let scale = if biggest_turn > MAX_STEP_RAD { MAX_STEP_RAD / biggest_turn } else { 1.0 };
+        let step = kkt.matrix.lu().solve(&kkt.rhs).ok_or(CmError::NoConvergence { what: "singular KKT system (a dead centre?)".into() })?;
         if !step.iter().all(|v| v.is_finite()) {
             return Err(CmError::NoConvergence { what: "non-finite Newton step".into() });
         }
+        let biggest_turn = (0..d / 2).map(|j| step[CmModel::rotation_dof(j)].abs()).fold(0.0, f64::max);
+        let scale = if biggest_turn > MAX_STEP_RAD { MAX_STEP_RAD / biggest_turn } else { 1.0 };
         q += step.rows(0, d) * scale;
         for (c, l) in lambda.iter_mut().enumerate() {
             *l += scale * step[d + c];

@@ -9,7 +9,7 @@
 //!    the settled Δu and tip against the static solve under the same force.
 //!
 //! The relative force error is taken against max(|F_static|, 5 % of the stroke's peak), as in
-//! [`crate::sim::verify`]; its known bias is the mechanism's inertia M(u) ü.
+//! [`crate::sim::verify()`]; its known bias is the mechanism's inertia M(u) ü.
 
 use serde::Serialize;
 
@@ -167,7 +167,11 @@ pub struct CmVerifyReport {
     pub passed: bool,
 }
 
-/// How far a Rapier state is from the static solution at its Δu: (tip, bodies, rotations, strains).
+/// How far a Rapier state is from a static solution: the tip (µm), the largest body-COM error
+/// (µm), the largest joint-rotation error (rad) and axial-strain error.
+///
+/// # Errors
+/// [`SimError::MissingHandle`] or [`SimError::NonFinite`] reading the world.
 pub fn state_errors(world: &LancetWorld, h: &CmHandles, state: &CmState, sol: &CmSolution) -> Result<(f64, f64, f64, f64), SimError> {
     let m = &h.model;
     let pose = m.forward(&sol.q);

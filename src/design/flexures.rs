@@ -266,6 +266,13 @@ impl Flexure {
     }
 
     /// Eq. (1), k = E I / L, mN·µm/rad: the beam's rotational stiffness about its elastic centre.
+    ///
+    /// ```
+    /// let f = microlancet::design::Design::paper().flexures.hinges[0];
+    /// // E I = 165.7 mN/µm² × 30 × 5³/12 µm⁴ = 51 781.25 mN·µm²; L = 58.3451 µm × π/2 = 91.6483 µm.
+    /// assert!((f.eq1_stiffness_mn_um_per_rad() - 51_781.25 / (58.3451 * std::f64::consts::FRAC_PI_2)).abs() < 1e-9);
+    /// assert!((f.eq1_stiffness_mn_um_per_rad() - 565.0).abs() < 1e-3); // 5.65e-7 N·m/rad
+    /// ```
     pub fn eq1_stiffness_mn_um_per_rad(&self) -> f64 {
         self.bending_rigidity_mn_um2() / self.length_um()
     }
@@ -280,6 +287,14 @@ impl Flexure {
     }
 
     /// Largest distance from the elastic centre to a point of the beam axis (an end), µm.
+    ///
+    /// ```
+    /// let f = microlancet::design::Design::paper().flexures.hinges[0];
+    /// // 90° arc: the ends sit R(cos 45° − sinc 45°) behind the centre and R sin 45° to the side.
+    /// let r: f64 = 58.3451;
+    /// let (c, s, sinc) = (0.5f64.sqrt(), 0.5f64.sqrt(), 0.5f64.sqrt() / std::f64::consts::FRAC_PI_4);
+    /// assert!((f.reach_um() - r * ((c - sinc).powi(2) + s * s).sqrt()).abs() < 1e-9);
+    /// ```
     pub fn reach_um(&self) -> f64 {
         match self.shape {
             BeamShape::Arc { radius_um, subtended_angle_rad } => {
