@@ -267,7 +267,8 @@ pub fn input_work_nj(model: &CmModel, du_end_um: f64, intervals: usize) -> Resul
         prev = Some(sol);
     }
     let end = prev.ok_or(CmError::NoConvergence { what: "empty path".into() })?;
-    Ok((-sum * h / 3.0, end))
+    // `+ 0.0` turns the −0.0 of an empty path into 0.0.
+    Ok((-sum * h / 3.0 + 0.0, end))
 }
 
 /// Runs the CM analysis beside the PRBM's: the path at `opts`' Δu samples, the seed's k_FEA,

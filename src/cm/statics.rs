@@ -270,9 +270,11 @@ fn newton(model: &CmModel, q0: &DVector<f64>, lambda0: &[f64], loads: &Loads) ->
 }
 
 fn finish(model: &CmModel, q: DVector<f64>, mut lambda: Vec<f64>, loads: Loads, iterations: usize) -> Result<CmSolution, CmError> {
-    let pose = model.forward(&q);
-    let b = pose.carried(model, LINK_BODIES[4], model.pose0.b);
-    let du_um = b.y - model.pose0.b.y;
+    // A held slider sits at its target to the closure tolerance: report the target itself.
+    let du_um = match loads.drive {
+        Drive::Displacement { du_um } => du_um,
+        Drive::Force { .. } => model.forward(&q).carried(model, LINK_BODIES[4], model.pose0.b).y - model.pose0.b.y,
+    };
     let input_force_mn = match loads.drive {
         Drive::Displacement { .. } => lambda[5],
         Drive::Force { force_mn } => force_mn,
