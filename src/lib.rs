@@ -78,6 +78,8 @@
 //!    energies, hinge stress.
 //! 4. [`sim`] — the PRBM as a Rapier 2D multibody with torsional-spring hinges and a prismatic
 //!    input, verified quasi-statically against stages 2-3.
+//!    [`cm`] — beyond the PRBM, the compliant mechanism itself: the flexures as curved beams,
+//!    discretised into the same kind of Rapier multibody and verified against its own static solve.
 //! 5. [`scene`] → [`cutting`] — lumen, plaque and stroke program from TOML; the cutting strokes.
 //! 6. [`clearance`] — distance from the device to the healthy wall.
 //! 7. `record` (feature `record`) — Rerun recordings of all of the above.
@@ -89,6 +91,7 @@
 
 pub mod analysis;
 pub mod clearance;
+pub mod cm;
 pub mod columns;
 pub mod cutting;
 pub mod design;

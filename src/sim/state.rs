@@ -5,6 +5,7 @@ use rapier2d_f64::prelude::*;
 use serde::Serialize;
 
 use crate::kinematics::wrap;
+use crate::sim::drive::InputHandles;
 use crate::sim::error::{finite, SimError};
 use crate::sim::host::{HostView, LancetHost};
 use crate::sim::joints::LancetHandles;
@@ -116,15 +117,15 @@ fn rotations_in(world: &HostView, h: &LancetHandles) -> Result<[f64; 6], SimErro
 ///
 /// # Errors
 /// As [`measured_du_um`].
-pub fn actuator_force_mn<W: LancetHost + ?Sized>(world: &W, h: &LancetHandles) -> Result<f64, SimError> {
+pub fn actuator_force_mn<W: LancetHost + ?Sized>(world: &W, h: &impl InputHandles) -> Result<f64, SimError> {
     force_in(&world.view(), h)
 }
 
-fn force_in(world: &HostView, h: &LancetHandles) -> Result<f64, SimError> {
-    let joint = world.impulse_joints.get(h.input).ok_or(SimError::MissingHandle { what: "input joint" })?;
+fn force_in(world: &HostView, h: &impl InputHandles) -> Result<f64, SimError> {
+    let joint = world.impulse_joints.get(h.input_joint()).ok_or(SimError::MissingHandle { what: "input joint" })?;
     let motor_un = joint.data.motors[JointAxis::LinX as usize].impulse / world.substep_dt_us();
-    let axis_world = h.placement.rotation * Vector::new(0.0, 1.0);
-    let user_un = -body(world, h.slider, "slider")?.user_force().dot(axis_world);
+    let axis_world = h.seed_placement().rotation * Vector::new(0.0, 1.0);
+    let user_un = -body(world, h.slider_body(), "slider")?.user_force().dot(axis_world);
     finite(units::un_to_mn(motor_un + user_un), "actuator force", world.time_s)
 }
 
