@@ -86,7 +86,7 @@ pub struct NeutralReport {
     pub p31_um: Option<[f64; 2]>,
     /// P41, µm.
     pub p41_um: Option<[f64; 2]>,
-    /// ρ_k (eq. 36).
+    /// ρ_k (eq. 36), dimensionless (tip travel per slider travel).
     pub rho_k: f64,
     /// Angle of v_N from the y axis (the wall), deg.
     pub tip_velocity_wall_angle_deg: f64,
@@ -105,7 +105,7 @@ pub struct PathRow {
     pub tip_um: [f64; 2],
     /// N − N(0), µm.
     pub tip_disp_um: [f64; 2],
-    /// ρ_k (eq. 36).
+    /// ρ_k (eq. 36), dimensionless (tip travel per slider travel).
     pub rho_k: f64,
     /// Angle of v_N from the wall (y), deg.
     pub tip_velocity_wall_angle_deg: f64,
@@ -158,6 +158,8 @@ pub struct EnergyCheck {
 /// The whole `analyze` report.
 #[derive(Debug, Clone, Serialize)]
 pub struct AnalysisReport {
+    /// `"prbm"` (the compliant mechanism's report, [`crate::cm::CmAnalysisReport`], says `"cm"`).
+    pub model: &'static str,
     /// FN, µm (also in `design`).
     pub p_um: f64,
     /// Topology.
@@ -281,6 +283,7 @@ pub fn analyze(linkage: &Linkage, opts: &AnalyzeOptions) -> Result<AnalysisRepor
         clapeyron_work_nj: energy::clapeyron_work(f_end, du_end),
     };
     Ok(AnalysisReport {
+        model: "prbm",
         p_um: linkage.p_um,
         topology: topology_report(),
         design: DesignReport {

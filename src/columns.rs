@@ -4,8 +4,10 @@
 //! it into the bytes of a Parquet file, one Arrow column per [`Column`], so any per-row result
 //! (a sweep, Monte Carlo draws, a simulation's steps) needs only its list of columns.
 
+#[cfg(feature = "parquet")]
 mod parquet;
 
+#[cfg(feature = "parquet")]
 pub use self::parquet::write_parquet;
 
 /// The values of one column. Floating values are nullable (`None` where the CSV leaves the field

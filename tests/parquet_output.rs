@@ -39,12 +39,20 @@ fn arrow_select_concat(batches: &[RecordBatch]) -> RecordBatch {
 /// Concatenates arrays of one of the column types the writer produces.
 fn concat_arrays(parts: &[&dyn Array]) -> arrow_array::ArrayRef {
     use std::sync::Arc;
-    let any = |a: &&dyn Array| a.as_any();
+    fn any<'a>(a: &&'a dyn Array) -> &'a dyn std::any::Any {
+        a.as_any()
+    }
     match parts[0].data_type() {
-        arrow_schema::DataType::Float64 => Arc::new(parts.iter().flat_map(|a| any(a).downcast_ref::<Float64Array>().expect("f64").iter().collect::<Vec<_>>()).collect::<Float64Array>()),
+        arrow_schema::DataType::Float64 => {
+            Arc::new(parts.iter().flat_map(|a| any(a).downcast_ref::<Float64Array>().expect("f64").iter().collect::<Vec<_>>()).collect::<Float64Array>())
+        }
         arrow_schema::DataType::Int64 => Arc::new(parts.iter().flat_map(|a| any(a).downcast_ref::<Int64Array>().expect("i64").iter().collect::<Vec<_>>()).collect::<Int64Array>()),
-        arrow_schema::DataType::Boolean => Arc::new(parts.iter().flat_map(|a| any(a).downcast_ref::<BooleanArray>().expect("bool").iter().collect::<Vec<_>>()).collect::<BooleanArray>()),
-        arrow_schema::DataType::Utf8 => Arc::new(parts.iter().flat_map(|a| any(a).downcast_ref::<StringArray>().expect("utf8").iter().map(|v| v.map(str::to_string)).collect::<Vec<_>>()).collect::<StringArray>()),
+        arrow_schema::DataType::Boolean => {
+            Arc::new(parts.iter().flat_map(|a| any(a).downcast_ref::<BooleanArray>().expect("bool").iter().collect::<Vec<_>>()).collect::<BooleanArray>())
+        }
+        arrow_schema::DataType::Utf8 => Arc::new(
+            parts.iter().flat_map(|a| any(a).downcast_ref::<StringArray>().expect("utf8").iter().map(|v| v.map(str::to_string)).collect::<Vec<_>>()).collect::<StringArray>(),
+        ),
         other => panic!("unexpected type {other}"),
     }
 }

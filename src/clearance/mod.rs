@@ -15,6 +15,7 @@
 //! Also here: the parameter [`sweep()`] (lumen diameter × device offset × amplitude, with the
 //! largest safe stroke per lumen) and the fabrication-tolerance Monte Carlo ([`tolerance`]).
 
+mod par;
 pub mod rng;
 pub mod sweep;
 pub mod tolerance;
@@ -24,7 +25,6 @@ use std::fmt::Write as _;
 use nalgebra::{Point2, Vector2};
 use parry2d_f64::math::{Pose, Vector};
 use parry2d_f64::query::{self, ClosestPoints};
-use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::error::{KinematicsError, StaticsError};
@@ -331,7 +331,17 @@ impl ClearanceTracker {
     /// transform vessel ← seed, the head's feed actually applied (µm), and the tip velocity in
     /// the vessel frame (any time unit). Returns the pose's clearance (`None`: no wall in reach).
     #[allow(clippy::too_many_arguments)]
-    pub fn observe(&mut self, scene: &Scene, time_s: f64, du_um: f64, stroke: u32, feed_um: f64, joints_seed: &JointPoints, vessel_from_seed: &Pose, tip_velocity_vessel: Option<Vector2<f64>>) -> Option<PoseClearance> {
+    pub fn observe(
+        &mut self,
+        scene: &Scene,
+        time_s: f64,
+        du_um: f64,
+        stroke: u32,
+        feed_um: f64,
+        joints_seed: &JointPoints,
+        vessel_from_seed: &Pose,
+        tip_velocity_vessel: Option<Vector2<f64>>,
+    ) -> Option<PoseClearance> {
         let clearance = clearance_of_pose(&scene.lumen, joints_seed, vessel_from_seed, scene.device.link_width_um, scene.device.tip_radius_um)?;
         let tip_wall_angle_deg = tip_velocity_vessel.and_then(|v| angle_to_wall_deg(v, clearance.tip.wall_tangent));
         self.push(Observation { time_s, du_um, stroke, feed_um, clearance, tip_wall_angle_deg });
@@ -403,7 +413,8 @@ fn analytic_observation(scene: &Scene, linkage: &Linkage, placement: &Placement,
 }
 
 /// The analytic sweep: closed-form poses of `linkage` at `samples` evenly spaced Δu from 0 to
-/// −amplitude, at the feed of every stroke, against the scene's lumen; parallel over samples,
+/// −amplitude, at the feed of every stroke, against the scene's lumen; parallel over samples (feature
+/// `parallel`),
 /// folded in a fixed order. Required margin: the scene's (see
 /// [`ClearanceReport::with_required_margin`] to override).
 ///
@@ -417,16 +428,13 @@ pub fn analytic_sweep(scene: &Scene, linkage: &Linkage, samples: usize) -> Resul
     let strokes = feed_strokes(scene);
     let amplitude = scene.stroke.amplitude_um;
     let total = strokes as usize * samples;
-    let observations: Vec<Option<Observation>> = (0..total)
-        .into_par_iter()
-        .map(|i| {
-            let stroke = (i / samples) as u32;
-            // `+ 0.0` turns the −0.0 of the first sample into 0.0 for printing.
-            let du = -amplitude * (i % samples) as f64 / (samples - 1) as f64 + 0.0;
-            let placement = scene.device.placement.fed(scene.feed.shaft_advance_um(stroke));
-            analytic_observation(scene, linkage, &placement, du, stroke)
-        })
-        .collect::<Result<_, _>>()?;
+    let observations: Vec<Option<Observation>> = par::try_map_indices(total, |i| {
+        let stroke = (i / samples) as u32;
+        // `+ 0.0` turns the −0.0 of the first sample into 0.0 for printing.
+        let du = -amplitude * (i % samples) as f64 / (samples - 1) as f64 + 0.0;
+        let placement = scene.device.placement.fed(scene.feed.shaft_advance_um(stroke));
+        analytic_observation(scene, linkage, &placement, du, stroke)
+    })?;
     let mut tracker = ClearanceTracker::new(&scene.name, Method::Analytic);
     observations.into_iter().flatten().for_each(|o| tracker.push(o));
     tracker.finish(scene.clearance.min_margin_um)

@@ -170,7 +170,15 @@ pub fn rigid_contacts_seed(narrow_phase: &NarrowPhase, colliders: &ColliderSet, 
 }
 
 /// A contact measured in the seed frame (µm, µN), expressed in the vessel frame (µm, mN).
-pub fn to_vessel_contact(vessel_from_seed: &Pose, part: DevicePart, target: ContactTarget, point_seed_um: Vector, force_seed_un: Vector, normal_un: f64, tangential_un: f64) -> Contact {
+pub fn to_vessel_contact(
+    vessel_from_seed: &Pose,
+    part: DevicePart,
+    target: ContactTarget,
+    point_seed_um: Vector,
+    force_seed_un: Vector,
+    normal_un: f64,
+    tangential_un: f64,
+) -> Contact {
     let p = vessel_from_seed.transform_point(point_seed_um);
     let f = vessel_from_seed.transform_vector(force_seed_un);
     Contact {

@@ -132,7 +132,8 @@ fn material_margin(scene: &Scene, material: &Material, law: &dyn CutLaw) -> Resu
         cuts_down_to_du_um: cuts_down_to,
         flip_fracture_energy_j_per_m2: per_width((available0 - friction).max(0.0)),
         // At Δu = 0 the springs are relaxed: the cable force the cut needs is (cut + friction)·c_T.
-        flip_force_limit_mn: cut.map_or(NO_PLAQUE_MARGIN, |c| (c + friction) * c_t0 + normal * cable_force_per_tip_force(&scene.device.linkage, 0.0, Vector2::new(-1.0, 0.0)).unwrap_or(0.0)),
+        flip_force_limit_mn: cut
+            .map_or(NO_PLAQUE_MARGIN, |c| (c + friction) * c_t0 + normal * cable_force_per_tip_force(&scene.device.linkage, 0.0, Vector2::new(-1.0, 0.0)).unwrap_or(0.0)),
     })
 }
 
@@ -150,11 +151,5 @@ pub fn force_margin(scene: &Scene) -> Result<ForceMargin, SimError> {
         }
     }
     let min = |f: fn(&MaterialMargin) -> f64| materials.iter().map(f).fold(NO_PLAQUE_MARGIN, f64::min);
-    Ok(ForceMargin {
-        cut_law: law.name(),
-        normal_load_mn: scene.feed.preload_mn,
-        margin: min(|m| m.margin),
-        margin_full_stroke: min(|m| m.margin_full_stroke),
-        materials,
-    })
+    Ok(ForceMargin { cut_law: law.name(), normal_load_mn: scene.feed.preload_mn, margin: min(|m| m.margin), margin_full_stroke: min(|m| m.margin_full_stroke), materials })
 }

@@ -185,7 +185,13 @@ impl<'a> Run<'a> {
         let dt = self.scene.sim.dt_s;
         let du_cmd = p.du_at(t_next);
         let rate = (p.du_at(t_next + 0.5 * dt) - p.du_at(t_next - 0.5 * dt)) / dt;
-        sim::apply_input(&mut self.sw.world, &self.sw.lancet, InputCommand::Displacement { du_um: du_cmd, rate_um_per_s: rate }, self.sw.config.drive_stiffness_n_per_m, p.force_limit_mn)?;
+        sim::apply_input(
+            &mut self.sw.world,
+            &self.sw.lancet,
+            InputCommand::Displacement { du_um: du_cmd, rate_um_per_s: rate },
+            self.sw.config.drive_stiffness_n_per_m,
+            p.force_limit_mn,
+        )?;
         let loads = std::mem::take(&mut self.pending_loads);
         apply_loads(&mut self.sw, &loads, &vessel_from_seed_now.inverse())?;
         self.acting_loads = loads;
@@ -198,7 +204,9 @@ impl<'a> Run<'a> {
         [l.link2, l.link3, l.link4, l.link6, l.slider]
             .iter()
             .zip(l.bodies.iter())
-            .filter_map(|(h, b)| self.sw.world.bodies.get(*h).map(|rb| 0.5 * b.mass.mass_ng * rb.linvel().length_squared() + 0.5 * b.mass.inertia_ng_um2 * rb.angvel() * rb.angvel()))
+            .filter_map(|(h, b)| {
+                self.sw.world.bodies.get(*h).map(|rb| 0.5 * b.mass.mass_ng * rb.linvel().length_squared() + 0.5 * b.mass.inertia_ng_um2 * rb.angvel() * rb.angvel())
+            })
             .sum()
     }
 
@@ -223,10 +231,11 @@ impl<'a> Run<'a> {
     fn measure(&mut self, stroke: u32, t_next: f64, state: &LancetState, vessel_from_seed_now: &Pose, tissue: TissueStep) -> Result<StepOutput, SimError> {
         let scene = self.scene;
         let linkage = &scene.device.linkage;
-        let rigid: Vec<Contact> = rigid_contacts_seed(&self.sw.world.narrow_phase, &self.sw.world.colliders, self.sw.world.params.dt, &self.sw.device_colliders, &self.sw.scene_colliders)
-            .into_iter()
-            .map(|c| to_vessel_contact(vessel_from_seed_now, c.part, c.target, c.point_um, c.force_un, c.normal_un, c.tangential_un))
-            .collect();
+        let rigid: Vec<Contact> =
+            rigid_contacts_seed(&self.sw.world.narrow_phase, &self.sw.world.colliders, self.sw.world.params.dt, &self.sw.device_colliders, &self.sw.scene_colliders)
+                .into_iter()
+                .map(|c| to_vessel_contact(vessel_from_seed_now, c.part, c.target, c.point_um, c.force_un, c.normal_un, c.tangential_un))
+                .collect();
         // The virtual-work force of this step uses the loads that acted in it: the rigid
         // contacts now, and the tissue's loads of the last step (force and torque).
         let mut acting: Vec<(DevicePart, Vector2<f64>, Point2<f64>, f64)> =
@@ -443,7 +452,13 @@ fn link_angular_rate(rates: &crate::kinematics::Rates, link: crate::kinematics::
 
 /// Input force by virtual work with every acting load (force µN at a point, torque µN·µm, vessel
 /// frame): F_m = −dU/du + Σ F · dP/du + Σ τ · dθ/du, mN.
-fn virtual_work_force_with_loads(linkage: &crate::kinematics::Linkage, du_um: f64, k_mn_um_per_rad: f64, loads: &[(DevicePart, Vector2<f64>, Point2<f64>, f64)], seed_from_vessel: &Pose) -> Result<f64, SimError> {
+fn virtual_work_force_with_loads(
+    linkage: &crate::kinematics::Linkage,
+    du_um: f64,
+    k_mn_um_per_rad: f64,
+    loads: &[(DevicePart, Vector2<f64>, Point2<f64>, f64)],
+    seed_from_vessel: &Pose,
+) -> Result<f64, SimError> {
     let mut f = virtual_work_input_force(linkage, du_um, k_mn_um_per_rad, Vector2::zeros(), HingeSet::Six)?;
     if loads.is_empty() {
         return Ok(f);

@@ -102,9 +102,13 @@ impl EnergyAudit {
     /// Fills in the residual from the terms.
     #[must_use]
     pub fn closed(mut self) -> EnergyAudit {
-        let outputs = self.hinge_energy_change_nj + self.tissue_elastic_change_nj + self.removed_elastic_nj + self.fracture_nj + self.friction_nj + self.damping_nj + self.kinetic_change_nj;
+        let outputs =
+            self.hinge_energy_change_nj + self.tissue_elastic_change_nj + self.removed_elastic_nj + self.fracture_nj + self.friction_nj + self.damping_nj + self.kinetic_change_nj;
         let inputs = self.actuator_work_nj + self.feed_spring_work_nj;
-        let scale = [self.actuator_gross_work_nj, self.feed_spring_work_nj, self.removed_elastic_nj, self.fracture_nj, self.friction_nj, self.damping_nj].iter().map(|v| v.abs()).sum::<f64>();
+        let scale = [self.actuator_gross_work_nj, self.feed_spring_work_nj, self.removed_elastic_nj, self.fracture_nj, self.friction_nj, self.damping_nj]
+            .iter()
+            .map(|v| v.abs())
+            .sum::<f64>();
         self.residual_rel = if scale > 0.0 { (inputs - outputs).abs() / scale } else { 0.0 };
         self
     }
@@ -292,7 +296,11 @@ impl SimulationSummary {
     pub fn table(&self) -> String {
         use std::fmt::Write as _;
         let mut s = String::new();
-        let _ = writeln!(s, "Scene `{}`: {} strokes, {} steps, plaque mesh {} µm ({} nodes, {} elements)", self.scene, self.strokes, self.steps, self.mesh_um, self.mesh_nodes, self.mesh_elements);
+        let _ = writeln!(
+            s,
+            "Scene `{}`: {} strokes, {} steps, plaque mesh {} µm ({} nodes, {} elements)",
+            self.scene, self.strokes, self.steps, self.mesh_um, self.mesh_nodes, self.mesh_elements
+        );
         let _ = writeln!(
             s,
             "{:>6} {:>13} {:>10} {:>14} {:>7} {:>13} {:>14} {:>13} {:>11} {:>11} {:>10}",
@@ -338,7 +346,11 @@ impl SimulationSummary {
             self.debris.count_over_10um,
             if sizes.is_empty() { "—".into() } else { sizes.join(", ") }
         );
-        let _ = writeln!(s, "peak forces         tip {:.4} mN, blade {:.4} mN, input {:.4} mN, other links {:.4} mN", self.peak_tip_force_mn, self.peak_blade_force_mn, self.peak_input_force_mn, self.peak_link_contact_force_mn);
+        let _ = writeln!(
+            s,
+            "peak forces         tip {:.4} mN, blade {:.4} mN, input {:.4} mN, other links {:.4} mN",
+            self.peak_tip_force_mn, self.peak_blade_force_mn, self.peak_input_force_mn, self.peak_link_contact_force_mn
+        );
         let _ = writeln!(
             s,
             "healthy wall        peak pressure {:.1} kPa (strength {:.0} kPa: {}){}",

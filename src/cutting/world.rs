@@ -14,6 +14,7 @@ use rapier2d_f64::prelude::*;
 use crate::cutting::contacts::{ContactTarget, DeviceCollider, DevicePart, SceneCollider};
 use crate::scene::{Scene, WallSide};
 use crate::sim::{self, LancetConfig, LancetHandles, LancetWorld, SimError, StepSettings, SCENE_INTERACTION};
+use crate::units;
 
 /// The Rapier side of a scene.
 pub struct SceneWorld {
@@ -59,6 +60,26 @@ pub fn lancet_config(scene: &Scene) -> LancetConfig {
     }
 }
 
+/// Refuses a scene whose step lies outside the range the lancet's multibody was verified with,
+/// naming the scene's key (the host check would name Rapier's `dt`). Checked here, not at load:
+/// quasi-static uses of a scene (clearance) never step the multibody.
+fn check_scene_step(scene: &Scene) -> Result<(), SimError> {
+    let (dt_min_us, dt_max_us) = sim::verified_dt_range_us(&scene.device.linkage, &lancet_config(scene))?;
+    let dt_us = units::s_to_us(scene.sim.dt_s);
+    if (dt_min_us..=dt_max_us).contains(&dt_us) {
+        return Ok(());
+    }
+    let period_s = scene.stroke.period_s();
+    let (fewest, most) = ((period_s / units::us_to_s(dt_max_us)).ceil(), (period_s / units::us_to_s(dt_min_us)).floor());
+    Err(SimError::InvalidConfig {
+        field: "sim.steps_per_stroke",
+        problem: format!(
+            "{}: a step of {dt_us:.4} µs is outside the {dt_min_us:.4}–{dt_max_us:.4} µs the lancet's multibody was verified with; give steps_per_stroke between {fewest} and {most} for this {period_s} s stroke",
+            scene.source.display()
+        ),
+    })
+}
+
 /// Builds the world: the lancet, and the rigid walls outside `windows` with backstops behind
 /// them.
 ///
@@ -66,6 +87,7 @@ pub fn lancet_config(scene: &Scene) -> LancetConfig {
 /// [`SimError`] when the lancet cannot be inserted.
 pub fn build_world(scene: &Scene, windows: &[WindowSpan], vessel_pose: Pose) -> Result<SceneWorld, SimError> {
     let settings = StepSettings { dt_s: scene.sim.dt_s, substeps: scene.sim.substeps as usize, ..StepSettings::default() };
+    check_scene_step(scene)?;
     let mut world = LancetWorld::new(settings)?;
     // Contact recycling reuses a pair's contact points while the relative pose moves less than
     // 5 % of length_unit: a scraping part then pushes on stale points and jams.
@@ -81,7 +103,11 @@ pub fn build_world(scene: &Scene, windows: &[WindowSpan], vessel_pose: Pose) -> 
                 continue;
             }
             let pts: Vec<Vector> = piece.iter().map(|p| Vector::new(p.x, p.y)).collect();
-            let c = ColliderBuilder::polyline(pts, None).collision_groups(SCENE_INTERACTION).friction(scene.friction.device_wall).friction_combine_rule(CoefficientCombineRule::Max).build();
+            let c = ColliderBuilder::polyline(pts, None)
+                .collision_groups(SCENE_INTERACTION)
+                .friction(scene.friction.device_wall)
+                .friction_combine_rule(CoefficientCombineRule::Max)
+                .build();
             let handle = world.colliders.insert_with_parent(c, vessel, &mut world.bodies);
             scene_colliders.push(SceneCollider { handle, target: ContactTarget::Wall { side } });
         }

@@ -122,7 +122,9 @@ impl SimObserver for RecordingObserver<'_> {
         self.pieces += pieces.len();
         let labels: Vec<String> = pieces.iter().map(|p| format!("debris {}", fmt_qty(p.diameter_um, "µm"))).collect();
         let points = vec![f32p(self.tip_um); pieces.len()];
-        self.rec.log_now(paths::DEBRIS, &Points2D::new(points).with_labels(labels.clone()).with_colors([Color::from_rgb(120, 60, 20)]).with_radii([Radius::new_ui_points(5.0)])).map_err(rec_err)?;
+        self.rec
+            .log_now(paths::DEBRIS, &Points2D::new(points).with_labels(labels.clone()).with_colors([Color::from_rgb(120, 60, 20)]).with_radii([Radius::new_ui_points(5.0)]))
+            .map_err(rec_err)?;
         for l in labels {
             self.rec.log_now(paths::DEBRIS_LOG, &TextLog::new(format!("{l} broke free ({} pieces so far)", self.pieces))).map_err(rec_err)?;
         }

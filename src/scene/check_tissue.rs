@@ -190,7 +190,12 @@ fn plaque_surfaces(scene: &Scene) -> Vec<Vec<Point2<f64>>> {
         for layer in d.layers(&scene.lumen) {
             let (Some(first), Some(last)) = (layer.profile_um.first(), layer.profile_um.last()) else { continue };
             let n = ((last[0] - first[0]) / SURFACE_STATION_UM).ceil().max(1.0) as usize;
-            out.push((0..=n).map(|k| first[0] + (last[0] - first[0]) * k as f64 / n as f64).map(|s| scene.lumen.wall_point(s, layer.side, profile_thickness_um(&layer.profile_um, s))).collect());
+            out.push(
+                (0..=n)
+                    .map(|k| first[0] + (last[0] - first[0]) * k as f64 / n as f64)
+                    .map(|s| scene.lumen.wall_point(s, layer.side, profile_thickness_um(&layer.profile_um, s)))
+                    .collect(),
+            );
         }
     }
     out
@@ -203,10 +208,25 @@ fn material(c: &Checker<'_>, name: &str, given: [Option<f64>; 7]) -> Result<Mate
         None
     } else {
         Some(MaterialPreset::parse(name).ok_or_else(|| {
-            c.invalid("material", format!("unknown material `{name}`"), format!("use {} or \"{CUSTOM_MATERIAL_NAME}\" (with every property given)", MaterialPreset::names_for_hint()))
+            c.invalid(
+                "material",
+                format!("unknown material `{name}`"),
+                format!("use {} or \"{CUSTOM_MATERIAL_NAME}\" (with every property given)", MaterialPreset::names_for_hint()),
+            )
         })?)
     };
-    let mut properties = preset.map_or(MaterialProperties { youngs_modulus_mpa: 0.0, poisson_ratio: 0.0, density_kg_per_m3: 0.0, failure_strain: 0.0, strength_kpa: 0.0, fracture_energy_j_per_m2: 0.0, friction_on_silicon: 0.0 }, |p| p.properties());
+    let mut properties = preset.map_or(
+        MaterialProperties {
+            youngs_modulus_mpa: 0.0,
+            poisson_ratio: 0.0,
+            density_kg_per_m3: 0.0,
+            failure_strain: 0.0,
+            strength_kpa: 0.0,
+            fracture_energy_j_per_m2: 0.0,
+            friction_on_silicon: 0.0,
+        },
+        |p| p.properties(),
+    );
     let mut overridden = Vec::new();
     for (key, value) in PROPERTY_KEYS.iter().zip(given) {
         match (value, preset) {
@@ -237,7 +257,8 @@ fn largest_preload_the_cable_holds_mn(scene: &Scene) -> f64 {
     let mut best = f64::INFINITY;
     for i in 1..PRELOAD_CHECK_SAMPLES {
         let du = -scene.stroke.amplitude_um * i as f64 / (PRELOAD_CHECK_SAMPLES - 1) as f64;
-        let (Ok(springs), Ok(with_unit)) = (virtual_work_input_force(l, du, k, Vector2::zeros(), HingeSet::Six), virtual_work_input_force(l, du, k, unit_push, HingeSet::Six)) else {
+        let (Ok(springs), Ok(with_unit)) = (virtual_work_input_force(l, du, k, Vector2::zeros(), HingeSet::Six), virtual_work_input_force(l, du, k, unit_push, HingeSet::Six))
+        else {
             continue;
         };
         let g = with_unit - springs;

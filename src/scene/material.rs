@@ -227,13 +227,7 @@ impl PropertyKey {
 
     /// The range as text, e.g. `(0, 0.5)`.
     pub fn range_text(&self) -> String {
-        format!(
-            "{}{}, {}{}",
-            if self.min_exclusive { "(" } else { "[" },
-            self.min,
-            self.max,
-            if self.max_exclusive { ")" } else { "]" }
-        )
+        format!("{}{}, {}{}", if self.min_exclusive { "(" } else { "[" }, self.min, self.max, if self.max_exclusive { ")" } else { "]" })
     }
 }
 

@@ -52,7 +52,7 @@ pub const DEFAULT_SCENE_TOML: &str = include_str!("../../scenes/default.toml");
 /// Default steps per stroke period.
 pub const DEFAULT_STEPS_PER_STROKE: u32 = 2000;
 /// Default solver substeps.
-pub const DEFAULT_SUBSTEPS: u32 = 4;
+pub const DEFAULT_SUBSTEPS: u32 = 8;
 /// Default number of Δu samples of the analytic clearance sweep.
 pub const DEFAULT_CLEARANCE_SAMPLES: usize = 1001;
 /// Δu samples used to check that the device fits the lumen.
@@ -329,7 +329,11 @@ impl<'a> Ctx<'a> {
         let deposit = Deposit { shape, material: self.plaque_material(&c, f)? };
         if deposit.layers(lumen).iter().all(|l| l.profile_um.iter().all(|p| p[1] <= 0.0)) {
             let key = if matches!(deposit.shape, DepositShape::Nodule { .. }) { "polygon_um" } else { "profile_um" };
-            return Err(c.invalid(key, "plaque outside the lumen: no part of it lies on the lumen side of the wall", "move the deposit so that it grows from a wall into the lumen"));
+            return Err(c.invalid(
+                key,
+                "plaque outside the lumen: no part of it lies on the lumen side of the wall",
+                "move the deposit so that it grows from a wall into the lumen",
+            ));
         }
         Ok(deposit)
     }
@@ -528,8 +532,13 @@ impl<'a> Ctx<'a> {
             }
         };
         let substeps = f.and_then(|f| f.substeps).unwrap_or(DEFAULT_SUBSTEPS);
-        if substeps == 0 {
-            return Err(c.invalid("substeps", "must be at least 1", "give the number of solver substeps per step"));
+        let verified = &crate::sim::host::VERIFIED_SUBSTEPS;
+        if !verified.contains(&(substeps as usize)) {
+            return Err(c.invalid(
+                "substeps",
+                format!("{substeps} is outside {}..={}, the substeps the lancet's multibody was verified with", verified.start(), verified.end()),
+                "with fewer the tip leaves the closed form as the substep squared; give 8 to 32",
+            ));
         }
         let damping = c.non_negative("medium_damping_per_s", f.and_then(|f| f.medium_damping_per_s).unwrap_or(0.0), "1/s")?;
         Ok(SimSettings { dt_s, steps_per_stroke: steps, substeps, medium_damping_per_s: damping })

@@ -133,9 +133,7 @@ impl Deposit {
     pub fn layers(&self, lumen: &Lumen) -> Vec<Layer> {
         match &self.shape {
             DepositShape::Eccentric { wall, profile_um } => vec![Layer { side: *wall, profile_um: profile_um.clone() }],
-            DepositShape::Concentric { profile_um } => {
-                [WallSide::Left, WallSide::Right].into_iter().map(|side| Layer { side, profile_um: profile_um.clone() }).collect()
-            }
+            DepositShape::Concentric { profile_um } => [WallSide::Left, WallSide::Right].into_iter().map(|side| Layer { side, profile_um: profile_um.clone() }).collect(),
             DepositShape::Nodule { polygon_um } => vec![nodule_layer(lumen, polygon_um)],
         }
     }

@@ -25,7 +25,7 @@ use crate::kinematics::Linkage;
 use crate::sim::bodies::{link_bodies, LinkBody, Outline};
 use crate::sim::config::LancetConfig;
 use crate::sim::error::SimError;
-use crate::sim::world::LancetWorld;
+use crate::sim::host::{check_integration_parameters, HostSets, LancetHost};
 use crate::units;
 
 /// Collision-group membership of every mechanism collider.
@@ -57,33 +57,33 @@ pub struct HingeHandles {
 /// Joint points in body-local coordinates, µm: where each body carries each pin.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct LocalPoints {
-    /// M0 on the frame (seed frame coordinates).
+    /// M0 on the frame (seed frame coordinates), µm.
     pub m0_on_frame: [f64; 2],
-    /// A0 on the frame.
+    /// A0 on the frame, µm.
     pub a0_on_frame: [f64; 2],
-    /// B at neutral on the frame (anchor of the prismatic input).
+    /// B at neutral on the frame (anchor of the prismatic input), µm.
     pub b0_on_frame: [f64; 2],
-    /// M0 on link 2.
+    /// M0 on link 2, µm.
     pub m0_on_2: [f64; 2],
-    /// M on link 2.
+    /// M on link 2, µm.
     pub m_on_2: [f64; 2],
-    /// M on link 3.
+    /// M on link 3, µm.
     pub m_on_3: [f64; 2],
-    /// F on link 3.
+    /// F on link 3, µm.
     pub f_on_3: [f64; 2],
-    /// N (tip) on link 3.
+    /// N (tip) on link 3, µm.
     pub n_on_3: [f64; 2],
-    /// F on link 4.
+    /// F on link 4, µm.
     pub f_on_4: [f64; 2],
-    /// B on link 4.
+    /// B on link 4, µm.
     pub b_on_4: [f64; 2],
-    /// A on link 4.
+    /// A on link 4, µm.
     pub a_on_4: [f64; 2],
-    /// A on link 6.
+    /// A on link 6, µm.
     pub a_on_6: [f64; 2],
-    /// A0 on link 6.
+    /// A0 on link 6, µm.
     pub a0_on_6: [f64; 2],
-    /// B on the slider.
+    /// B on the slider, µm.
     pub b_on_5: [f64; 2],
 }
 
@@ -149,14 +149,14 @@ pub fn rapier_stiffness_un_um(linkage: &Linkage, config: &LancetConfig) -> f64 {
 }
 
 /// A dynamic body at `com` (seed frame) with exact mass properties and the frame's rotation.
-fn dynamic_body(world: &mut LancetWorld, placement: &Pose, body: &LinkBody) -> RigidBodyHandle {
+fn dynamic_body(bodies: &mut RigidBodySet, placement: &Pose, body: &LinkBody) -> RigidBodyHandle {
     let com = v(body.mass.com_um);
     let rb = RigidBodyBuilder::dynamic()
         .pose(*placement * Pose::from_translation(com))
         .additional_mass_properties(MassProperties::new(Vector::ZERO, body.mass.mass_ng, body.mass.inertia_ng_um2))
         .can_sleep(false)
         .build();
-    world.bodies.insert(rb)
+    bodies.insert(rb)
 }
 
 /// The outline as a massless collider, positioned relative to the body's COM.
@@ -189,65 +189,52 @@ fn revolute(anchor1: Vector, anchor2: Vector) -> RevoluteJointBuilder {
     RevoluteJointBuilder::new().local_anchor1(anchor1).local_anchor2(anchor2).contacts_enabled(false)
 }
 
-/// Inserts the lancet into `world` with the seed frame at `placement`, at the neutral pose
-/// (Δu = 0), the input's position motor holding Δu = 0.
+/// Inserts the lancet into `world` with the seed frame at `placement` (world frame, µm and rad),
+/// at the neutral pose (Δu = 0), the input's position motor holding Δu = 0.
 ///
-/// Masses come from `config` (density × thickness × outline), every collider has density 0.
-/// A zero-length step is taken at the end so mass properties and multibody dofs exist.
+/// `world` is a [`crate::sim::LancetWorld`] or any host world ([`LancetHost`]); what is added,
+/// the collision groups and the solver settings it needs are in [`crate::sim::host`]. Masses
+/// come from `config` (density × thickness × outline), every collider has density 0. In a
+/// `LancetWorld` a zero-length step is taken at the end so mass properties and multibody dofs
+/// exist; a host world computes them in its next step.
 ///
 /// # Errors
-/// [`SimError::InvalidConfig`] for a bad config, [`SimError::Kinematics`] if the neutral pose
-/// fails, [`SimError::TreeJointRejected`] if Rapier refuses a tree joint.
-pub fn insert_lancet(world: &mut LancetWorld, linkage: &Linkage, config: &LancetConfig, placement: Pose) -> Result<LancetHandles, SimError> {
+/// [`SimError::UnverifiedSetting`] when the world's length unit, dt, substeps or PGS iterations
+/// lie outside the verified range (nothing is inserted then); [`SimError::InvalidConfig`] for a
+/// bad config, [`SimError::Kinematics`] if the neutral pose fails, [`SimError::TreeJointRejected`]
+/// if Rapier refuses a tree joint.
+pub fn insert_lancet<W: LancetHost + ?Sized>(world: &mut W, linkage: &Linkage, config: &LancetConfig, placement: Pose) -> Result<LancetHandles, SimError> {
     config.validate()?;
+    check_integration_parameters(world.view().params, linkage, config)?;
     let pose0 = linkage.pose(0.0)?;
     let bodies = link_bodies(linkage, &pose0, config);
+    let reflected_mass_ng = crate::sim::dynamics::reflected_mass_ng(linkage, &bodies, 0.0)?;
+    let lancet = insert_bodies_and_joints(&mut world.sets(), linkage, config, placement, &pose0, bodies, reflected_mass_ng)?;
+    world.after_insertion();
+    Ok(lancet)
+}
+
+/// The bodies, colliders and joints of [`insert_lancet`], once its inputs are checked.
+fn insert_bodies_and_joints(
+    world: &mut HostSets,
+    linkage: &Linkage,
+    config: &LancetConfig,
+    placement: Pose,
+    pose0: &crate::kinematics::Pose,
+    bodies: [LinkBody; 5],
+    reflected_mass_ng: f64,
+) -> Result<LancetHandles, SimError> {
     let k = rapier_stiffness_un_um(linkage, config);
     let frame = world.bodies.insert(RigidBodyBuilder::fixed().pose(placement).build());
-    let handles: Vec<RigidBodyHandle> = bodies.iter().map(|b| dynamic_body(world, &placement, b)).collect();
+    let handles: Vec<RigidBodyHandle> = bodies.iter().map(|b| dynamic_body(world.bodies, &placement, b)).collect();
     let [link2, link3, link4, link6, slider] = [handles[0], handles[1], handles[2], handles[3], handles[4]];
-    let mut link_colliders = [ColliderHandle::invalid(); 5];
-    let com = |i: usize| v(bodies[i].mass.com_um);
-    let rel = |p: Point2<f64>, i: usize| v(p) - com(i);
-    for (i, b) in bodies.iter().enumerate() {
-        // Link 3's mass is its whole bar M-N, but its contact outline is the bar M-F and a blade
-        // tapering from the link width at F to the tip radius at N (as in the clearance outline),
-        // so that the tip, not a blunt bar end, meets the plaque.
-        let outline = if i == 1 { Outline::Bar { from: pose0.m, to: pose0.f, width_um: config.link_width_um } } else { b.outline };
-        let c = outline_collider(&outline, v(b.mass.com_um));
-        link_colliders[i] = world.colliders.insert_with_parent(c, handles[i], &mut world.bodies);
-    }
-    let blade_collider = {
-        let dir = (pose0.n - pose0.f).normalize();
-        let nrm = nalgebra::Vector2::new(-dir.y, dir.x);
-        let (hw, r) = (0.5 * config.link_width_um, config.tip_radius_um);
-        let pts = [rel(pose0.f + nrm * hw, 1), rel(pose0.f - nrm * hw, 1), rel(pose0.n - nrm * r, 1), rel(pose0.n + nrm * r, 1)];
-        let c = ColliderBuilder::convex_hull(&pts).ok_or(SimError::InvalidConfig { field: "tip_radius_um", problem: "the blade F-N is degenerate".into() })?;
-        world.colliders.insert_with_parent(c.density(0.0).collision_groups(MECHANISM_INTERACTION).build(), link3, &mut world.bodies)
-    };
-    let tip = ColliderBuilder::ball(config.tip_radius_um).translation(rel(pose0.n, 1)).density(0.0).collision_groups(MECHANISM_INTERACTION).build();
-    let tip_collider = world.colliders.insert_with_parent(tip, link3, &mut world.bodies);
-
-    let local = LocalPoints {
-        m0_on_frame: arr(v(pose0.m0)),
-        a0_on_frame: arr(v(pose0.a0)),
-        b0_on_frame: arr(v(pose0.b)),
-        m0_on_2: arr(rel(pose0.m0, 0)),
-        m_on_2: arr(rel(pose0.m, 0)),
-        m_on_3: arr(rel(pose0.m, 1)),
-        f_on_3: arr(rel(pose0.f, 1)),
-        n_on_3: arr(rel(pose0.n, 1)),
-        f_on_4: arr(rel(pose0.f, 2)),
-        b_on_4: arr(rel(pose0.b, 2)),
-        a_on_4: arr(rel(pose0.a, 2)),
-        a_on_6: arr(rel(pose0.a, 3)),
-        a0_on_6: arr(rel(pose0.a0, 3)),
-        b_on_5: arr(rel(pose0.b, 4)),
-    };
+    let (link_colliders, blade_collider, tip_collider) = insert_link_colliders(world.colliders, world.bodies, &pose0, &bodies, [link2, link3, link4, link6, slider], config)?;
+    let local = local_points(&pose0, &bodies);
     let vv = |p: [f64; 2]| Vector::new(p[0], p[1]);
+    let multibody_joints = &mut *world.multibody_joints;
     let mut tree = |b1, b2, a1: [f64; 2], a2: [f64; 2], name: &'static str| -> Result<MultibodyJointHandle, SimError> {
-        let h = world.multibody_joints.insert(b1, b2, revolute(vv(a1), vv(a2)), true).ok_or(SimError::TreeJointRejected { joint: name })?;
-        if let Some((mb, link_id)) = world.multibody_joints.get_mut(h) {
+        let h = multibody_joints.insert(b1, b2, revolute(vv(a1), vv(a2)), true).ok_or(SimError::TreeJointRejected { joint: name })?;
+        if let Some((mb, link_id)) = multibody_joints.get_mut(h) {
             if let Some(link) = mb.link_mut(link_id) {
                 link.joint.set_spring(JointAxis::AngX as usize, k, 0.0);
             }
@@ -266,7 +253,7 @@ pub fn insert_lancet(world: &mut LancetWorld, linkage: &Linkage, config: &Lancet
     let anchor = world.bodies.insert(RigidBodyBuilder::fixed().pose(placement).build());
     let a0 = world.impulse_joints.insert(link6, anchor, spring(revolute(vv(local.a0_on_6), vv(local.a0_on_frame))), true);
     let input = world.impulse_joints.insert(anchor, slider, input_joint(&local, config), true);
-    let lancet = LancetHandles {
+    Ok(LancetHandles {
         frame,
         anchor,
         link2,
@@ -285,15 +272,70 @@ pub fn insert_lancet(world: &mut LancetWorld, linkage: &Linkage, config: &Lancet
         k_un_um_per_rad: k,
         bodies,
         medium_damping_per_us: config.medium_damping_per_s * 1e-6,
-        reflected_mass_ng: crate::sim::dynamics::reflected_mass_ng(linkage, &bodies, 0.0)?,
+        reflected_mass_ng,
+    })
+}
+
+/// Body-local pin positions of the five links (every body at its centre of mass with the frame's
+/// rotation at neutral, so a local point is the seed-frame point minus the body's COM).
+pub(crate) fn local_points(pose0: &crate::kinematics::Pose, bodies: &[LinkBody; 5]) -> LocalPoints {
+    let rel = |p: Point2<f64>, i: usize| v(p) - v(bodies[i].mass.com_um);
+    LocalPoints {
+        m0_on_frame: arr(v(pose0.m0)),
+        a0_on_frame: arr(v(pose0.a0)),
+        b0_on_frame: arr(v(pose0.b)),
+        m0_on_2: arr(rel(pose0.m0, 0)),
+        m_on_2: arr(rel(pose0.m, 0)),
+        m_on_3: arr(rel(pose0.m, 1)),
+        f_on_3: arr(rel(pose0.f, 1)),
+        n_on_3: arr(rel(pose0.n, 1)),
+        f_on_4: arr(rel(pose0.f, 2)),
+        b_on_4: arr(rel(pose0.b, 2)),
+        a_on_4: arr(rel(pose0.a, 2)),
+        a_on_6: arr(rel(pose0.a, 3)),
+        a0_on_6: arr(rel(pose0.a0, 3)),
+        b_on_5: arr(rel(pose0.b, 4)),
+    }
+}
+
+/// The outline colliders of the five links, the blade F-N and the tip ball, on the given bodies
+/// [link 2, link 3, link 4, link 6, slider]; returns (outlines, blade, tip).
+pub(crate) fn insert_link_colliders(
+    colliders: &mut ColliderSet,
+    rigid_bodies: &mut RigidBodySet,
+    pose0: &crate::kinematics::Pose,
+    bodies: &[LinkBody; 5],
+    handles: [RigidBodyHandle; 5],
+    config: &LancetConfig,
+) -> Result<([ColliderHandle; 5], ColliderHandle, ColliderHandle), SimError> {
+    let link3 = handles[1];
+    let mut link_colliders = [ColliderHandle::invalid(); 5];
+    let com = |i: usize| v(bodies[i].mass.com_um);
+    let rel = |p: Point2<f64>, i: usize| v(p) - com(i);
+    for (i, b) in bodies.iter().enumerate() {
+        // Link 3's mass is its whole bar M-N, but its contact outline is the bar M-F and a blade
+        // tapering from the link width at F to the tip radius at N (as in the clearance outline),
+        // so that the tip, not a blunt bar end, meets the plaque.
+        let outline = if i == 1 { Outline::Bar { from: pose0.m, to: pose0.f, width_um: config.link_width_um } } else { b.outline };
+        let c = outline_collider(&outline, v(b.mass.com_um));
+        link_colliders[i] = colliders.insert_with_parent(c, handles[i], rigid_bodies);
+    }
+    let blade_collider = {
+        let dir = (pose0.n - pose0.f).normalize();
+        let nrm = nalgebra::Vector2::new(-dir.y, dir.x);
+        let (hw, r) = (0.5 * config.link_width_um, config.tip_radius_um);
+        let pts = [rel(pose0.f + nrm * hw, 1), rel(pose0.f - nrm * hw, 1), rel(pose0.n - nrm * r, 1), rel(pose0.n + nrm * r, 1)];
+        let c = ColliderBuilder::convex_hull(&pts).ok_or(SimError::InvalidConfig { field: "tip_radius_um", problem: "the blade F-N is degenerate".into() })?;
+        colliders.insert_with_parent(c.density(0.0).collision_groups(MECHANISM_INTERACTION).build(), link3, rigid_bodies)
     };
-    world.settle_setup();
-    Ok(lancet)
+    let tip = ColliderBuilder::ball(config.tip_radius_um).translation(rel(pose0.n, 1)).density(0.0).collision_groups(MECHANISM_INTERACTION).build();
+    let tip_collider = colliders.insert_with_parent(tip, link3, rigid_bodies);
+    Ok((link_colliders, blade_collider, tip_collider))
 }
 
 /// The prismatic input along the seed's +y through B0, holding Δu = 0 with the configured
 /// stiffness, critical-ish damping per unit stiffness, and force limit.
-fn input_joint(local: &LocalPoints, config: &LancetConfig) -> PrismaticJointBuilder {
+pub(crate) fn input_joint(local: &LocalPoints, config: &LancetConfig) -> PrismaticJointBuilder {
     let kp = config.drive_stiffness_n_per_m; // N/m = µN/µm
     PrismaticJointBuilder::new(Vector::new(0.0, 1.0))
         .local_anchor1(Vector::new(local.b0_on_frame[0], local.b0_on_frame[1]))
