@@ -17,6 +17,7 @@
 //! The tissue side (materials, cut law, the healthy wall layer, friction, the catheter's
 //! apposition) is validated in `check_tissue.rs`; materials are presets of [`material`].
 
+pub mod builder;
 pub mod check_tissue;
 pub mod device;
 pub mod file;
@@ -37,6 +38,7 @@ use crate::kinematics::Linkage;
 use crate::units;
 
 use crate::input::{from_toml_error, Checker, Table};
+pub use builder::SceneBuilder;
 pub use device::{Device, Outputs, Placement, SimSettings, StrokeProgram, Waveform, DEFAULT_FORCE_LIMIT_MN};
 use file::{ClearanceFile, DeviceFile, LumenFile, OutputFile, PlaqueFile, SceneFile, SimFile, StrokeFile};
 pub use lumen::{Lumen, LumenShape, Wall, WallSide};
