@@ -3,6 +3,8 @@
 //! Exit codes: 0 success; 1 a check failed (verification tolerance, clearance margin);
 //! 2 bad input or usage.
 
+mod json_keys;
+
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -255,7 +257,7 @@ fn run(cli: Cli) -> anyhow::Result<Result<(), CheckFailed>> {
                 let report = microlancet::cm::analyze_cm(&linkage, &opts, &microlancet::sim::LancetConfig::default())?;
                 emit(&match format {
                     Format::Table => report.table(),
-                    Format::Json => serde_json::to_string_pretty(&report)? + "\n",
+                    Format::Json => json_keys::to_text(&report)?,
                     Format::Csv => report.path_csv(),
                 })?;
                 return Ok(Ok(()));
@@ -263,7 +265,7 @@ fn run(cli: Cli) -> anyhow::Result<Result<(), CheckFailed>> {
             let report = analysis::analyze(&linkage, &opts)?;
             let text = match format {
                 Format::Table => report.table(),
-                Format::Json => serde_json::to_string_pretty(&report)? + "\n",
+                Format::Json => json_keys::to_text(&report)?,
                 Format::Csv => report.path_csv(),
             };
             let target = rec.target(None);
@@ -424,7 +426,7 @@ fn simulate(scene_path: Option<&Path>, format: ReportFormat, outputs: SimulateOu
         let bytes = microlancet::columns::write_parquet(&cutting::samples_columns(&samples)).with_context(|| path.display().to_string())?;
         staged.push(Staged::write_bytes(path, &bytes)?);
     }
-    let json = serde_json::to_string_pretty(&summary)? + "\n";
+    let json = json_keys::to_text(&summary)?;
     if let Some(path) = &scene.outputs.summary {
         staged.push(Staged::write(path, &json)?);
     }
@@ -527,7 +529,7 @@ fn clearance(scene_path: Option<&Path>, min_margin: Option<f64>, dynamic: bool, 
         table.push_str(&format!("\n{}", t.table()));
     }
     let text = match format {
-        ReportFormat::Json => serde_json::to_string_pretty(&json)? + "\n",
+        ReportFormat::Json => json_keys::to_text(&json)?,
         ReportFormat::Table => table,
     };
     // Stage every file, then rename: an error anywhere leaves none of them.
@@ -578,7 +580,7 @@ fn verify(design: Option<&Path>, k: Option<f64>, format: ReportFormat) -> anyhow
     let linkage = load_linkage(design, k)?;
     let report = microlancet::sim::verify(&linkage, &verify_config(&linkage))?;
     let text = match format {
-        ReportFormat::Json => serde_json::to_string_pretty(&report)? + "\n",
+        ReportFormat::Json => json_keys::to_text(&report)?,
         ReportFormat::Table => report.table(),
     };
     emit(&text)?;
@@ -610,7 +612,7 @@ fn verify_cm(design: Option<&Path>, format: ReportFormat) -> anyhow::Result<Resu
     }
     let report = microlancet::cm::verify_cm(&linkage, flexures, &cfg)?;
     let text = match format {
-        ReportFormat::Json => serde_json::to_string_pretty(&report)? + "\n",
+        ReportFormat::Json => json_keys::to_text(&report)?,
         ReportFormat::Table => report.table(),
     };
     emit(&text)?;

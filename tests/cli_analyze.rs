@@ -40,7 +40,7 @@ fn json_has_the_documented_keys() {
     }
     // Energy balance, printed: ∫F du = U_R.
     let e = &v["energy_check"];
-    assert!((e["input_work_nj"].as_f64().unwrap() - e["elastic_energy_nj"].as_f64().unwrap()).abs() < 1e-6);
+    assert!((e["input_work_nJ"].as_f64().unwrap() - e["elastic_energy_nJ"].as_f64().unwrap()).abs() < 1e-6);
 }
 
 #[test]

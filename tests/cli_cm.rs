@@ -31,7 +31,7 @@ fn analyze_cm_json_carries_the_cm_keys_beside_the_prbm_keys() {
     }
     // The CM's input work on its static path is its strain energy.
     let e = &v["energy_check_cm"];
-    assert!((e["input_work_nj"].as_f64().unwrap() / e["strain_energy_nj"].as_f64().unwrap() - 1.0).abs() < 1e-6);
+    assert!((e["input_work_nJ"].as_f64().unwrap() / e["strain_energy_nJ"].as_f64().unwrap() - 1.0).abs() < 1e-6);
     // The PRBM report says which model it is, too.
     let prbm: serde_json::Value = serde_json::from_slice(&bin().args(["analyze", "--format", "json", "--steps", "2"]).output().unwrap().stdout).unwrap();
     assert_eq!(prbm["model"], "prbm");
