@@ -232,14 +232,34 @@ impl Checker<'_> {
         }
     }
 
-    fn positive(&self, key: &str, value: f64, unit: &str) -> Result<f64, InputError> {
-        if value.is_finite() && value > 0.0 {
-            Ok(value)
-        } else {
-            Err(self.invalid(key, format!("must be a positive length/value, got {value} {unit}"), "give a finite value greater than zero"))
+    /// A value inside its plausible range, the range and its reason in the message.
+    fn within(&self, key: &str, value: f64, range: &crate::input::Plausible) -> Result<f64, InputError> {
+        if value.is_finite() && value >= range.min && value <= range.max {
+            return Ok(value);
         }
+        let show = crate::input::show_number;
+        let (lo, hi, unit) = (show(range.min), show(range.max), range.unit);
+        Err(self.invalid(key, format!("{} {unit} is outside the plausible {lo}–{hi} {unit} ({})", show(value), range.why), &format!("give {key} between {lo} and {hi} {unit}")))
     }
 }
+
+const fn plausible(min: f64, max: f64, unit: &'static str, why: &'static str) -> crate::input::Plausible {
+    crate::input::Plausible { min, max, unit, why }
+}
+/// Pin-to-pin link lengths and the tip offset p, µm.
+const LINK_LENGTH_UM: crate::input::Plausible = plausible(1.0, 20_000.0, "µm", "links of a MEMS lancet, the seed's are 120-340 µm");
+/// The slider's neutral coordinate u0, µm.
+const SLIDER_COORDINATE_UM: crate::input::Plausible = plausible(-20_000.0, 20_000.0, "µm", "within the device, the seed's is 192.5 µm");
+/// Hinge (flexure) width, µm.
+const HINGE_WIDTH_UM: crate::input::Plausible = plausible(0.1, 200.0, "µm", "etched flexures, the seed's are 5 µm");
+/// Hinge length, µm.
+const HINGE_LENGTH_UM: crate::input::Plausible = plausible(0.5, 5000.0, "µm", "flexures of a MEMS device, the seed's are 92 µm");
+/// Out-of-plane thickness, µm.
+const THICKNESS_UM: crate::input::Plausible = plausible(0.5, 1000.0, "µm", "device layers, the seed's is 30 µm");
+/// Young's modulus of the structural material, MPa.
+const STRUCTURAL_MODULUS_MPA: crate::input::Plausible = plausible(100.0, 1.2e6, "MPa", "from polymers (SU-8, 2 GPa) to diamond (1.1 TPa); silicon is 165.7 GPa");
+/// Hinge stiffness, N·m/rad.
+const HINGE_K_NM_PER_RAD: crate::input::Plausible = plausible(1.0e-12, 1.0e-3, "N·m/rad", "flexures of a MEMS device, the seed's is 5.65e-7");
 
 impl Design {
     /// The seed's Table 1 design with k from Table 4 (eq. 1 row).
@@ -275,17 +295,15 @@ impl Design {
     pub fn from_file(file: &DesignFile, text: &str, path: &Path) -> Result<Self, InputError> {
         let g = &file.geometry;
         let geo = Checker { path, text, table: "geometry" };
-        let a = geo.positive("a_um", g.a_um, "µm")?;
-        let b = geo.positive("b_um", g.b_um, "µm")?;
-        let c = geo.positive("c_um", g.c_um, "µm")?;
-        let d = geo.positive("d_um", g.d_um, "µm")?;
-        let e = geo.positive("e_um", g.e_um, "µm")?;
-        let gg = geo.positive("g_um", g.g_um, "µm")?;
-        let h_a = geo.positive("h_a_um", g.h_a_um, "µm")?;
-        let h_b = geo.positive("h_b_um", g.h_b_um, "µm")?;
-        if !g.u0_um.is_finite() {
-            return Err(geo.invalid("u0_um", format!("must be finite, got {}", g.u0_um), "give the neutral slider coordinate in µm"));
-        }
+        let a = geo.within("a_um", g.a_um, &LINK_LENGTH_UM)?;
+        let b = geo.within("b_um", g.b_um, &LINK_LENGTH_UM)?;
+        let c = geo.within("c_um", g.c_um, &LINK_LENGTH_UM)?;
+        let d = geo.within("d_um", g.d_um, &LINK_LENGTH_UM)?;
+        let e = geo.within("e_um", g.e_um, &LINK_LENGTH_UM)?;
+        let gg = geo.within("g_um", g.g_um, &LINK_LENGTH_UM)?;
+        let h_a = geo.within("h_a_um", g.h_a_um, &LINK_LENGTH_UM)?;
+        let h_b = geo.within("h_b_um", g.h_b_um, &LINK_LENGTH_UM)?;
+        geo.within("u0_um", g.u0_um, &SLIDER_COORDINATE_UM)?;
         let zeta = triangle_angle(c, d, e).ok_or_else(|| {
             geo.invalid(
                 "e_um",
@@ -301,22 +319,32 @@ impl Design {
             None => None,
         };
         let p = match g.p_um {
-            Some(p) => Some(geo.positive("p_um", p, "µm")?),
+            Some(p) => Some(geo.within("p_um", p, &LINK_LENGTH_UM)?),
             None => None,
         };
         let h = &file.hinges;
         let hin = Checker { path, text, table: "hinges" };
-        let width = hin.positive("width_um", h.width_um, "µm")?;
-        let thickness = hin.positive("thickness_um", h.thickness_um, "µm")?;
-        let modulus = hin.positive("youngs_modulus_MPa", h.youngs_modulus_mpa, "MPa")?;
+        let width = hin.within("width_um", h.width_um, &HINGE_WIDTH_UM)?;
+        let thickness = hin.within("thickness_um", h.thickness_um, &THICKNESS_UM)?;
+        let modulus = hin.within("youngs_modulus_MPa", h.youngs_modulus_mpa, &STRUCTURAL_MODULUS_MPA)?;
         let hinges = match (h.k_nm_per_rad, h.length_um) {
             (Some(k), _) => {
-                let k = hin.positive("k_Nm_per_rad", k, "N·m/rad")?;
+                let k = hin.within("k_Nm_per_rad", k, &HINGE_K_NM_PER_RAD)?;
                 let base = Hinges { k_mn_um_per_rad: 0.0, source: StiffnessSource::Given, width_um: width, length_um: 0.0, thickness_um: thickness, youngs_modulus_mpa: modulus };
-                base.with_stiffness(units::nm_per_rad_to_mn_um(k))
+                let hinges = base.with_stiffness(units::nm_per_rad_to_mn_um(k));
+                // k = E t w³ / (12 L): a stiffness whose implied beam is shorter than it is wide is
+                // no flexure (and no bending-stress estimate holds for it).
+                if !(hinges.length_um > width) {
+                    return Err(hin.invalid(
+                        "k_Nm_per_rad",
+                        format!("{k:e} N·m/rad implies a beam {:.3} µm long for a {width} µm wide hinge (k = E t w³ / 12 L): shorter than it is wide", hinges.length_um),
+                        &format!("give k_Nm_per_rad below {:.3e}, or narrow the hinge", units::mn_um_to_nm_per_rad(Hinges::beam_stiffness_mn_um(modulus, thickness, width, width))),
+                    ));
+                }
+                hinges
             }
             (None, Some(len)) => {
-                let len = hin.positive("length_um", len, "µm")?;
+                let len = hin.within("length_um", len, &HINGE_LENGTH_UM)?;
                 Hinges {
                     k_mn_um_per_rad: Hinges::beam_stiffness_mn_um(modulus, thickness, width, len),
                     source: StiffnessSource::Beam,

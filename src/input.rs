@@ -192,12 +192,40 @@ pub fn from_toml_error(path: &Path, text: &str, err: &toml::de::Error) -> InputE
     } else {
         (line_key.unwrap_or_default(), "fix the TOML syntax on this line (tables `[name]`, keys `name = value`, strings in quotes)".to_string())
     };
+    // An unknown table's header is an unknown key of the level above, not a key of itself.
+    let is_header = text.lines().nth(line.saturating_sub(1)).is_some_and(|l| l.trim_start().starts_with('['));
     let key = match (key.is_empty(), table_name.is_empty()) {
+        (false, _) if is_header && message.starts_with("unknown field") => key,
         (false, _) => table.dotted(&key),
         (true, false) => table.dotted("").trim_end_matches('.').to_string(),
         (true, true) => "(top level)".to_string(),
     };
     InputError::Invalid { at: Location { file: path.to_path_buf(), line: Some(line), key }, problem: message, hint }
+}
+
+/// A number as a message shows it: plain where it reads well, in exponent form where the plain
+/// form would run to hundreds of digits (1e308, 1e-300).
+pub fn show_number(v: f64) -> String {
+    let a = v.abs();
+    if v != 0.0 && a.is_finite() && !(1e-4..1e7).contains(&a) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+/// The plausible range of a physical quantity in an input file, inclusive, in the file's unit,
+/// with the physics it comes from (shown in the message).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plausible {
+    /// Smallest accepted value.
+    pub min: f64,
+    /// Largest accepted value.
+    pub max: f64,
+    /// The file's unit of both.
+    pub unit: &'static str,
+    /// Where the range comes from.
+    pub why: &'static str,
 }
 
 /// Checks of single values, bound to one table of one file.
@@ -224,7 +252,7 @@ impl Checker<'_> {
         if value.is_finite() {
             Ok(value)
         } else {
-            Err(self.invalid(key, format!("must be finite, got {value} {unit}"), "give a finite number"))
+            Err(self.invalid(key, format!("must be finite, got {} {unit}", show_number(value)), "give a finite number"))
         }
     }
 
@@ -236,7 +264,7 @@ impl Checker<'_> {
         if value.is_finite() && value > 0.0 {
             Ok(value)
         } else {
-            Err(self.invalid(key, format!("must be positive, got {value} {unit}"), "give a finite value greater than zero"))
+            Err(self.invalid(key, format!("must be positive, got {} {unit}", show_number(value)), "give a finite value greater than zero"))
         }
     }
 
@@ -248,7 +276,37 @@ impl Checker<'_> {
         if value.is_finite() && value >= 0.0 {
             Ok(value)
         } else {
-            Err(self.invalid(key, format!("must be zero or positive, got {value} {unit}"), "give a finite value, zero or greater"))
+            Err(self.invalid(key, format!("must be zero or positive, got {} {unit}", show_number(value)), "give a finite value, zero or greater"))
+        }
+    }
+
+    /// A finite value inside its plausible range (see [`Plausible`]).
+    ///
+    /// # Errors
+    /// When `value` is not finite or lies outside `range`, naming the range, its unit and why.
+    pub fn within(&self, key: &str, value: f64, range: &Plausible) -> Result<f64, InputError> {
+        if value.is_finite() && value >= range.min && value <= range.max {
+            Ok(value)
+        } else {
+            let (lo, hi, unit) = (range.min, range.max, range.unit);
+            Err(self.invalid(
+                key,
+                format!("{} {unit} is outside the plausible {}–{} {unit} ({})", show_number(value), show_number(lo), show_number(hi), range.why),
+                format!("give {key} between {} and {} {unit}", show_number(lo), show_number(hi)),
+            ))
+        }
+    }
+
+    /// A count inside its bound (at least `min`, at most `max`), so that no input runs for hours
+    /// by accident.
+    ///
+    /// # Errors
+    /// When `value` lies outside `min..=max`.
+    pub fn count(&self, key: &str, value: u64, min: u64, max: u64, why: &str) -> Result<u64, InputError> {
+        if (min..=max).contains(&value) {
+            Ok(value)
+        } else {
+            Err(self.invalid(key, format!("{value} is outside {min}–{max} ({why})"), format!("give {key} between {min} and {max}")))
         }
     }
 

@@ -129,7 +129,7 @@ fn a_preload_the_wall_or_the_cable_cannot_hold_is_refused() {
     let msg = error_of(|t| t.replace("preload_mN = 0.1", &format!("preload_mN = {}", 1.05 * most)));
     assert!(msg.contains("feed.preload_mN") && msg.contains("healthy wall cannot bear"), "{msg}");
     assert!(Scene::from_toml_str(&DEFAULT_SCENE_TOML.replace("preload_mN = 0.1", &format!("preload_mN = {}", 0.95 * most)), Path::new("x.toml")).is_ok());
-    let msg = error_of(|t| t.replace("preload_mN = 0.1", "preload_mN = 1000.0"));
+    let msg = error_of(|t| t.replace("preload_mN = 0.1", "preload_mN = 50.0"));
     assert!(msg.contains("feed.preload_mN") && msg.contains("cannot"), "{msg}");
 }
 

@@ -1,6 +1,7 @@
 //! Validation of the tissue side of a scene: `[cutting]`, the materials of `[[plaque]]` and
 //! `[wall]`, `[friction]` and `[feed]`, and whether the apposition can be held at all.
 
+use super::ranges;
 use nalgebra::{Point2, Vector2};
 
 use super::file::{CuttingFile, FeedFile, FrictionFile, PlaqueFile, WallFile};
@@ -56,7 +57,7 @@ impl Ctx<'_> {
     pub(super) fn wall(&self, f: Option<&WallFile>) -> Result<WallLayer, InputError> {
         let c = self.at(Table::plain("wall"));
         let thickness = match f.and_then(|f| f.media_thickness_um) {
-            Some(t) => c.positive("media_thickness_um", t, "µm")?,
+            Some(t) => c.within("media_thickness_um", t, &ranges::MEDIA_THICKNESS_UM)?,
             None => DEFAULT_MEDIA_THICKNESS_UM,
         };
         let name = f.and_then(|f| f.material.clone()).unwrap_or_else(|| MaterialPreset::Media.name().to_string());
@@ -96,7 +97,7 @@ impl Ctx<'_> {
             if v.is_finite() && v >= lo && v <= hi {
                 Ok(v)
             } else {
-                Err(c.invalid(key, format!("{v} {unit} is outside the admissible [{lo}, {hi}] {unit}"), why))
+                Err(c.invalid(key, format!("{} {unit} is outside the admissible [{lo}, {hi}] {unit}", crate::input::show_number(v)), why))
             }
         };
         let stiffness = in_range(
@@ -109,9 +110,9 @@ impl Ctx<'_> {
         let mass = in_range("catheter_mass_mg", f.catheter_mass_mg.unwrap_or(DEFAULT_CATHETER_MASS_MG), CATHETER_MASS_RANGE_MG, "mg", "the head carrying the device")?;
         let damping = in_range("damping_ratio", f.damping_ratio.unwrap_or(1.0), (0.05, 10.0), "", "1 is critical damping of the head on its spring")?;
         Ok(FeedProgram {
-            preload_mn: c.non_negative("preload_mN", f.preload_mn, "mN")?,
+            preload_mn: c.within("preload_mN", f.preload_mn, &ranges::PRELOAD_MN)?,
             stiffness_n_per_m: stiffness,
-            advance_per_stroke_um: c.non_negative("advance_per_stroke_um", f.advance_per_stroke_um.unwrap_or(0.0), "µm")?,
+            advance_per_stroke_um: c.within("advance_per_stroke_um", f.advance_per_stroke_um.unwrap_or(0.0), &ranges::ADVANCE_PER_STROKE_UM)?,
             catheter_mass_mg: mass,
             damping_ratio: damping,
         })

@@ -25,6 +25,7 @@ pub mod lumen;
 pub mod material;
 pub mod outline;
 pub mod plaque;
+pub mod ranges;
 pub mod tissue;
 
 use std::path::{Path, PathBuf};
@@ -215,14 +216,14 @@ impl<'a> Ctx<'a> {
 
     fn lumen(&self, f: &LumenFile) -> Result<Lumen, InputError> {
         let c = self.at(Table::plain("lumen"));
-        let start = [c.finite("start_x_um", f.start_x_um.unwrap_or(0.0), "µm")?, c.finite("start_y_um", f.start_y_um.unwrap_or(0.0), "µm")?];
+        let start = [c.within("start_x_um", f.start_x_um.unwrap_or(0.0), &ranges::COORDINATE_UM)?, c.within("start_y_um", f.start_y_um.unwrap_or(0.0), &ranges::COORDINATE_UM)?];
         let shape = match f.shape.as_str() {
             "straight" => {
                 self.unused_lumen(&c, f, &["diameter_start_um", "diameter_end_um", "radius_um", "angle_deg", "points_um", "diameters_um"], "by a straight lumen")?;
                 LumenShape::Straight {
                     start_um: start,
-                    length_um: c.positive("length_um", c.required("length_um", f.length_um, "a straight lumen needs its length")?, "µm")?,
-                    diameter_um: c.positive("diameter_um", c.required("diameter_um", f.diameter_um, "a straight lumen needs its diameter")?, "µm")?,
+                    length_um: c.within("length_um", c.required("length_um", f.length_um, "a straight lumen needs its length")?, &ranges::LUMEN_LENGTH_UM)?,
+                    diameter_um: c.within("diameter_um", c.required("diameter_um", f.diameter_um, "a straight lumen needs its diameter")?, &ranges::LUMEN_DIAMETER_UM)?,
                 }
             }
             "tapered" => {
@@ -234,16 +235,24 @@ impl<'a> Ctx<'a> {
                 )?;
                 LumenShape::Tapered {
                     start_um: start,
-                    length_um: c.positive("length_um", c.required("length_um", f.length_um, "a tapered lumen needs its length")?, "µm")?,
-                    diameter_start_um: c.positive("diameter_start_um", c.required("diameter_start_um", f.diameter_start_um, "a tapered lumen needs both diameters")?, "µm")?,
-                    diameter_end_um: c.positive("diameter_end_um", c.required("diameter_end_um", f.diameter_end_um, "a tapered lumen needs both diameters")?, "µm")?,
+                    length_um: c.within("length_um", c.required("length_um", f.length_um, "a tapered lumen needs its length")?, &ranges::LUMEN_LENGTH_UM)?,
+                    diameter_start_um: c.within(
+                        "diameter_start_um",
+                        c.required("diameter_start_um", f.diameter_start_um, "a tapered lumen needs both diameters")?,
+                        &ranges::LUMEN_DIAMETER_UM,
+                    )?,
+                    diameter_end_um: c.within(
+                        "diameter_end_um",
+                        c.required("diameter_end_um", f.diameter_end_um, "a tapered lumen needs both diameters")?,
+                        &ranges::LUMEN_DIAMETER_UM,
+                    )?,
                 }
             }
             "arc" => {
                 self.unused_lumen(&c, f, &["length_um", "diameter_start_um", "diameter_end_um", "points_um", "diameters_um"], "by an arc lumen (its length is radius × angle)")?;
-                let diameter = c.positive("diameter_um", c.required("diameter_um", f.diameter_um, "an arc lumen needs its diameter")?, "µm")?;
-                let radius = c.positive("radius_um", c.required("radius_um", f.radius_um, "an arc lumen needs its centreline radius")?, "µm")?;
-                let angle = c.finite("angle_deg", c.required("angle_deg", f.angle_deg, "an arc lumen needs its turned angle")?, "deg")?;
+                let diameter = c.within("diameter_um", c.required("diameter_um", f.diameter_um, "an arc lumen needs its diameter")?, &ranges::LUMEN_DIAMETER_UM)?;
+                let radius = c.within("radius_um", c.required("radius_um", f.radius_um, "an arc lumen needs its centreline radius")?, &ranges::ARC_RADIUS_UM)?;
+                let angle = c.within("angle_deg", c.required("angle_deg", f.angle_deg, "an arc lumen needs its turned angle")?, &ranges::ARC_ANGLE_DEG)?;
                 if angle == 0.0 || angle.abs() >= 360.0 {
                     return Err(c.invalid("angle_deg", format!("must be non-zero and within ±360 deg, got {angle}"), "use shape = \"straight\" for a straight vessel"));
                 }
@@ -270,12 +279,15 @@ impl<'a> Ctx<'a> {
             "by a polyline lumen (its vertices are given)",
         )?;
         let points = f.points_um.clone().ok_or_else(|| c.invalid("points_um", "missing: a polyline lumen needs its centreline vertices", "add `points_um = [[x, y], ...]`"))?;
-        if points.len() < 2 || !points.iter().flatten().all(|v| v.is_finite()) {
+        for v in points.iter().flatten() {
+            c.within("points_um", *v, &ranges::COORDINATE_UM)?;
+        }
+        if points.len() < 2 {
             return Err(c.invalid("points_um", format!("needs at least two finite vertices, got {}", points.len()), "give the centreline as [[x, y], ...] in µm"));
         }
         let diameters = match (&f.diameter_um, &f.diameters_um) {
-            (Some(d), None) => vec![c.positive("diameter_um", *d, "µm")?; points.len()],
-            (None, Some(ds)) if ds.len() == points.len() => ds.iter().map(|d| c.positive("diameters_um", *d, "µm")).collect::<Result<_, _>>()?,
+            (Some(d), None) => vec![c.within("diameter_um", *d, &ranges::LUMEN_DIAMETER_UM)?; points.len()],
+            (None, Some(ds)) if ds.len() == points.len() => ds.iter().map(|d| c.within("diameters_um", *d, &ranges::LUMEN_DIAMETER_UM)).collect::<Result<_, _>>()?,
             (None, Some(ds)) => return Err(c.invalid("diameters_um", format!("{} diameters for {} vertices", ds.len(), points.len()), "give one diameter per vertex")),
             (Some(_), Some(_)) => return Err(c.invalid("diameters_um", "both `diameter_um` and `diameters_um` are given", "keep one of them")),
             (None, None) => return Err(c.invalid("diameter_um", "missing: a polyline lumen needs `diameter_um` or `diameters_um`", "add `diameter_um = ...`")),
@@ -415,25 +427,25 @@ impl<'a> Ctx<'a> {
         let (mut linkage, design_path) = self.linkage(&c, f)?;
         linkage.design.hinges = self.hinges(&c, f, &linkage.design.hinges)?;
         let placement = Placement {
-            offset_x_um: c.finite("offset_x_um", f.offset_x_um, "µm")?,
-            offset_y_um: c.finite("offset_y_um", f.offset_y_um, "µm")?,
-            rotation_rad: c.finite("rotation_deg", f.rotation_deg.unwrap_or(0.0), "deg")?.to_radians(),
+            offset_x_um: c.within("offset_x_um", f.offset_x_um, &ranges::COORDINATE_UM)?,
+            offset_y_um: c.within("offset_y_um", f.offset_y_um, &ranges::COORDINATE_UM)?,
+            rotation_rad: c.within("rotation_deg", f.rotation_deg.unwrap_or(0.0), &ranges::ROTATION_DEG)?.to_radians(),
         };
-        let link_width_um = c.positive("link_width_um", f.link_width_um, "µm")?;
-        let tip_radius_um = c.positive("tip_radius_um", f.tip_radius_um, "µm")?;
+        let link_width_um = c.within("link_width_um", f.link_width_um, &ranges::LINK_WIDTH_UM)?;
+        let tip_radius_um = c.within("tip_radius_um", f.tip_radius_um, &ranges::TIP_RADIUS_UM)?;
         Ok(Device { linkage, design_path, placement, link_width_um, tip_radius_um })
     }
 
     fn hinges(&self, c: &Checker<'_>, f: &DeviceFile, base: &Hinges) -> Result<Hinges, InputError> {
         match (f.hinge_k_nm_per_rad, f.hinge_width_um, f.hinge_length_um) {
             (None, None, None) => Ok(base.clone()),
-            (Some(k), None, None) => Ok(base.clone().with_stiffness(units::nm_per_rad_to_mn_um(c.positive("hinge_k_Nm_per_rad", k, "N·m/rad")?))),
+            (Some(k), None, None) => Ok(base.clone().with_stiffness(units::nm_per_rad_to_mn_um(c.within("hinge_k_Nm_per_rad", k, &ranges::HINGE_K_NM_PER_RAD)?))),
             (Some(_), _, _) => {
                 Err(c.invalid("hinge_k_Nm_per_rad", "both a stiffness and a beam geometry are given", "keep either hinge_k_Nm_per_rad or hinge_width_um + hinge_length_um"))
             }
             (None, Some(w), Some(len)) => {
-                let w = c.positive("hinge_width_um", w, "µm")?;
-                let len = c.positive("hinge_length_um", len, "µm")?;
+                let w = c.within("hinge_width_um", w, &ranges::HINGE_DIMENSION_UM)?;
+                let len = c.within("hinge_length_um", len, &ranges::HINGE_DIMENSION_UM)?;
                 let mut h = base.clone();
                 h.k_mn_um_per_rad = Hinges::beam_stiffness_mn_um(h.youngs_modulus_mpa, h.thickness_um, w, len);
                 h.source = crate::design::StiffnessSource::Beam;
@@ -466,7 +478,7 @@ impl<'a> Ctx<'a> {
             }
             other => return Err(c.invalid("waveform", format!("unknown waveform `{other}`"), "use \"ramp\", \"sine\" or \"trapezoid\"")),
         };
-        let amplitude = c.positive("amplitude_um", f.amplitude_um, "µm")?;
+        let amplitude = c.within("amplitude_um", f.amplitude_um, &ranges::AMPLITUDE_UM)?;
         let reach = -linkage.range.du_min_um;
         if amplitude > reach {
             return Err(c.invalid(
@@ -478,15 +490,13 @@ impl<'a> Ctx<'a> {
                 format!("use amplitude_um ≤ {:.2}", reach),
             ));
         }
-        if f.strokes == 0 {
-            return Err(c.invalid("strokes", "must be at least 1", "give the number of strokes"));
-        }
+        c.count("strokes", u64::from(f.strokes), 1, ranges::MAX_STROKES, "strokes of one run")?;
         Ok(StrokeProgram {
             waveform,
             amplitude_um: amplitude,
-            frequency_hz: c.positive("frequency_Hz", f.frequency_hz, "Hz")?,
+            frequency_hz: c.within("frequency_Hz", f.frequency_hz, &ranges::FREQUENCY_HZ)?,
             strokes: f.strokes,
-            force_limit_mn: c.positive("force_limit_mN", f.force_limit_mn.unwrap_or(DEFAULT_FORCE_LIMIT_MN), "mN")?,
+            force_limit_mn: c.within("force_limit_mN", f.force_limit_mn.unwrap_or(DEFAULT_FORCE_LIMIT_MN), &ranges::FORCE_LIMIT_MN)?,
         })
     }
 
@@ -520,19 +530,32 @@ impl<'a> Ctx<'a> {
             (Some(dt), None) => {
                 let dt = c.positive("dt_s", dt, "s")?;
                 let steps = (period / dt).round();
-                if !(1.0..=1e9).contains(&steps) {
-                    return Err(c.invalid("dt_s", format!("{dt} s gives {steps} steps per stroke of {period} s"), "choose dt_s between period/1e9 and the stroke period"));
+                if !(1.0..=ranges::MAX_STEPS_PER_STROKE as f64).contains(&steps) {
+                    let max = ranges::MAX_STEPS_PER_STROKE;
+                    return Err(c.invalid(
+                        "dt_s",
+                        format!("{dt} s gives {steps} steps per stroke of {period} s"),
+                        format!("choose dt_s between period/{max} and the stroke period"),
+                    ));
                 }
                 (dt, steps as u32)
             }
             (None, steps) => {
                 let steps = steps.unwrap_or(DEFAULT_STEPS_PER_STROKE);
-                if steps == 0 {
-                    return Err(c.invalid("steps_per_stroke", "must be at least 1", "give the number of steps per stroke period"));
-                }
+                c.count("steps_per_stroke", u64::from(steps), 1, ranges::MAX_STEPS_PER_STROKE, "Rapier steps per stroke period")?;
                 (period / f64::from(steps), steps)
             }
         };
+        let total = u64::from(steps) * u64::from(stroke.strokes);
+        if total > ranges::MAX_TOTAL_STEPS {
+            let key = if f.and_then(|f| f.dt_s).is_some() { "dt_s" } else { "steps_per_stroke" };
+            let most = ranges::MAX_TOTAL_STEPS / u64::from(stroke.strokes);
+            return Err(c.invalid(
+                key,
+                format!("{steps} steps × {} strokes = {total} steps, over the {} a run may take", stroke.strokes, ranges::MAX_TOTAL_STEPS),
+                format!("give at most {most} steps per stroke, or fewer strokes"),
+            ));
+        }
         let substeps = f.and_then(|f| f.substeps).unwrap_or(DEFAULT_SUBSTEPS);
         let verified = &crate::sim::host::VERIFIED_SUBSTEPS;
         if !verified.contains(&(substeps as usize)) {
@@ -542,7 +565,7 @@ impl<'a> Ctx<'a> {
                 "with fewer the tip leaves the closed form as the substep squared; give 8 to 32",
             ));
         }
-        let damping = c.non_negative("medium_damping_per_s", f.and_then(|f| f.medium_damping_per_s).unwrap_or(0.0), "1/s")?;
+        let damping = c.within("medium_damping_per_s", f.and_then(|f| f.medium_damping_per_s).unwrap_or(0.0), &ranges::MEDIUM_DAMPING_PER_S)?;
         Ok(SimSettings { dt_s, steps_per_stroke: steps, substeps, medium_damping_per_s: damping })
     }
 
@@ -553,11 +576,9 @@ impl<'a> Ctx<'a> {
 
     fn clearance(&self, f: Option<&ClearanceFile>) -> Result<ClearanceRequirement, InputError> {
         let c = self.at(Table::plain("clearance"));
-        let margin = c.non_negative("min_margin_um", f.map_or(0.0, |f| f.min_margin_um), "µm")?;
-        let samples = f.and_then(|f| f.samples).map_or(DEFAULT_CLEARANCE_SAMPLES, |s| s as usize);
-        if samples < 2 {
-            return Err(c.invalid("samples", format!("needs at least 2 samples, got {samples}"), "give the number of Δu samples of the sweep"));
-        }
+        let margin = c.within("min_margin_um", f.map_or(0.0, |f| f.min_margin_um), &ranges::MIN_MARGIN_UM)?;
+        let samples = f.and_then(|f| f.samples).map_or(DEFAULT_CLEARANCE_SAMPLES as u64, u64::from);
+        let samples = c.count("samples", samples, 2, ranges::MAX_CLEARANCE_SAMPLES, "Δu samples of the sweep")? as usize;
         Ok(ClearanceRequirement { min_margin_um: margin, samples })
     }
 }
