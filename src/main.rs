@@ -4,6 +4,7 @@
 //! 2 bad input or usage.
 
 mod json_keys;
+mod temporaries;
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -272,6 +273,7 @@ fn run(cli: Cli) -> anyhow::Result<Result<(), CheckFailed>> {
             if target != RecordTarget::None {
                 let name = design.as_deref().and_then(|p| p.file_stem()).map_or("paper-design".to_string(), |s| s.to_string_lossy().into_owned());
                 let mut recorder = Recorder::open_analysis(&target, &name)?;
+                remove_on_signal(&target);
                 record::record_analysis(&mut recorder, &linkage, &report, &record::AnalysisFigures::default())?;
                 recorder.finish()?;
             }
@@ -296,6 +298,15 @@ fn run(cli: Cli) -> anyhow::Result<Result<(), CheckFailed>> {
                 Model::Cm => verify_cm(design.as_deref(), format),
             }
         }
+    }
+}
+
+/// A file recording's `<path>.tmp` is removed if a signal ends the run.
+fn remove_on_signal(target: &RecordTarget) {
+    if let RecordTarget::File(p) = target {
+        let mut tmp = p.as_os_str().to_owned();
+        tmp.push(".tmp");
+        temporaries::register(Path::new(&tmp));
     }
 }
 
@@ -327,6 +338,7 @@ impl Staged {
         let mut tmp = path.as_os_str().to_owned();
         tmp.push(".tmp");
         let tmp = PathBuf::from(tmp);
+        temporaries::register(&tmp);
         std::fs::write(&tmp, bytes).with_context(|| format!("{}: cannot write", tmp.display()))?;
         Ok(Staged { tmp, path: path.to_path_buf(), committed: false })
     }
@@ -402,6 +414,7 @@ fn simulate(scene_path: Option<&Path>, format: ReportFormat, outputs: SimulateOu
     let target = rec_args.target(Some(scene.outputs.recording.clone().map_or_else(|| RecordTarget::default_file(&scene.name), RecordTarget::File)));
     // 100 frames of geometry per 2000-step stroke; every step of the time series is kept.
     let mut rec = Recorder::open(&target, &scene.name)?.with_every_n_steps(20);
+    remove_on_signal(&target);
     let mut samples = Vec::new();
     let bar = progress_bar("simulate");
     let mut summary = {
@@ -635,6 +648,7 @@ fn one_line(e: &anyhow::Error) -> String {
 }
 
 fn main() -> ExitCode {
+    temporaries::remove_on_interrupt();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e)
