@@ -22,8 +22,16 @@ use crate::units;
 const COARSE_WINDOW_FACTOR: f64 = 4.0;
 /// Growth of the element size away from the fine zone, per element.
 const MESH_GROWTH: f64 = 1.3;
-/// Largest Mach number of a tool against the tissue's (mass-scaled) shear wave speed.
-const MAX_TOOL_MACH: f64 = 0.1;
+/// Mach number of the tip's closed-form peak speed against the slowest mass-scaled shear wave speed
+/// of the cells it can reach (the plaque solid's own rule picks the substeps from it).
+///
+/// Why 0.05: the inertial part of the tissue's response to a tool at Mach M is of order M² of the
+/// elastic part (kinetic over strain energy of a field carried at speed v is ρv²/μ = M²), and
+/// the real tip moves up to 2.2× faster than the closed-form estimate when the cut breaks free
+/// (stick-slip: measured peak Mach 0.11 at this setting, 1.2 % inertia). On the default scene the first
+/// stroke removes 28.9 / 41.2 / 40.9 / 55.9 µm² at 0.1 / 0.05 / 0.035 / 0.025 (10 / 18 / 26 / 36
+/// substeps); the peak tip force is 0.0699 / 0.0660 / 0.0632 / 0.0619 mN.
+const MAX_TOOL_MACH: f64 = 0.05;
 /// Damping ratio of a window's lowest mode.
 const WINDOW_DAMPING_RATIO: f64 = 0.3;
 /// Margin of the fine zone beyond the tip's reach, µm.
@@ -136,17 +144,6 @@ fn tip_speed_um_per_us(scene: &Scene) -> f64 {
     (gain * rate_um_per_s * 1e-6).max(1e-6)
 }
 
-/// Substeps per Rapier step such that cells of size `h_um` of `material`, mass-scaled just
-/// enough to be stable, keep the tool at [`MAX_TOOL_MACH`] of their shear wave speed: the
-/// stable substep is S·h/c_p (S = 0.5, the solid's safety) and c_p/c_s = √(2(1−ν)/(1−2ν)) in
-/// plane strain. Thinner cells (a few, at the window's edges) get more mass, not more substeps.
-fn substeps_for_mach(dt_us: f64, tool_speed_um_per_us: f64, material: &MaterialProperties, h_um: f64) -> usize {
-    let nu = material.poisson_ratio;
-    let c_s = tool_speed_um_per_us / MAX_TOOL_MACH;
-    let c_p = c_s * (2.0 * (1.0 - nu) / (1.0 - 2.0 * nu)).sqrt();
-    (dt_us * c_p / (0.5 * h_um)).ceil().max(1.0) as usize
-}
-
 /// A deposit layer's extent along the centreline: where its thickness is positive.
 fn layer_extent(profile_um: &[[f64; 2]]) -> Option<(f64, f64)> {
     let first = profile_um.windows(2).find(|w| w[0][1] > 0.0 || w[1][1] > 0.0).map(|w| if w[0][1] > 0.0 { w[0][0] } else { w[0][0] })?;
@@ -240,7 +237,7 @@ impl DeformableTissue {
                 };
                 let mesh = MeshSpec { growth: MESH_GROWTH, ..MeshSpec::new(h) };
                 let time = TimeSpec {
-                    substeps: Some(substeps_for_mach(units::s_to_us(scene.sim.dt_s), tip_speed_um_per_us(scene), &d.material.properties, h)),
+                    substeps: None,
                     max_mach: MAX_TOOL_MACH,
                     mass_scale: None,
                     damping_ratio: WINDOW_DAMPING_RATIO,

@@ -36,7 +36,7 @@ pub(crate) fn contact_impulse(m: f64, v: V2, v_tool: V2, n: V2, depth: f64, mu: 
 }
 
 /// Largest normal correction per substep, in units of h.
-const MAX_PUSH_OUT: f64 = 0.1;
+pub(crate) const MAX_PUSH_OUT: f64 = 0.1;
 
 impl PlaqueSolid {
     /// Projects every surface node that the tools' end-of-substep poses would contain.

@@ -36,8 +36,8 @@ pub(crate) struct Cut {
     pub max_depth: f64,
     /// s-range touched by the groove, µm.
     pub s_range: [f64; 2],
-    /// Energy removed with the chip and not yet spent on crack advance, µN·µm (negative: fracture
-    /// the tool could not pay, borrowed against the chip).
+    /// Energy removed with the chip and not yet spent on crack advance, µN·µm (never negative: the
+    /// crack advances only as far as the chip energy and the tool pay for).
     pub credit: f64,
     /// False while the edge grips the material (stick phase), true once the crack runs.
     pub cutting: bool,
@@ -346,7 +346,8 @@ impl PlaqueSolid {
             up = scale(up, -1.0);
         }
         let predicted = nodes.iter().zip(w).fold([0.0; 2], |p, (k, wk)| add(p, scale(add(self.x[*k], scale(self.v[*k], dt)), wk)));
-        let gap = dot(sub(predicted, e1), up);
+        // At most the contacts' push-out per substep (a tip jump must not launch the nodes).
+        let gap = dot(sub(predicted, e1), up).min(super::contact::MAX_PUSH_OUT * self.mesh.h);
         if gap <= 0.0 {
             return;
         }
@@ -453,10 +454,24 @@ impl PlaqueSolid {
             return true;
         }
         let gct = self.toughness_force(t);
-        let cost = gct * step;
-        let from_chip = self.cuts[c].credit.clamp(0.0, cost);
         let travel = len(edge_move);
-        let by_tool = (cost - from_chip).min(MAX_RESISTANCE * gct * travel);
+        // The crack runs only as far as it is paid for: by the energy the chip released so far and by
+        // the tool's resistance (at most MAX_RESISTANCE G_c t over E's travel). Material ahead of a
+        // lagging tip is still chip (not enforced against the tool) and is cut as the tool pays.
+        let credit = self.cuts[c].credit.max(0.0);
+        let payable = credit + MAX_RESISTANCE * gct * travel;
+        let (t, w, target, step) = if gct * step <= payable {
+            (t, w, target, step)
+        } else {
+            let short = add(self.cuts[c].tip, scale(dx, payable / (gct * step)));
+            match self.locate(short, self.cuts[c].tri / 2) {
+                Some((ts, ws)) => (ts, ws, short, payable / gct),
+                None => return true,
+            }
+        };
+        let cost = gct * step;
+        let from_chip = credit.min(cost);
+        let by_tool = cost - from_chip;
         if travel > 0.0 && by_tool > 0.0 {
             // Resistance on the tool −(by_tool/travel) along its motion, booked as the equivalent
             // impulse on the solid's side (the tool load reports its opposite).
@@ -466,9 +481,8 @@ impl PlaqueSolid {
             acc.work += by_tool;
             self.ledger.tool_work += by_tool;
         }
-        let borrowed = cost - from_chip - by_tool.max(0.0);
-        self.cuts[c].credit -= from_chip + borrowed;
-        self.ledger.credit_spent += from_chip + borrowed;
+        self.cuts[c].credit -= from_chip;
+        self.ledger.credit_spent += from_chip;
         self.ledger.fracture += cost;
         self.set_tip_located(c, target, t, w);
         true

@@ -168,7 +168,7 @@ pub struct SolidDiagnostics {
     pub mass_scale: f64,
     /// Total scaled mass over total real mass.
     pub mean_mass_scale: f64,
-    /// Slowest scaled shear wave speed of any cell (the finest cells), µm/µs (= m/s).
+    /// Slowest scaled shear wave speed of the cells in the fine zone (the tools' reach), µm/µs (= m/s).
     pub shear_wave_speed_um_per_us: f64,
     /// Fastest scaled dilatational wave speed, µm/µs.
     pub dilatational_wave_speed_um_per_us: f64,

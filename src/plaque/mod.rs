@@ -44,9 +44,16 @@
 //!   enough for the common substep, so the large deep cells keep their real density and the
 //!   window's global modes stay fast (a uniform factor would make the whole 400-µm layer as slow as
 //!   the finest cell). Rule: `substeps` fixes the substep; else `mass_scale` (the largest cell
-//!   factor) fixes it; else the largest factor puts the expected fastest tool speed at `max_mach` of
-//!   the slowest scaled shear wave speed. Mach is measured against the shear wave speed (the
-//!   quasi-static response of a nearly incompressible solid is carried by shear).
+//!   factor) fixes it; else the **Mach rule**: the fewest substeps for which every cell in the fine
+//!   zone (the tools' reach), scaled just enough to be stable, keeps a shear wave speed of at least
+//!   v/`max_mach` (v the expected fastest tool speed): dt_s ≤ 2S c_s M/(v ω_q) for each such cell q
+//!   (ω_q its real element frequency). Cells outside the reach (slivers at profile kinks, thin rows
+//!   at the window's clipped ends) may be heavier; no tool moves there. Mach is measured against the
+//!   shear wave speed (the quasi-static response of a nearly incompressible solid is carried by
+//!   shear), and it bounds the inertia the scaling adds: a deformation field carried at speed v has
+//!   kinetic over strain energy ρv²/μ = M², so M ≤ 0.1 keeps the inertial forces to about 1 % of
+//!   the elastic ones. The diagnostics report the reach's slowest scaled shear wave speed and the
+//!   step reports the Mach of the tools' actual speeds against it.
 //! * **Damping**: mass-proportional, α = 2 ζ ω₁ with ζ = `damping_ratio` and ω₁ the lowest
 //!   quarter-wave mode of any column, (π/2) √(k/(T M)) √(1 + 4T²/L²) (k the series shear modulus,
 //!   T the column height, M its scaled mass per unit area, L the window length). Its work
@@ -80,7 +87,11 @@
 //!    after each drift); the advance costs exactly G_c t |ΔX_tip| (reference length), paid first by
 //!    the strain and kinetic energy removed with the chip (Griffith: it is released at the tip), the
 //!    rest by the tool as a resistance opposing E's motion whose work equals the energy paid (at most
-//!    2 G_c t; what the tool cannot pay in a substep is borrowed from the chip energy, booked). In
+//!    2 G_c t). The crack runs only as far as it is paid for: when the material point at E is
+//!    further than the chip energy and 2 G_c t × E's travel pay for, the tip stops short and lags
+//!    the edge (the material between is chip, cut as the tool pays), so no fracture energy is ever
+//!    owed (before, the unpaid part was "borrowed" against the chip and showed as a negative
+//!    unspent chip energy: −1.7 nJ against 2.2 nJ of fracture on two default strokes). In
 //!    steady cutting the tool force along its motion is therefore G_c t + friction exactly. The
 //!    resistance acts on the tool only (its reaction is carried by the chip, which leaves): a point
 //!    reaction on the substrate would make each removed column carry ≈ 0.09 G_c² t/(E h) per unit

@@ -32,7 +32,7 @@ pub(crate) struct TimePlan {
     pub alpha: f64,
     /// Estimated lowest mode, rad/µs.
     pub omega1: f64,
-    /// Slowest scaled shear wave speed of any cell, µm/µs.
+    /// Slowest scaled shear wave speed of the cells in the fine zone, µm/µs.
     pub c_s_min: f64,
     /// Fastest scaled dilatational wave speed, µm/µs.
     pub c_p_max: f64,
@@ -267,7 +267,7 @@ impl PlaqueSolid {
         let materials = [window.plaque, window.media];
         let lame = materials.map(|m| m.lame_un_per_um2());
         let el = Elements::new(&mesh, thickness_um, &lame);
-        let plan = time_plan(time, &materials, &el, &mesh, window)?;
+        let plan = time_plan(time, &materials, &el, &mesh, window, fine)?;
         Ok(Self::assemble(window, wall, profile, mesh, el, materials, lame, plan, win, thickness_um))
     }
 
@@ -706,14 +706,33 @@ impl PlaqueSolid {
     }
 }
 
+/// True for quad `q` of a column pair inside the fine zone `fine` (the tools' reach), where the
+/// Mach rule is enforced.
+fn in_reach(mesh: &Mesh, q: usize, fine: [f64; 2]) -> bool {
+    let i = q / (mesh.nr - 1);
+    let mid = 0.5 * (mesh.s[i] + mesh.s[i + 1]);
+    mid >= fine[0] - 1e-9 && mid <= fine[1] + 1e-9
+}
+
+/// Substeps per caller step that keep the tool at `max_mach` of the scaled shear wave speed of every
+/// cell in reach: cell q (real ω_q, real c_s) gets the factor max(1, (ω_q dt_s / 2S)²), so
+/// c_s/√factor ≥ v/M needs dt_s ≤ 2S c_s M/(v ω_q).
+fn substeps_for_mach(t: &TimeSpec, mats: &[SolidMaterial; 2], el: &Elements, mesh: &Mesh, rho_real: [f64; 2], fine: [f64; 2]) -> usize {
+    let mut need: f64 = 1.0;
+    for q in (0..el.mat.len()).filter(|q| in_reach(mesh, *q, fine)) {
+        let mat = el.mat[q] as usize;
+        let omega = (el.rho_omega2[2 * q].max(el.rho_omega2[2 * q + 1]) / rho_real[mat]).sqrt();
+        let c_s = mats[mat].shear_wave_speed_um_per_us(1.0);
+        need = need.max(t.dt_us * t.tool_speed_um_per_us * omega / (2.0 * STABILITY_SAFETY * c_s * t.max_mach));
+    }
+    need.ceil().min(1e7) as usize
+}
+
 /// Substeps and selective mass scaling from the caller's [`TimeSpec`] (rule in the module docs).
-fn time_plan(t: &TimeSpec, mats: &[SolidMaterial; 2], el: &Elements, mesh: &Mesh, w: &LayerWindow) -> Result<TimePlan, PlaqueError> {
+fn time_plan(t: &TimeSpec, mats: &[SolidMaterial; 2], el: &Elements, mesh: &Mesh, w: &LayerWindow, fine: [f64; 2]) -> Result<TimePlan, PlaqueError> {
     let rho_real = mats.map(|m| m.density_ng_per_um3(1.0));
     let omega2 = (0..el.w.len()).map(|tr| el.rho_omega2[tr] / rho_real[el.mat[tr / 2] as usize]).fold(0.0, f64::max);
     let dt_crit_real = 2.0 * STABILITY_SAFETY / omega2.sqrt();
-    let has_media = mesh.rc.n_media > 0;
-    let used: Vec<&SolidMaterial> = if has_media { mats.iter().collect() } else { vec![&mats[0]] };
-    let cs_real = used.iter().map(|m| m.shear_wave_speed_um_per_us(1.0)).fold(f64::INFINITY, f64::min);
     let n_for = |scale: f64| (t.dt_us / (dt_crit_real * scale.max(1.0).sqrt())).ceil().max(1.0) as usize;
     let n_sub = match (t.mass_scale, t.substeps) {
         (Some(_), Some(_)) => {
@@ -725,9 +744,9 @@ fn time_plan(t: &TimeSpec, mats: &[SolidMaterial; 2], el: &Elements, mesh: &Mesh
         }
         (None, Some(n)) => n,
         (Some(s), None) => n_for(s),
-        (None, None) => n_for((cs_real * t.max_mach / t.tool_speed_um_per_us).powi(2)),
+        (None, None) => substeps_for_mach(t, mats, el, mesh, rho_real, fine),
     };
-    let mut plan = TimePlan { dt: t.dt_us, n_sub, max_scale: 1.0, alpha: 0.0, omega1: 0.0, c_s_min: cs_real, c_p_max: 0.0, design_mach: 0.0, rho_real };
+    let mut plan = TimePlan { dt: t.dt_us, n_sub, max_scale: 1.0, alpha: 0.0, omega1: 0.0, c_s_min: f64::INFINITY, c_p_max: 0.0, design_mach: 0.0, rho_real };
     let allowed = plan.omega2_allowed();
     let mut c_p_max: f64 = 0.0;
     for q in 0..el.mat.len() {
@@ -735,8 +754,13 @@ fn time_plan(t: &TimeSpec, mats: &[SolidMaterial; 2], el: &Elements, mesh: &Mesh
         let rho = rho_real[el.mat[q] as usize].max(el.rho_omega2[2 * q].max(el.rho_omega2[2 * q + 1]) / allowed);
         let scale = rho / rho_real[el.mat[q] as usize];
         plan.max_scale = plan.max_scale.max(scale);
-        plan.c_s_min = plan.c_s_min.min(m.shear_wave_speed_um_per_us(scale));
+        if in_reach(mesh, q, fine) {
+            plan.c_s_min = plan.c_s_min.min(m.shear_wave_speed_um_per_us(scale));
+        }
         c_p_max = c_p_max.max(m.dilatational_wave_speed_um_per_us(scale));
+    }
+    if !plan.c_s_min.is_finite() {
+        plan.c_s_min = mats.iter().map(|m| m.shear_wave_speed_um_per_us(plan.max_scale)).fold(f64::INFINITY, f64::min);
     }
     plan.c_p_max = c_p_max;
     plan.design_mach = t.tool_speed_um_per_us / plan.c_s_min;
