@@ -70,7 +70,7 @@ fn rel(a: f64, b: f64) -> f64 {
 }
 
 #[test]
-#[ignore = "open: at h = 1/0.5/0.25 µm the removed area is 22.81/24.33/18.45 µm² (the sticky-edge grip initiates later at h/4) and the peak force 43.25/38.56/36.19 µN (changes 10.9 % then 6.1 %)"]
+#[ignore = "open: at h = 1/0.5/0.25 µm the removed area is 24.89/24.53/17.27 µm² (changes 1.4 % then 29.6 %: the sticky-edge grip initiates later at h/4); the peak force converges, 60.02/60.06/60.69 µN (0.06 % then 1.1 %, at the 2 G_c t cap of the lagging crack)"]
 fn the_pass_converges_with_the_mesh() {
     let runs: Vec<(f64, Pass)> = [1.0, 0.5, 0.25].iter().map(|h| (*h, pass(*h, 0.05, 0.05, None))).collect();
     for (h, p) in &runs {
@@ -89,8 +89,11 @@ fn the_pass_converges_with_the_mesh() {
 }
 
 #[test]
-#[ignore = "open: the removed area moves < 0.3 % but the peak force (the grip's initiation transient) moves 8.8 % (half mass scaling) and 17 % (half speed)"]
 fn halving_the_mass_scaling_or_the_speed_changes_nothing() {
+    // Measured: 24.531 / 24.514 / 24.603 µm² and 60.057 / 60.047 / 60.052 µN (base, half mass
+    // scaling 1848 → 921, half speed); before the crack was paid for, the peak force moved 8.8 % and
+    // 17 %. The peak is the 2 G_c t cap of a crack lagging its edge, so it does not guard the
+    // grip's transient itself.
     let base = pass(0.5, 0.05, 0.05, None);
     let lighter = pass(0.5, 0.05, 0.05, Some(0.5 * base.mass_scale));
     // Same mass scaling at half the speed (under the Mach rule a slower tool would only get heavier
