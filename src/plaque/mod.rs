@@ -37,8 +37,8 @@
 //! impulses, then x += dt v*. The damping is explicit so that a node held at rest by a contact feels
 //! no drag (an implicit factor 1/(1 + α dt/2) would bias every contact force low by α dt/2).
 //!
-//! * **Time plan** ([`TimeSpec`]): every triangle must satisfy dt_s ≤ S · 2/ω_e (S = 0.5, margin
-//!   for finite-strain stiffening; ω_e the exact largest eigenvalue of the triangle's linear
+//! * **Time plan** ([`TimeSpec`]): every triangle must satisfy dt_s ≤ S · 2/ω_e (S = 0.35, margin
+//!   for finite-strain stiffening: a cell stretched λ stiffens by ≈ λ², 1/S² = 8; ω_e the exact largest eigenvalue of the triangle's linear
 //!   stiffness with its own lumped mass, an upper bound of the mesh's). **Selective mass scaling**
 //!   (a departure from the spec's uniform factor, stated here): each quad's density is raised just
 //!   enough for the common substep, so the large deep cells keep their real density and the

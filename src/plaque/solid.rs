@@ -14,8 +14,11 @@ use super::wall::WallMap;
 use super::{BottomSupport, EndSupport, Layer, LayerWindow, MeshSpec, SnhParams, SolidMaterial, TimeSpec, STRETCH_LIMIT};
 use crate::units;
 
-/// Fraction of the stability limit 2/ω_max the substep may use (margin for finite-strain stiffening).
-pub(crate) const STABILITY_SAFETY: f64 = 0.5;
+/// Fraction of the stability limit 2/ω_max the substep may use: the margin for finite-strain
+/// stiffening. A nearly incompressible cell stretched λ in one direction stiffens its volumetric
+/// response by ≈ λ²; 1/S² = 8 covers λ ≈ 2.8, which a soft plaque reaches under the grip of an edge
+/// that cannot cut it (the fibrous-cap scene diverged at S = 0.5).
+pub(crate) const STABILITY_SAFETY: f64 = 0.35;
 /// Kinetic over strain energy below which an untouched solid may sleep.
 const SLEEP_KINETIC_FRACTION: f64 = 1e-9;
 
