@@ -84,10 +84,16 @@ fn sweep_and_monte_carlo_do_not_depend_on_the_thread_count() {
     let s = scene("default.toml");
     let spec = SweepSpec { diameters_um: vec![1700.0, 1900.0], offsets_x_um: vec![400.0, 462.3], amplitudes_um: vec![10.0, 17.0], samples: 51, required_margin_um: 20.0 };
     let mc = ToleranceSpec { samples: 24, seed: 42, clearance_samples: 21, ..ToleranceSpec::default() };
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
-    let (sweep_1, mc_1) = pool.install(|| (sweep(&s, &spec).expect("sweep"), monte_carlo(&s, &mc).expect("mc")));
-    assert_eq!(sweep(&s, &spec).expect("sweep"), sweep_1);
-    assert_eq!(monte_carlo(&s, &mc).expect("mc"), mc_1);
+    // Explicit pools: the global pool has one thread on a one-core runner, which would compare
+    // the sequential path with itself.
+    let on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
+        pool.install(|| (sweep(&s, &spec).expect("sweep"), monte_carlo(&s, &mc).expect("mc")))
+    };
+    let (sweep_1, mc_1) = on(1);
+    let (sweep_4, mc_4) = on(4);
+    assert_eq!(sweep_4, sweep_1);
+    assert_eq!(mc_4, mc_1);
     let other_seed = monte_carlo(&s, &ToleranceSpec { seed: 43, ..mc }).expect("mc");
     assert_ne!(other_seed.min_margin_um, mc_1.min_margin_um);
 }
