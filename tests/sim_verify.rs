@@ -15,10 +15,10 @@ fn verify_meets_the_tolerances_and_is_deterministic() {
     assert!(report.max_loop_residual_um <= 0.01, "loop {}", report.max_loop_residual_um);
     assert!(report.force_driven.force_error_rel <= 0.005, "force-driven {:?}", report.force_driven);
     // The settled Δu against the closed-form equilibrium at the same cable force, derived here
-    // from the two numbers rather than read from the report's own difference. The hinge
-    // compliance maps 0.5 % of force to about 0.5 % of Δu; 0.05 µm is tighter than that.
+    // from the two numbers rather than read from the report's own difference: measured 4.7e-5 µm
+    // of a 3.1 µm pull; 1e-3 µm guards the 0.5 % force tolerance's 0.016 µm.
     let fd = &report.force_driven;
-    assert!((fd.du_sim_um - fd.du_analytic_um).abs() < 0.05, "force-driven Δu {} vs analytic {}", fd.du_sim_um, fd.du_analytic_um);
+    assert!((fd.du_sim_um - fd.du_analytic_um).abs() < 1e-3, "force-driven Δu {} vs analytic {}", fd.du_sim_um, fd.du_analytic_um);
     assert!((fd.du_error_um - (fd.du_sim_um - fd.du_analytic_um).abs()).abs() < 1e-12);
     assert!(fd.du_analytic_um.abs() > 1.0, "the force-driven run moves the slider: {fd:?}");
     // The stroke really reaches the requested depth.
