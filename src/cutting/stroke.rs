@@ -487,6 +487,36 @@ fn check_finite(s: &StepSample) -> Result<(), SimError> {
 /// # Errors
 /// [`SimError`] when the simulation leaves the assembling range or produces a non-finite value.
 pub fn simulate(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec<StepSample>) -> Result<SimulationSummary, SimError> {
+    simulate_steps(scene, observer, samples).map_err(|e| name_the_divergence(scene, e))
+}
+
+/// A divergence, as the scene's keys most likely responsible: the Rapier step against the
+/// lancet's first mode and the stroke rate, or the plaque's explicit step against its stiffest,
+/// finest cells.
+fn name_the_divergence(scene: &Scene, e: SimError) -> SimError {
+    let text = e.to_string();
+    let in_plaque = text.contains("deformable plaque");
+    if !(matches!(e, SimError::NonFinite { .. }) || text.contains("diverged")) {
+        return e;
+    }
+    let hint = if in_plaque {
+        let stiffest = scene.deposits.iter().map(|d| d.material.properties.youngs_modulus_mpa).fold(scene.wall.material.properties.youngs_modulus_mpa, f64::max);
+        format!(
+            "the plaque's explicit step: coarsen cutting.mesh_um (now {} µm), lower stroke.frequency_Hz (now {} Hz), or check the stiffest material's youngs_modulus_MPa (now {stiffest} MPa)",
+            scene.cutting.mesh_um, scene.stroke.frequency_hz
+        )
+    } else {
+        format!(
+            "the lancet's Rapier step: raise sim.steps_per_stroke (now {}), lower stroke.frequency_Hz (now {} Hz), or lower device.hinge_k_Nm_per_rad",
+            scene.sim.steps_per_stroke, scene.stroke.frequency_hz
+        )
+    };
+    // The inner hint names solver settings; the scene's keys replace it.
+    let cause = text.split("; hint:").next().unwrap_or(&text).trim_end_matches(" (reduce dt or raise substeps)");
+    SimError::SceneDiverged { cause: format!("{}: {cause}", scene.source.display()), hint }
+}
+
+fn simulate_steps(scene: &Scene, observer: &mut dyn SimObserver, samples: &mut Vec<StepSample>) -> Result<SimulationSummary, SimError> {
     let mut run = Run::new(scene)?;
     let analytic = analytic_tip_path_um(scene)?;
     observer.start(scene, &analytic)?;

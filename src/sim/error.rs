@@ -56,6 +56,15 @@ pub enum SimError {
         /// Hinge name.
         joint: &'static str,
     },
+    /// A scene's run diverged: the step no longer resolved the motion. Names the scene's keys
+    /// most likely responsible.
+    #[error("{cause}; hint: {hint}")]
+    SceneDiverged {
+        /// What went non-finite, where and when.
+        cause: String,
+        /// The scene keys to change, with their values.
+        hint: String,
+    },
     /// A measurement could not be made (e.g. no oscillation to time).
     #[error("measurement failed: {what}")]
     Measurement {
