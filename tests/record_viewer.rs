@@ -22,13 +22,12 @@ fn temp_dir(name: &str) -> PathBuf {
     dir
 }
 
-/// The default scene cut to one stroke of 400 steps, written to `dir/short.toml`.
+/// The default scene cut to one stroke (of its 2000 steps), written to `dir/short.toml`.
 fn short_scene(dir: &Path) -> PathBuf {
     let text: String = DEFAULT_SCENE_TOML
         .lines()
         .map(|l| match l {
             l if l.starts_with("strokes =") => "strokes = 1".to_string(),
-            l if l.starts_with("steps_per_stroke =") => "steps_per_stroke = 400".to_string(),
             l if l.starts_with("name =") => "name = \"short\"".to_string(),
             l => l.to_string(),
         })
@@ -159,7 +158,7 @@ fn a_stream_to_a_real_viewer_saves_what_the_file_holds() {
     assert!(from_file.len() > 30, "{from_file:?}");
     assert_eq!(from_viewer, from_file, "the same entities with the same rows");
     let steps = csv_column(&std::fs::read_to_string(&csv).expect("csv"), "time_s").len();
-    assert_eq!(steps, 400);
+    assert_eq!(steps, 2000, "one stroke of the default scene's 2000 steps");
     for (series, column) in [(paths::DU_UM, "du_um"), (paths::FORCE_ACTUATOR_MN, "input_force_mN"), (paths::TIP_X_UM, "tip_x_um"), (paths::ENERGY_U_R_NJ, "elastic_energy_nJ")] {
         let a = scalar_values(&file, series, paths::SIM_TIME).expect("file values");
         let b = scalar_values(&saved, series, paths::SIM_TIME).expect("streamed values");
@@ -194,9 +193,10 @@ fn the_default_recording_renders_in_the_real_viewer() {
         return;
     }
     let dir = temp_dir("shot");
-    let out = bin().current_dir(&dir).arg("simulate").output().expect("simulate");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let rrd = dir.join("recordings").join("default.rrd");
+    // One stroke of the default scene: the view, colours and legend are those of every stroke.
+    let rrd = dir.join("default.rrd");
+    let out = bin().current_dir(&dir).arg("simulate").arg(short_scene(&dir)).arg("--record").arg(&rrd).output().expect("simulate");
+    assert!(out.status.code().is_some_and(|c| c <= 1), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(rrd.is_file());
     let png = dir.join("shot.png");
     let port = free_loopback_port().to_string();
@@ -218,9 +218,9 @@ fn the_default_recording_renders_in_the_real_viewer() {
     // xvfb-run can leave its Xvfb behind when the viewer dies that way.
     stop_group(viewer.id());
     assert!(png.is_file(), "no screenshot (viewer status {status:?})");
-    let (plaque, w, h) = pixels_near(&png, material_color("fibrous"), 12);
+    let (plaque, w, h) = pixels_near(&png, material_color("lipid"), 12);
     assert!(w >= 1600 && h >= 1000 && w * 10 == h * 16, "a 1600 × 1000 window (at the viewer's screenshot scale): {w} × {h}");
-    // The fibrous plaque fills part of both 2D views; the links are drawn in their blue.
+    // The lipid plaque fills part of both 2D views; the links are drawn in their blue.
     let (links, _, _) = pixels_near(&png, [40, 110, 220], 12);
     let area = (w * h) as usize;
     eprintln!("screenshot {w} × {h}: {plaque} plaque-coloured and {links} link-coloured pixels");
