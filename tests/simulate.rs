@@ -127,10 +127,30 @@ fn cli_json_has_the_documented_keys() {
     let out = Command::new(env!("CARGO_BIN_EXE_microlancet")).args(["simulate", "--no-record", "--format", "json"]).arg(&path).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    for key in ["strokes", "removed_area_um2", "peak_tip_force_mN", "peak_input_force_mN", "min_wall_clearance_um", "equilibrium_residual_rel", "recording"] {
+    let keys = [
+        "strokes",
+        "removed_area_um2",
+        "removed_volume_um3",
+        "depth_of_cut_um",
+        "removal_rate_mm3_per_min",
+        "debris",
+        "wall_pressure_peak_kPa",
+        "energy_audit_residual_rel",
+        "mesh_um",
+        "verdict",
+        "peak_tip_force_mN",
+        "peak_input_force_mN",
+        "min_wall_clearance_um",
+        "equilibrium_residual_rel",
+    ];
+    for key in keys {
         assert!(v.get(key).is_some(), "missing {key}");
     }
-    assert!(v["recording"].is_null(), "--no-record writes no recording");
+    for key in ["count", "count_over_10um", "diameters_um"] {
+        assert!(v["debris"].get(key).is_some(), "missing debris.{key}");
+    }
+    // An undefined value is an absent key, never null.
+    assert!(v.get("recording").is_none(), "--no-record writes no recording");
 }
 
 #[test]
