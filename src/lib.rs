@@ -61,6 +61,8 @@
 //!   without it they run sequentially with identical results.
 //! * `parquet` (enabled by `cli`): [`columns`] tables as Parquet bytes (the `parquet` and
 //!   `arrow` crates).
+//! * `study` (enabled by `cli`): design studies, cases in parallel, Parquet tables, shards and
+//!   their merge (needs `parallel` and `parquet`).
 //! * `cli` (default): the `microlancet` command line (clap, anyhow, serde_json, indicatif; needs
 //!   `record`, `parallel` and `parquet`).
 //!
@@ -85,7 +87,8 @@
 //! 6. [`clearance`] — distance from the device to the healthy wall.
 //! 7. `record` (feature `record`) — Rerun recordings of all of the above.
 //!
-//! [`analysis`] strings stages 1-3 together for `microlancet analyze`.
+//! [`analysis`] strings stages 1-3 together for `microlancet analyze`; `study` (feature
+//! `study`) crosses thousands of scenes over stages 2-6 for `microlancet study`.
 //!
 //! Units: see [`units`] (and [`sim::host`] for the Rapier world). Errors: see [`error`].
 #![warn(missing_docs)]
@@ -107,6 +110,8 @@ pub mod record;
 pub mod scene;
 pub mod sim;
 pub mod statics;
+#[cfg(feature = "study")]
+pub mod study;
 pub mod synthesis;
 pub mod topology;
 pub mod units;

@@ -135,6 +135,16 @@ enum Command {
         #[arg(long, value_enum, default_value_t = ReportFormat::Table)]
         format: ReportFormat,
     },
+    /// Design study: every case of a study file (scenes/*study*.toml), in parallel, one row per
+    /// case to Parquet (and CSV); resumable; `--shard i/n` or a Slurm / Kubernetes array runs a
+    /// share; `study merge` joins the shards.
+    #[command(args_conflicts_with_subcommands = true)]
+    Study {
+        #[command(subcommand)]
+        merge: Option<StudyCommand>,
+        #[command(flatten)]
+        run: StudyArgs,
+    },
     /// Rapier multibody against the closed form: a slow 20 µm stroke and a force-driven run
     /// (tension, step and stroke time scaled to the design's k).
     Verify {
@@ -151,6 +161,47 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Model::Prbm)]
         model: Model,
     },
+}
+
+/// `study merge`.
+#[derive(Subcommand)]
+enum StudyCommand {
+    /// Join shard tables into one, checking that every case is there exactly once and that all
+    /// come from one study.
+    Merge {
+        /// Merged table (Parquet).
+        out: PathBuf,
+        /// Shard tables (Parquet) written by `study --shard`.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Also write the merged table as CSV.
+        #[arg(long, value_name = "FILE.csv")]
+        csv: Option<PathBuf>,
+    },
+}
+
+/// `study FILE ...`.
+#[derive(clap::Args)]
+struct StudyArgs {
+    /// Study file (TOML).
+    file: Option<PathBuf>,
+    /// Output table (Parquet); default recordings/<study>.parquet (…-shard-i-of-n.parquet for a shard).
+    /// An existing table of the same study is resumed: its cases are skipped.
+    #[arg(long, value_name = "FILE.parquet")]
+    out: Option<PathBuf>,
+    /// Also write the table as CSV.
+    #[arg(long, value_name = "FILE.csv")]
+    csv: Option<PathBuf>,
+    /// Run shard i of n (every n-th case from case i); default: from SLURM_ARRAY_TASK_ID /
+    /// SLURM_ARRAY_TASK_COUNT or JOB_COMPLETION_INDEX / MICROLANCET_SHARD_COUNT, else all cases.
+    #[arg(long, value_name = "i/n")]
+    shard: Option<String>,
+    /// Worker threads (default: the available cores).
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+    /// Run a study whose case count exceeds its bound.
+    #[arg(long)]
+    allow_large: bool,
 }
 
 /// Rerun output options.
@@ -287,6 +338,8 @@ fn run(cli: Cli) -> anyhow::Result<Result<(), CheckFailed>> {
             });
             clearance(scene.as_deref(), min_margin, dynamic, ClearanceOutputs { sweep, monte_carlo: mc, parquet }, format)
         }
+        Command::Study { merge: Some(StudyCommand::Merge { out, shards, csv }), .. } => study_merge(&out, &shards, csv.as_deref()),
+        Command::Study { merge: None, run } => study(run),
         Command::Verify { design, k, format, model } => {
             reject_k_for_cm(model, k)?;
             match model {
@@ -615,6 +668,79 @@ fn verify_cm(design: Option<&Path>, format: ReportFormat) -> anyhow::Result<Resu
     };
     emit(&text)?;
     Ok(if report.passed { Ok(()) } else { Err(CheckFailed) })
+}
+
+/// `microlancet study FILE`: the shard's remaining cases, checkpointed into the output table.
+fn study(args: StudyArgs) -> anyhow::Result<Result<(), CheckFailed>> {
+    use microlancet::study::{self, resume, Shard};
+    let file = args.file.ok_or_else(|| anyhow!("study: give a study file, e.g. `microlancet study scenes/lumen-study.toml`, or `study merge OUT SHARD...`"))?;
+    let spec = study::Study::from_path(&file)?;
+    spec.check_size(args.allow_large)?;
+    let shard = match &args.shard {
+        Some(text) => Shard::parse(text)?,
+        None => Shard::from_env(&|k| std::env::var(k).ok())?.unwrap_or(Shard::ALL),
+    };
+    let out = args.out.unwrap_or_else(|| {
+        let stem = if shard == Shard::ALL { spec.name.clone() } else { format!("{}-shard-{}-of-{}", spec.name, shard.index, shard.count) };
+        PathBuf::from("recordings").join(format!("{stem}.parquet"))
+    });
+    let threads = match args.threads {
+        Some(0) => return Err(anyhow!("--threads 0: give at least 1 worker thread")),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let existing = resume::existing_rows(&spec, &out)?;
+    let mine = shard.cases(spec.case_count());
+    let todo = resume::remaining(&mine, existing.as_ref());
+    let base = existing.clone().unwrap_or_else(|| study::rows_to_columns(&spec, &[]));
+    let table_of = |rows: &[study::Row]| base.concat(&study::rows_to_columns(&spec, rows)).map(|t| t.sorted_by_case());
+    let started = std::time::Instant::now();
+    let options = study::RunOptions::new(&spec, threads);
+    let rows = {
+        let bar = Bar(progress_bar("study"));
+        let mut checkpoint = |rows: &[study::Row]| table_of(rows).and_then(|t| resume::save(&t, &out, args.csv.as_deref()));
+        study::run_cases(&spec, &todo, &options, &bar, &mut checkpoint)?
+    };
+    let elapsed_s = started.elapsed().as_secs_f64();
+    let table = table_of(&rows)?;
+    resume::save(&table, &out, args.csv.as_deref())?;
+    let failed = rows.iter().filter(|r| r.error.is_some()).count();
+    let mut text = format!(
+        "study {}: shard {}/{} holds {} of {} cases; ran {} ({} resumed from {}), {} with an error; {:.2} s on {} threads ({:.1} cases/s)\nwrote {}{}\n",
+        spec.name,
+        shard.index,
+        shard.count,
+        mine.len(),
+        spec.case_count(),
+        todo.len(),
+        mine.len() - todo.len(),
+        out.display(),
+        failed,
+        elapsed_s,
+        threads,
+        if elapsed_s > 0.0 { todo.len() as f64 / elapsed_s } else { 0.0 },
+        out.display(),
+        args.csv.as_ref().map_or(String::new(), |c| format!(" and {}", c.display())),
+    );
+    if let Some(first) = rows.iter().find_map(|r| r.error.as_ref().map(|e| (r.case, e))) {
+        text.push_str(&format!("first error: case {}: {}\n", first.0, first.1));
+    }
+    if let (Some(objective), true) = (&spec.objective, shard == Shard::ALL) {
+        text.push('\n');
+        text.push_str(&study::report(&spec, &table, objective));
+    }
+    emit(&text)?;
+    Ok(Ok(()))
+}
+
+/// `microlancet study merge OUT SHARD...`.
+fn study_merge(out: &Path, shards: &[PathBuf], csv: Option<&Path>) -> anyhow::Result<Result<(), CheckFailed>> {
+    use microlancet::study::{self, resume};
+    let tables = shards.iter().map(|p| study::read_parquet_table(p).map(|t| (p.clone(), t))).collect::<Result<Vec<_>, _>>()?;
+    let merged = study::merge_tables(&tables)?;
+    resume::save(&merged, out, csv)?;
+    emit(&format!("merged {} shards: {} cases of study {}; wrote {}\n", shards.len(), merged.len(), merged.study_hash().unwrap_or_default(), out.display()))?;
+    Ok(Ok(()))
 }
 
 /// The error and its causes on one line, skipping a cause its parent already quotes.

@@ -17,7 +17,9 @@ fn every_scene_file_loads() {
     let mut loaded = 0;
     for entry in std::fs::read_dir(scenes_dir()).expect("scenes/ exists") {
         let path = entry.expect("dir entry").path();
-        if path.extension().and_then(|e| e.to_str()) != Some("toml") || path.file_name().and_then(|n| n.to_str()) == Some("paper-design.toml") {
+        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        // Designs and design studies (tests/study.rs loads those) are not scenes.
+        if path.extension().and_then(|e| e.to_str()) != Some("toml") || name == "paper-design.toml" || name.contains("study") {
             continue;
         }
         let scene = Scene::from_path(&path).unwrap_or_else(|e| panic!("{} does not load: {e}", path.display()));

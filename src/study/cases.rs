@@ -1,0 +1,255 @@
+//! Cases: the cartesian product of the parameter lists, case `i` found by mixed radix (the last
+//! parameter of [`Parameter::ALL`] varies fastest), and the edits of the base scene's TOML table
+//! values that make its scene. The edited table goes through the normal scene loader, so every
+//! validation of a hand-written scene applies to every case.
+
+use std::path::{Path, PathBuf};
+
+use super::file::{Parameter, Study};
+use crate::scene::Scene;
+
+/// One value of a parameter.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ParamValue {
+    /// A number in the parameter's unit.
+    Number(f64),
+    /// A name (material preset).
+    Text(String),
+}
+
+impl ParamValue {
+    /// The number, if it is one.
+    pub fn number(&self) -> Option<f64> {
+        match self {
+            ParamValue::Number(x) => Some(*x),
+            ParamValue::Text(_) => None,
+        }
+    }
+}
+
+/// One case of a study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Case {
+    /// Index in the study, from 0.
+    pub index: u64,
+    /// Its value of every crossed parameter, in [`Parameter::ALL`] order.
+    pub values: Vec<(Parameter, ParamValue)>,
+}
+
+impl Case {
+    /// The value of `p`, if the study crosses it.
+    pub fn get(&self, p: Parameter) -> Option<&ParamValue> {
+        self.values.iter().find(|(q, _)| *q == p).map(|(_, v)| v)
+    }
+
+    fn number(&self, p: Parameter) -> Option<f64> {
+        self.get(p).and_then(ParamValue::number)
+    }
+}
+
+/// Case `index` of `study` (mixed radix over the parameter lists); `None` past the last case.
+pub fn case_at(study: &Study, index: u64) -> Option<Case> {
+    if index >= study.case_count() {
+        return None;
+    }
+    let mut rest = index;
+    let mut values: Vec<(Parameter, ParamValue)> = Vec::with_capacity(study.parameters.len());
+    for (p, list) in study.parameters.iter().rev() {
+        let n = list.len() as u64;
+        values.push((*p, list[(rest % n) as usize].clone()));
+        rest /= n;
+    }
+    values.reverse();
+    Some(Case { index, values })
+}
+
+/// A case that cannot be turned into a scene (its row's error).
+pub type CaseError = String;
+
+/// What every case of a run starts from: the base scene's table, parsed once, and the scaled
+/// designs.
+#[derive(Debug, Clone)]
+pub struct CaseBuilder {
+    /// The base scene's TOML table.
+    pub base: toml::Table,
+    /// Designs scaled per `scale` value.
+    pub designs: ScaledDesigns,
+}
+
+impl CaseBuilder {
+    /// Parses the base scene and writes the scaled designs into `scratch`.
+    ///
+    /// # Errors
+    /// A scaled design that cannot be written.
+    pub fn new(study: &Study, scratch: &Path) -> Result<CaseBuilder, super::StudyError> {
+        let base: toml::Table = toml::from_str(&study.scene_text).map_err(|e| super::StudyError::Mismatch(format!("base scene: {}", e.message())))?;
+        Ok(CaseBuilder { base, designs: ScaledDesigns::write(study, scratch)? })
+    }
+}
+
+/// Scaled designs written once per scale value before a run (the scene loader reads designs
+/// from files): `(scale, path)`.
+#[derive(Debug, Clone, Default)]
+pub struct ScaledDesigns {
+    files: Vec<(f64, PathBuf)>,
+}
+
+impl ScaledDesigns {
+    /// The file of the design scaled by `scale`.
+    fn path(&self, scale: f64) -> Option<&Path> {
+        self.files.iter().find(|(s, _)| *s == scale).map(|(_, p)| p.as_path())
+    }
+
+    /// Writes the base design scaled by every value of the study's `scale` list into `dir`.
+    ///
+    /// # Errors
+    /// A file that cannot be written, or a base design that is not a table.
+    pub fn write(study: &Study, dir: &Path) -> Result<ScaledDesigns, super::StudyError> {
+        let Some((_, list)) = study.parameters.iter().find(|(p, _)| *p == Parameter::Scale) else {
+            return Ok(ScaledDesigns::default());
+        };
+        let base_text = match &study.base.device.design_path {
+            Some(p) => std::fs::read_to_string(p).map_err(|source| super::StudyError::Io { path: p.clone(), source })?,
+            None => crate::design::PAPER_DESIGN_TOML.to_string(),
+        };
+        let base: toml::Table = toml::from_str(&base_text).map_err(|e| super::StudyError::Mismatch(format!("base design: {}", e.message())))?;
+        std::fs::create_dir_all(dir).map_err(|source| super::StudyError::Io { path: dir.to_path_buf(), source })?;
+        let mut files = Vec::new();
+        for (i, s) in list.iter().filter_map(ParamValue::number).enumerate() {
+            let path = dir.join(format!("design-scale-{i}.toml"));
+            let text = toml::to_string(&scaled_design(&base, s)).unwrap_or_default();
+            std::fs::write(&path, text).map_err(|source| super::StudyError::Io { path: path.clone(), source })?;
+            files.push((s, path));
+        }
+        Ok(ScaledDesigns { files })
+    }
+}
+
+/// The design table with every `[geometry]` length (`*_um`) multiplied by `scale`; the angles,
+/// root signs and hinges stay (ρ_k is scale-free, the hinges keep their k).
+fn scaled_design(base: &toml::Table, scale: f64) -> toml::Table {
+    let mut t = base.clone();
+    if let Some(toml::Value::Table(g)) = t.get_mut("geometry") {
+        for (k, v) in g.iter_mut() {
+            if k.ends_with("_um") {
+                if let Some(x) = v.as_float().or_else(|| v.as_integer().map(|i| i as f64)) {
+                    *v = toml::Value::Float(x * scale);
+                }
+            }
+        }
+    }
+    t
+}
+
+/// The scene of `case`: the base scene's TOML values edited, then loaded and validated by
+/// [`Scene::from_toml_str`] under the name `<scene file>#case<i>` (its messages' lines are the
+/// edited text's).
+///
+/// # Errors
+/// The one-line message of an edit that does not apply or of the scene loader.
+pub fn case_scene(study: &Study, case: &Case, builder: &CaseBuilder) -> Result<Scene, CaseError> {
+    let mut table = builder.base.clone();
+    apply(study, case, &builder.designs, &mut table)?;
+    let text = toml::to_string(&table).map_err(|e| e.to_string())?;
+    let mut name = study.scene_path.as_os_str().to_owned();
+    name.push(format!("#case{}", case.index));
+    Scene::from_toml_str(&text, Path::new(&name)).map_err(|e| e.to_string())
+}
+
+fn apply(study: &Study, case: &Case, designs: &ScaledDesigns, t: &mut toml::Table) -> Result<(), CaseError> {
+    let set = |t: &mut toml::Table, table: &str, key: &str, v: toml::Value| -> Result<(), CaseError> {
+        match t.get_mut(table) {
+            Some(toml::Value::Table(inner)) => {
+                inner.insert(key.to_string(), v);
+                Ok(())
+            }
+            _ => Err(format!("the base scene has no [{table}] table to set `{key}` in")),
+        }
+    };
+    let f = toml::Value::Float;
+    for (p, v) in &case.values {
+        match (p, v) {
+            (Parameter::LumenDiameterUm, ParamValue::Number(x)) => set(t, "lumen", "diameter_um", f(*x))?,
+            (Parameter::OffsetXUm, ParamValue::Number(x)) => set(t, "device", "offset_x_um", f(*x))?,
+            (Parameter::OffsetYUm, ParamValue::Number(x)) => set(t, "device", "offset_y_um", f(*x))?,
+            (Parameter::RotationDeg, ParamValue::Number(x)) => set(t, "device", "rotation_deg", f(*x))?,
+            (Parameter::AmplitudeUm, ParamValue::Number(x)) => set(t, "stroke", "amplitude_um", f(*x))?,
+            (Parameter::FrequencyHz, ParamValue::Number(x)) => set(t, "stroke", "frequency_Hz", f(*x))?,
+            (Parameter::ForceLimitMn, ParamValue::Number(x)) => set(t, "stroke", "force_limit_mN", f(*x))?,
+            (Parameter::Strokes, ParamValue::Number(x)) => set(t, "stroke", "strokes", toml::Value::Integer(*x as i64))?,
+            (Parameter::PreloadMn, ParamValue::Number(x)) => set(t, "feed", "preload_mN", f(*x))?,
+            (Parameter::HingeWidthUm, ParamValue::Number(w)) => {
+                set(t, "device", "hinge_width_um", f(*w))?;
+                set(t, "device", "hinge_length_um", f(study.base.device.linkage.design.hinges.length_um))?;
+            }
+            (Parameter::Scale, ParamValue::Number(s)) => {
+                let path = designs.path(*s).ok_or_else(|| format!("no scaled design was written for scale {s}"))?;
+                set(t, "device", "design", toml::Value::String(path.display().to_string()))?;
+            }
+            (Parameter::PlaqueMaterial, ParamValue::Text(m)) => for_each_deposit(t, |d| {
+                d.insert("material".into(), toml::Value::String(m.clone()));
+                Some(())
+            })?,
+            (Parameter::PlaqueThicknessUm, ParamValue::Number(h)) => for_each_deposit(t, |d| scale_profile(d, *h))?,
+            (Parameter::TipGapUm, ParamValue::Number(_)) => {}
+            (p, v) => return Err(format!("`{}` cannot take the value {v:?}", p.name())),
+        }
+    }
+    if let Some(gap) = case.number(Parameter::TipGapUm) {
+        let x = offset_for_tip_gap(study, case, t, gap)?;
+        set(t, "device", "offset_x_um", f(x))?;
+    }
+    Ok(())
+}
+
+/// Applies `edit` to every `[[plaque]]` table; an edit returning `None` means "not applicable".
+fn for_each_deposit(t: &mut toml::Table, mut edit: impl FnMut(&mut toml::Table) -> Option<()>) -> Result<(), CaseError> {
+    let Some(toml::Value::Array(list)) = t.get_mut("plaque") else {
+        return Err("the base scene has no [[plaque]] to edit".into());
+    };
+    for (i, d) in list.iter_mut().enumerate() {
+        let toml::Value::Table(d) = d else { return Err(format!("plaque[{i}] is not a table")) };
+        edit(d).ok_or_else(|| format!("plaque[{i}] cannot take this value (plaque_thickness_um needs a `profile_um` deposit)"))?;
+    }
+    Ok(())
+}
+
+/// Scales a deposit's `profile_um` thicknesses so that its peak is `h_um`.
+fn scale_profile(d: &mut toml::Table, h_um: f64) -> Option<()> {
+    let toml::Value::Array(points) = d.get_mut("profile_um")? else { return None };
+    let num = |v: &toml::Value| v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
+    let peak = points.iter().filter_map(|p| p.as_array().and_then(|a| a.get(1)).and_then(num)).fold(0.0, f64::max);
+    if peak <= 0.0 {
+        return None;
+    }
+    for p in points.iter_mut() {
+        let toml::Value::Array(a) = p else { return None };
+        let y = num(a.get(1)?)?;
+        a[1] = toml::Value::Float(y * h_um / peak);
+    }
+    Some(())
+}
+
+/// The seed-frame offset across a straight lumen that puts the tip (radius r) `gap_um` inside
+/// the surface of the deposit on the right wall: x = x_c + D/2 − t − r − gap − (R·N₀)_x, with N₀
+/// the neutral tip of the (scaled) design and R the device rotation.
+fn offset_for_tip_gap(study: &Study, case: &Case, t: &toml::Table, gap_um: f64) -> Result<f64, CaseError> {
+    let get = |table: &str, key: &str| t.get(table).and_then(|v| v.get(key)).and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)));
+    if t.get("lumen").and_then(|l| l.get("shape")).and_then(|s| s.as_str()) != Some("straight") {
+        return Err("tip_gap_um needs a straight lumen; give offset_x_um instead".into());
+    }
+    let diameter = get("lumen", "diameter_um").ok_or("tip_gap_um needs lumen.diameter_um")?;
+    let centre_x = get("lumen", "start_x_um").unwrap_or(0.0);
+    let right = t.get("plaque").and_then(|p| p.as_array()).and_then(|list| list.iter().find(|d| d.get("wall").and_then(|w| w.as_str()) == Some("right")));
+    let thickness = right
+        .and_then(|d| d.get("profile_um"))
+        .and_then(|p| p.as_array())
+        .map(|points| points.iter().filter_map(|p| p.as_array().and_then(|a| a.get(1)).and_then(|v| v.as_float())).fold(0.0, f64::max))
+        .ok_or("tip_gap_um needs a deposit with `profile_um` on the right wall")?;
+    let tip_radius = get("device", "tip_radius_um").unwrap_or(study.base.device.tip_radius_um);
+    let rotation = get("device", "rotation_deg").unwrap_or(0.0).to_radians();
+    let scale = case.number(Parameter::Scale).unwrap_or(1.0);
+    let n0 = study.base.device.linkage.tip(0.0).map_err(|e| e.to_string())? * scale;
+    let tip_x = rotation.cos() * n0.x - rotation.sin() * n0.y;
+    Ok(centre_x + diameter / 2.0 - thickness - tip_radius - gap_um - tip_x)
+}

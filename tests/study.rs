@@ -1,0 +1,235 @@
+//! Design studies: n shards merged equal one unsharded run row for row; a rerun resumes; the
+//! table does not depend on threads or shards; bad study inputs give one-line file:line:key
+//! errors; a case's bad input is a row; outputs follow the closed forms' scalings.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use microlancet::columns::Values;
+use microlancet::study::{self, resume, run_cases, RunOptions, Shard, Study, Table};
+
+fn scenes_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes")
+}
+
+/// A fresh folder for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("microlancet-study-test-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+/// A study file over the default scene with `body` after its `[study]` table.
+fn write_study(dir: &Path, file: &str, body: &str) -> PathBuf {
+    let scene = scenes_dir().join("default.toml");
+    let text = format!("[study]\nname = \"t\"\nscene = \"{}\"\nseed = 3\nclearance_samples = 51\n{body}", scene.display());
+    let path = dir.join(file);
+    std::fs::write(&path, text).expect("write study");
+    path
+}
+
+/// 24 cases: 2 diameters × 2 scales × 3 hinge widths × 2 amplitudes, 3 tolerance draws each.
+const SMALL: &str = "[parameters]\nlumen_diameter_um = [1900.0, 2500.0]\nscale = [0.95, 1.05]\nhinge_width_um = [4.0, 5.0, 6.0]\namplitude_um = [10.0, 15.0]\ntip_gap_um = 0.5\n\
+[monte_carlo]\ndraws = 3\nlink_length_tol_um = 0.5\nhinge_width_tol_um = 0.2\nclearance_samples = 21\n";
+
+fn run(study: &Study, cases: &[u64], threads: usize) -> Table {
+    let options = RunOptions::new(study, threads);
+    let rows = run_cases(study, cases, &options, &microlancet::progress::NoProgress, &mut |_| Ok(())).expect("run");
+    study::rows_to_columns(study, &rows).sorted_by_case()
+}
+
+fn f64s<'a>(t: &'a Table, name: &str) -> &'a [Option<f64>] {
+    match t.column(name) {
+        Some(Values::F64(v)) => v,
+        _ => panic!("no float column {name}"),
+    }
+}
+
+#[test]
+fn shards_merged_equal_one_unsharded_run_row_for_row() {
+    let dir = scratch("shards");
+    let s = Study::from_path(&write_study(&dir, "s.toml", SMALL)).expect("study");
+    assert_eq!(s.case_count(), 24);
+    let whole = run(&s, &Shard::ALL.cases(24), 2);
+    assert!(whole.cases().iter().copied().eq(0..24));
+    for n in [2u64, 3, 5] {
+        let shards: Vec<(PathBuf, Table)> = (0..n).map(|i| (PathBuf::from(format!("shard{i}")), run(&s, &Shard::new(i, n, "test").unwrap().cases(24), 1))).collect();
+        let merged = study::merge_tables(&shards).expect("merge");
+        assert_eq!(merged, whole, "{n} shards merged differ from the unsharded run");
+    }
+    // Every case ran, and the tolerance draws gave a finite 5th percentile.
+    assert!(matches!(whole.column("ok"), Some(Values::Bool(v)) if v.iter().all(|&b| b)), "{:?}", whole.column("error"));
+    assert!(f64s(&whole, "tolerance_clearance_p5_um").iter().all(Option::is_some));
+}
+
+#[test]
+fn threads_do_not_change_the_table() {
+    let dir = scratch("threads");
+    let s = Study::from_path(&write_study(&dir, "s.toml", SMALL)).expect("study");
+    let cases: Vec<u64> = (0..24).collect();
+    assert_eq!(run(&s, &cases, 1), run(&s, &cases, 2));
+}
+
+#[test]
+fn outputs_follow_the_closed_forms_scalings() {
+    let dir = scratch("scalings");
+    let s = Study::from_path(&write_study(&dir, "s.toml", SMALL)).expect("study");
+    let t = run(&s, &(0..24).collect::<Vec<_>>(), 2);
+    let (w, scale, amp, dia) = (f64s(&t, "hinge_width_um"), f64s(&t, "scale"), f64s(&t, "amplitude_um"), f64s(&t, "lumen_diameter_um"));
+    // Mixed radix, last parameter fastest: case 13 = diameter 1 (2500), scale 0 (0.95),
+    // hinge width 0 (4.0), amplitude 1 (15.0): 13 = ((1·2 + 0)·3 + 0)·2 + 1.
+    assert_eq!((dia[13], scale[13], w[13], amp[13]), (Some(2500.0), Some(0.95), Some(4.0), Some(15.0)));
+    let (rho, stress) = (f64s(&t, "rho_k"), f64s(&t, "max_hinge_stress_MPa"));
+    for r in 0..t.len() {
+        for q in 0..t.len() {
+            // Uniform scaling of every length leaves ρ_k = |u̇|/|v_N| unchanged (eq. 36 is
+            // homogeneous of degree 0 in the lengths).
+            if w[r] == w[q] && amp[r] == amp[q] {
+                assert!((rho[r].unwrap() - rho[q].unwrap()).abs() < 1e-9 * rho[r].unwrap(), "ρ_k depends on scale: rows {r}, {q}");
+            }
+            // σ = 6 k Δθ / (t w²) with k ∝ w³ at fixed beam length: σ ∝ w at equal rotations.
+            if scale[r] == scale[q] && amp[r] == amp[q] {
+                let expected = w[r].unwrap() / w[q].unwrap();
+                let got = stress[r].unwrap() / stress[q].unwrap();
+                assert!((got - expected).abs() < 1e-9, "stress ratio {got} vs w ratio {expected}, rows {r}, {q}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_case_with_bad_input_is_a_row_with_its_error() {
+    let dir = scratch("badcase");
+    // 400 µm is narrower than the device: the scene loader refuses that case, not the study.
+    let s = Study::from_path(&write_study(&dir, "s.toml", "[parameters]\nlumen_diameter_um = [400.0, 1900.0]\n")).expect("study");
+    let t = run(&s, &[0, 1], 1);
+    let Some(Values::Text(errors)) = t.column("error") else { panic!("no error column") };
+    let e = errors[0].as_deref().expect("case 0 fails");
+    assert!(e.contains("#case0") && !e.contains('\n'), "{e}");
+    assert!(errors[1].is_none(), "{:?}", errors[1]);
+    assert!(f64s(&t, "min_clearance_um")[0].is_none() && f64s(&t, "min_clearance_um")[1].is_some());
+}
+
+#[test]
+fn bad_study_inputs_give_one_line_errors_naming_file_line_key() {
+    let dir = scratch("bad");
+    let unknown = write_study(&dir, "unknown.toml", "[parameters]\nlumen_diameter_um = [1900.0]\ndiameter_um = [1.0]\n");
+    let e = Study::from_path(&unknown).unwrap_err().to_string();
+    assert!(e.starts_with(&format!("{}:8: key `parameters.diameter_um`", unknown.display())), "{e}");
+    assert!(!e.contains('\n'));
+
+    let large = write_study(&dir, "large.toml", "max_cases = 10\n[parameters]\nlumen_diameter_um = { from = 1500.0, to = 4000.0, steps = 11 }\n");
+    let s = Study::from_path(&large).expect("parses");
+    let e = s.check_size(false).unwrap_err().to_string();
+    assert!(e.starts_with(&format!("{}:7: key `parameters`", large.display())) && e.contains("11 cases exceed the bound of 10") && e.contains("--allow-large"), "{e}");
+    assert!(s.check_size(true).is_ok());
+
+    let output = write_study(&dir, "output.toml", "[outputs]\ncollect = [\"rho_k\", \"depth_of_cut_um\"]\n");
+    let e = Study::from_path(&output).unwrap_err().to_string();
+    assert!(e.contains("key `outputs.collect`") && e.contains("simulate = true"), "{e}");
+
+    for (text, needle) in [("5/4", "at or past the count 4"), ("1/0", "at least 1"), ("a/b", "expected i/n")] {
+        let e = Shard::parse(text).unwrap_err().to_string();
+        assert!(e.contains(needle), "{text}: {e}");
+    }
+}
+
+#[test]
+fn shard_comes_from_the_scheduler_environment() {
+    let env = |pairs: &'static [(&'static str, &'static str)]| move |k: &str| pairs.iter().find(|(n, _)| *n == k).map(|(_, v)| v.to_string());
+    assert_eq!(Shard::from_env(&env(&[("SLURM_ARRAY_TASK_ID", "2"), ("SLURM_ARRAY_TASK_COUNT", "4")])).unwrap(), Some(Shard { index: 2, count: 4 }));
+    // An array 1-4 is shards 0..3.
+    assert_eq!(Shard::from_env(&env(&[("SLURM_ARRAY_TASK_ID", "4"), ("SLURM_ARRAY_TASK_COUNT", "4"), ("SLURM_ARRAY_TASK_MIN", "1")])).unwrap(), Some(Shard { index: 3, count: 4 }));
+    assert_eq!(Shard::from_env(&env(&[("JOB_COMPLETION_INDEX", "1"), ("MICROLANCET_SHARD_COUNT", "3")])).unwrap(), Some(Shard { index: 1, count: 3 }));
+    assert!(Shard::from_env(&env(&[("JOB_COMPLETION_INDEX", "1")])).is_err());
+    assert!(Shard::from_env(&env(&[("SLURM_ARRAY_TASK_ID", "4"), ("SLURM_ARRAY_TASK_COUNT", "4")])).is_err());
+    assert_eq!(Shard::from_env(&env(&[])).unwrap(), None);
+    assert_eq!(Shard { index: 1, count: 3 }.cases(8), vec![1, 4, 7]);
+}
+
+#[test]
+fn merge_refuses_other_studies_and_missing_or_repeated_cases() {
+    let dir = scratch("merge");
+    let a = Study::from_path(&write_study(&dir, "a.toml", "[parameters]\namplitude_um = [10.0, 15.0]\n")).expect("a");
+    let b = Study::from_path(&write_study(&dir, "b.toml", "[parameters]\namplitude_um = [10.0, 14.0]\n")).expect("b");
+    let (a0, a1, b1) = (run(&a, &[0], 1), run(&a, &[1], 1), run(&b, &[1], 1));
+    let e = study::merge_tables(&[("a0".into(), a0.clone()), ("b1".into(), b1)]).unwrap_err().to_string();
+    assert!(e.contains("a0 and b1 are shards of different studies"), "{e}");
+    let e = study::merge_tables(&[("a0".into(), a0.clone())]).unwrap_err().to_string();
+    assert!(e.contains("1 of 2 cases are missing (first: 1)"), "{e}");
+    let e = study::merge_tables(&[("x".into(), a0.clone()), ("y".into(), a0.clone()), ("z".into(), a1.clone())]).unwrap_err().to_string();
+    assert!(e.contains("case 0 is there more than once (in x, y)"), "{e}");
+    assert_eq!(study::merge_tables(&[("z".into(), a1), ("x".into(), a0)]).unwrap().cases(), vec![0, 1]);
+}
+
+#[test]
+fn parquet_round_trip_and_resume_skip_done_cases() {
+    let dir = scratch("resume");
+    let s = Study::from_path(&write_study(&dir, "s.toml", SMALL)).expect("study");
+    let out = dir.join("out.parquet");
+    let first_half: Vec<u64> = (0..10).collect();
+    resume::save(&run(&s, &first_half, 2), &out, None).expect("save");
+    let existing = resume::existing_rows(&s, &out).expect("read").expect("rows");
+    assert_eq!(existing, run(&s, &first_half, 1), "Parquet does not read back what was written");
+    let todo = resume::remaining(&Shard::ALL.cases(24), Some(&existing));
+    assert_eq!(todo, (10..24).collect::<Vec<_>>());
+    let resumed = existing.concat(&run(&s, &todo, 2)).unwrap().sorted_by_case();
+    assert_eq!(resumed, run(&s, &(0..24).collect::<Vec<_>>(), 2));
+    // The file of another study is refused, not overwritten.
+    let other = Study::from_path(&write_study(&dir, "o.toml", "[parameters]\namplitude_um = [10.0]\n")).expect("other");
+    let e = resume::existing_rows(&other, &out).unwrap_err().to_string();
+    assert!(e.contains("holds rows of another study"), "{e}");
+}
+
+#[test]
+fn cli_study_resumes_and_merges_shards() {
+    let dir = scratch("cli");
+    let file = write_study(
+        &dir,
+        "s.toml",
+        "[parameters]\nlumen_diameter_um = [1900.0, 2500.0]\namplitude_um = [10.0, 12.0, 15.0]\n[objective]\nmaximize = \"force_margin\"\nrequired_clearance_um = 20.0\n",
+    );
+    let bin = env!("CARGO_BIN_EXE_microlancet");
+    let study_run = |extra: &[&str]| {
+        let o = Command::new(bin).arg("study").arg(&file).args(extra).output().expect("run");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let whole = dir.join("whole.parquet");
+    let text = study_run(&["--out", whole.to_str().unwrap(), "--threads", "2", "--csv", dir.join("whole.csv").to_str().unwrap()]);
+    assert!(text.contains("ran 6 (0 resumed") && text.contains("synthesis: per lumen diameter"), "{text}");
+    let again = study_run(&["--out", whole.to_str().unwrap()]);
+    assert!(again.contains("ran 0 (6 resumed"), "{again}");
+    let mut shards = Vec::new();
+    for i in 0..4 {
+        let p = dir.join(format!("shard{i}.parquet"));
+        study_run(&["--out", p.to_str().unwrap(), "--shard", &format!("{i}/4"), "--threads", "1"]);
+        shards.push(p);
+    }
+    let merged = dir.join("merged.parquet");
+    let o = Command::new(bin).args(["study", "merge"]).arg(&merged).args(&shards).output().expect("merge");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(study::read_parquet_table(&merged).unwrap(), study::read_parquet_table(&whole).unwrap());
+    let csv = std::fs::read_to_string(dir.join("whole.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 7);
+    assert!(csv.starts_with("case,cases_total,study_hash,case_seed,lumen_diameter_um,amplitude_um,ok,error,rho_k,"), "{csv}");
+    // A shard past the count: exit 2, one line.
+    let o = Command::new(bin).arg("study").arg(&file).args(["--shard", "4/4"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(String::from_utf8_lossy(&o.stderr).lines().count(), 1);
+}
+
+#[test]
+fn every_bundled_study_loads() {
+    let mut n = 0;
+    for entry in std::fs::read_dir(scenes_dir()).unwrap() {
+        let path = entry.unwrap().path();
+        if path.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.contains("study") && n.ends_with(".toml")) {
+            let s = Study::from_path(&path).unwrap_or_else(|e| panic!("{e}"));
+            s.check_size(false).unwrap_or_else(|e| panic!("{e}"));
+            n += 1;
+        }
+    }
+    assert!(n >= 1);
+}
