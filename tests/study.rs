@@ -233,3 +233,40 @@ fn every_bundled_study_loads() {
     }
     assert!(n >= 1);
 }
+
+#[test]
+fn synthesis_judges_variants_by_their_worst_scenario_and_the_front_drops_dominated_ones() {
+    use microlancet::columns::Column;
+    let dir = scratch("pareto");
+    let s = Study::from_path(&write_study(
+        &dir,
+        "s.toml",
+        "[parameters]\nlumen_diameter_um = [1900.0]\nplaque_thickness_um = [100.0, 200.0]\nhinge_width_um = [4.0, 5.0, 6.0]\n[objective]\nmaximize = \"force_margin\"\nrequired_clearance_um = 20.0\n",
+    ))
+    .expect("study");
+    // A hand-made table: rows = (thickness, width) in case order; variant w=4 has the best
+    // margin but misses the clearance at 100 µm; w=5 beats w=6 in its worst scenario.
+    let margin = [9.0, 9.0, 3.0, 5.0, 4.0, 2.5];
+    let clearance = [15.0, 30.0, 25.0, 40.0, 26.0, 41.0];
+    let rho = [0.30, 0.30, 0.29, 0.29, 0.31, 0.31];
+    let t = Table {
+        columns: vec![
+            Column::i64("case", 0..6),
+            Column::f64("lumen_diameter_um", [1900.0; 6]),
+            Column::f64("plaque_thickness_um", [100.0, 100.0, 100.0, 200.0, 200.0, 200.0]),
+            Column::f64("hinge_width_um", [4.0, 5.0, 6.0, 4.0, 5.0, 6.0]),
+            Column::bool("ok", [true; 6]),
+            Column::f64("force_margin", [margin[0], margin[2], margin[4], margin[1], margin[3], margin[5]]),
+            Column::f64("min_clearance_um", [clearance[0], clearance[2], clearance[4], clearance[1], clearance[3], clearance[5]]),
+            Column::f64("rho_k_min", [rho[0], rho[2], rho[4], rho[1], rho[3], rho[5]]),
+        ],
+    };
+    let objective = s.objective.expect("objective");
+    let chosen = study::synthesis(&s, &t, &objective);
+    assert_eq!(chosen.len(), 1);
+    // w=5: scenarios (margin 3, clearance 25) and (5, 40) → worst 3, 25; w=6: (4, 26), (2.5, 41) → 2.5.
+    assert_eq!((chosen[0].variant.as_str(), chosen[0].objective, chosen[0].clearance_um, chosen[0].feasible), ("hinge_width_um=5", Some(3.0), Some(25.0), 2));
+    // Worst cases (ρ, clearance): w=4 (0.30, 15), w=5 (0.29, 25), w=6 (0.31, 26): w=6 dominates both.
+    let front = study::pareto_front(&s, &t);
+    assert_eq!(front.iter().map(|p| p.variant.as_str()).collect::<Vec<_>>(), vec!["hinge_width_um=6"]);
+}

@@ -72,64 +72,81 @@ pub type CaseError = String;
 pub struct CaseBuilder {
     /// The base scene's TOML table.
     pub base: toml::Table,
-    /// Designs scaled per `scale` value.
-    pub designs: ScaledDesigns,
+    /// Design variants per `scale` and `tip_offset_um` values.
+    pub designs: DesignVariants,
 }
 
 impl CaseBuilder {
-    /// Parses the base scene and writes the scaled designs into `scratch`.
+    /// Parses the base scene and writes the design variants into `scratch`.
     ///
     /// # Errors
     /// A scaled design that cannot be written.
     pub fn new(study: &Study, scratch: &Path) -> Result<CaseBuilder, super::StudyError> {
         let base: toml::Table = toml::from_str(&study.scene_text).map_err(|e| super::StudyError::Mismatch(format!("base scene: {}", e.message())))?;
-        Ok(CaseBuilder { base, designs: ScaledDesigns::write(study, scratch)? })
+        Ok(CaseBuilder { base, designs: DesignVariants::write(study, scratch)? })
     }
 }
 
-/// Scaled designs written once per scale value before a run (the scene loader reads designs
-/// from files): `(scale, path)`.
+/// Design variants written once per (scale, tip offset) pair before a run (the scene loader
+/// reads designs from files), each with its neutral tip N₀ in the seed frame when it assembles.
 #[derive(Debug, Clone, Default)]
-pub struct ScaledDesigns {
-    files: Vec<(f64, PathBuf)>,
+pub struct DesignVariants {
+    files: Vec<(Variant, PathBuf, Option<nalgebra::Point2<f64>>)>,
 }
 
-impl ScaledDesigns {
-    /// The file of the design scaled by `scale`.
-    fn path(&self, scale: f64) -> Option<&Path> {
-        self.files.iter().find(|(s, _)| *s == scale).map(|(_, p)| p.as_path())
+/// `(scale, tip offset)`; `None`: the design's own p.
+type Variant = (f64, Option<f64>);
+
+fn variant_of(case: &Case) -> Variant {
+    (case.number(Parameter::Scale).unwrap_or(1.0), case.number(Parameter::TipOffsetUm))
+}
+
+impl DesignVariants {
+    fn get(&self, v: Variant) -> Option<&(Variant, PathBuf, Option<nalgebra::Point2<f64>>)> {
+        self.files.iter().find(|(w, _, _)| *w == v)
     }
 
-    /// Writes the base design scaled by every value of the study's `scale` list into `dir`.
+    /// Writes the base design for every combination of the study's `scale` and `tip_offset_um`
+    /// values into `dir` (nothing when the study crosses neither).
     ///
     /// # Errors
-    /// A file that cannot be written, or a base design that is not a table.
-    pub fn write(study: &Study, dir: &Path) -> Result<ScaledDesigns, super::StudyError> {
-        let Some((_, list)) = study.parameters.iter().find(|(p, _)| *p == Parameter::Scale) else {
-            return Ok(ScaledDesigns::default());
-        };
+    /// A file that cannot be written, or a base design that does not parse.
+    pub fn write(study: &Study, dir: &Path) -> Result<DesignVariants, super::StudyError> {
+        let list = |p: Parameter| study.parameters.iter().find(|(q, _)| *q == p).map(|(_, l)| l.iter().filter_map(ParamValue::number).collect::<Vec<f64>>());
+        let (scales, offsets) = (list(Parameter::Scale), list(Parameter::TipOffsetUm));
+        if scales.is_none() && offsets.is_none() {
+            return Ok(DesignVariants::default());
+        }
         let base_text = match &study.base.device.design_path {
             Some(p) => std::fs::read_to_string(p).map_err(|source| super::StudyError::Io { path: p.clone(), source })?,
             None => crate::design::PAPER_DESIGN_TOML.to_string(),
         };
         let base: toml::Table = toml::from_str(&base_text).map_err(|e| super::StudyError::Mismatch(format!("base design: {}", e.message())))?;
         std::fs::create_dir_all(dir).map_err(|source| super::StudyError::Io { path: dir.to_path_buf(), source })?;
+        let offsets: Vec<Option<f64>> = offsets.map_or(vec![None], |o| o.into_iter().map(Some).collect());
         let mut files = Vec::new();
-        for (i, s) in list.iter().filter_map(ParamValue::number).enumerate() {
-            let path = dir.join(format!("design-scale-{i}.toml"));
-            let text = toml::to_string(&scaled_design(&base, s)).unwrap_or_default();
-            std::fs::write(&path, text).map_err(|source| super::StudyError::Io { path: path.clone(), source })?;
-            files.push((s, path));
+        for (i, s) in scales.unwrap_or(vec![1.0]).into_iter().enumerate() {
+            for (j, p) in offsets.iter().enumerate() {
+                let path = dir.join(format!("design-{i}-{j}.toml"));
+                let text = toml::to_string(&design_variant(&base, s, *p)).unwrap_or_default();
+                std::fs::write(&path, text).map_err(|source| super::StudyError::Io { path: path.clone(), source })?;
+                let tip = crate::kinematics::Linkage::from_path(&path).ok().and_then(|l| l.tip(0.0).ok());
+                files.push(((s, *p), path, tip));
+            }
         }
-        Ok(ScaledDesigns { files })
+        Ok(DesignVariants { files })
     }
 }
 
-/// The design table with every `[geometry]` length (`*_um`) multiplied by `scale`; the angles,
-/// root signs and hinges stay (ρ_k is scale-free, the hinges keep their k).
-fn scaled_design(base: &toml::Table, scale: f64) -> toml::Table {
+/// The design table with the tip offset set (when given) and every `[geometry]` length
+/// (`*_um`, p included) multiplied by `scale`; the angles, root signs and hinges stay (ρ_k is
+/// scale-free, the hinges keep their k).
+fn design_variant(base: &toml::Table, scale: f64, tip_offset_um: Option<f64>) -> toml::Table {
     let mut t = base.clone();
     if let Some(toml::Value::Table(g)) = t.get_mut("geometry") {
+        if let Some(p) = tip_offset_um {
+            g.insert("p_um".into(), toml::Value::Float(p));
+        }
         for (k, v) in g.iter_mut() {
             if k.ends_with("_um") {
                 if let Some(x) = v.as_float().or_else(|| v.as_integer().map(|i| i as f64)) {
@@ -156,7 +173,7 @@ pub fn case_scene(study: &Study, case: &Case, builder: &CaseBuilder) -> Result<S
     Scene::from_toml_str(&text, Path::new(&name)).map_err(|e| e.to_string())
 }
 
-fn apply(study: &Study, case: &Case, designs: &ScaledDesigns, t: &mut toml::Table) -> Result<(), CaseError> {
+fn apply(study: &Study, case: &Case, designs: &DesignVariants, t: &mut toml::Table) -> Result<(), CaseError> {
     let set = |t: &mut toml::Table, table: &str, key: &str, v: toml::Value| -> Result<(), CaseError> {
         match t.get_mut(table) {
             Some(toml::Value::Table(inner)) => {
@@ -182,10 +199,7 @@ fn apply(study: &Study, case: &Case, designs: &ScaledDesigns, t: &mut toml::Tabl
                 set(t, "device", "hinge_width_um", f(*w))?;
                 set(t, "device", "hinge_length_um", f(study.base.device.linkage.design.hinges.length_um))?;
             }
-            (Parameter::Scale, ParamValue::Number(s)) => {
-                let path = designs.path(*s).ok_or_else(|| format!("no scaled design was written for scale {s}"))?;
-                set(t, "device", "design", toml::Value::String(path.display().to_string()))?;
-            }
+            (Parameter::Scale | Parameter::TipOffsetUm, ParamValue::Number(_)) => {}
             (Parameter::PlaqueMaterial, ParamValue::Text(m)) => for_each_deposit(t, |d| {
                 d.insert("material".into(), toml::Value::String(m.clone()));
                 Some(())
@@ -195,8 +209,17 @@ fn apply(study: &Study, case: &Case, designs: &ScaledDesigns, t: &mut toml::Tabl
             (p, v) => return Err(format!("`{}` cannot take the value {v:?}", p.name())),
         }
     }
+    let variant = designs.get(variant_of(case));
+    if let Some((_, path, _)) = variant {
+        set(t, "device", "design", toml::Value::String(path.display().to_string()))?;
+    }
     if let Some(gap) = case.number(Parameter::TipGapUm) {
-        let x = offset_for_tip_gap(study, case, t, gap)?;
+        let n0 = match variant {
+            Some((_, _, Some(tip))) => *tip,
+            Some((_, _, None)) => return Err("tip_gap_um: this design variant does not assemble at u0".into()),
+            None => study.base.device.linkage.tip(0.0).map_err(|e| e.to_string())?,
+        };
+        let x = offset_for_tip_gap(t, n0, study.base.device.tip_radius_um, gap)?;
         set(t, "device", "offset_x_um", f(x))?;
     }
     Ok(())
@@ -232,8 +255,8 @@ fn scale_profile(d: &mut toml::Table, h_um: f64) -> Option<()> {
 
 /// The seed-frame offset across a straight lumen that puts the tip (radius r) `gap_um` inside
 /// the surface of the deposit on the right wall: x = x_c + D/2 − t − r − gap − (R·N₀)_x, with N₀
-/// the neutral tip of the (scaled) design and R the device rotation.
-fn offset_for_tip_gap(study: &Study, case: &Case, t: &toml::Table, gap_um: f64) -> Result<f64, CaseError> {
+/// the neutral tip of the case's design (seed frame) and R the device rotation.
+fn offset_for_tip_gap(t: &toml::Table, n0: nalgebra::Point2<f64>, base_tip_radius_um: f64, gap_um: f64) -> Result<f64, CaseError> {
     let get = |table: &str, key: &str| t.get(table).and_then(|v| v.get(key)).and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)));
     if t.get("lumen").and_then(|l| l.get("shape")).and_then(|s| s.as_str()) != Some("straight") {
         return Err("tip_gap_um needs a straight lumen; give offset_x_um instead".into());
@@ -246,10 +269,8 @@ fn offset_for_tip_gap(study: &Study, case: &Case, t: &toml::Table, gap_um: f64) 
         .and_then(|p| p.as_array())
         .map(|points| points.iter().filter_map(|p| p.as_array().and_then(|a| a.get(1)).and_then(|v| v.as_float())).fold(0.0, f64::max))
         .ok_or("tip_gap_um needs a deposit with `profile_um` on the right wall")?;
-    let tip_radius = get("device", "tip_radius_um").unwrap_or(study.base.device.tip_radius_um);
+    let tip_radius = get("device", "tip_radius_um").unwrap_or(base_tip_radius_um);
     let rotation = get("device", "rotation_deg").unwrap_or(0.0).to_radians();
-    let scale = case.number(Parameter::Scale).unwrap_or(1.0);
-    let n0 = study.base.device.linkage.tip(0.0).map_err(|e| e.to_string())? * scale;
     let tip_x = rotation.cos() * n0.x - rotation.sin() * n0.y;
     Ok(centre_x + diameter / 2.0 - thickness - tip_radius - gap_um - tip_x)
 }

@@ -38,6 +38,9 @@ pub enum Parameter {
     PlaqueThicknessUm,
     /// Geometric scale factor of the design's link lengths and u0 (hinges kept).
     Scale,
+    /// Tip offset FN (the blade beyond F) of the unscaled design, µm (`geometry.p_um`; scaled
+    /// with the design). It changes ρ_k and the tip's path; absent: the design's own p.
+    TipOffsetUm,
     /// Hinge beam width, µm, at the base design's beam length (k ∝ w³, seed eq. 1).
     HingeWidthUm,
     /// `device.offset_x_um`, µm.
@@ -63,11 +66,12 @@ pub enum Parameter {
 
 impl Parameter {
     /// Every parameter, in the order cases vary them (the last fastest) and columns appear.
-    pub const ALL: [Parameter; 14] = [
+    pub const ALL: [Parameter; 15] = [
         Parameter::LumenDiameterUm,
         Parameter::PlaqueMaterial,
         Parameter::PlaqueThicknessUm,
         Parameter::Scale,
+        Parameter::TipOffsetUm,
         Parameter::HingeWidthUm,
         Parameter::OffsetXUm,
         Parameter::TipGapUm,
@@ -87,6 +91,7 @@ impl Parameter {
             Parameter::PlaqueMaterial => "plaque_material",
             Parameter::PlaqueThicknessUm => "plaque_thickness_um",
             Parameter::Scale => "scale",
+            Parameter::TipOffsetUm => "tip_offset_um",
             Parameter::HingeWidthUm => "hinge_width_um",
             Parameter::OffsetXUm => "offset_x_um",
             Parameter::TipGapUm => "tip_gap_um",
@@ -103,6 +108,12 @@ impl Parameter {
     /// Whether the values are text (material names) rather than numbers.
     pub const fn is_text(self) -> bool {
         matches!(self, Parameter::PlaqueMaterial)
+    }
+
+    /// Whether it describes the vessel and its plaque (a scenario the design must cope with)
+    /// rather than the design or how it is driven.
+    pub const fn is_scenario(self) -> bool {
+        matches!(self, Parameter::LumenDiameterUm | Parameter::PlaqueMaterial | Parameter::PlaqueThicknessUm)
     }
 
     /// The parameter of a `[parameters]` key.
