@@ -202,6 +202,10 @@ struct StudyArgs {
     /// Run a study whose case count exceeds its bound.
     #[arg(long)]
     allow_large: bool,
+    /// With an `[objective]`: record the synthesis (Pareto figure, chosen designs in their
+    /// lumens) to this Rerun file.
+    #[arg(long, value_name = "PATH.rrd")]
+    record: Option<PathBuf>,
 }
 
 /// Rerun output options.
@@ -680,6 +684,11 @@ fn study(args: StudyArgs) -> anyhow::Result<Result<(), CheckFailed>> {
         Some(text) => Shard::parse(text)?,
         None => Shard::from_env(&|k| std::env::var(k).ok())?.unwrap_or(Shard::ALL),
     };
+    if args.record.is_some() && (spec.objective.is_none() || shard != Shard::ALL) {
+        return Err(anyhow!(
+            "--record: the synthesis needs the study's [objective] and every case (no shard); hint: after `study merge`, run `microlancet study FILE --out MERGED.parquet --record FILE.rrd`: every case is done, so it only synthesises"
+        ));
+    }
     let out = args.out.unwrap_or_else(|| {
         let stem = if shard == Shard::ALL { spec.name.clone() } else { format!("{}-shard-{}-of-{}", spec.name, shard.index, shard.count) };
         PathBuf::from("recordings").join(format!("{stem}.parquet"))
@@ -728,6 +737,12 @@ fn study(args: StudyArgs) -> anyhow::Result<Result<(), CheckFailed>> {
     if let (Some(objective), true) = (&spec.objective, shard == Shard::ALL) {
         text.push('\n');
         text.push_str(&study::report(&spec, &table, objective));
+        if let Some(path) = &args.record {
+            let mut scratch = options.scratch.clone().into_os_string();
+            scratch.push("-record");
+            study::recording::record_synthesis(&RecordTarget::File(path.clone()), &spec, &table, objective, Path::new(&scratch))?;
+            text.push_str(&format!("recorded the synthesis to {}\n", path.display()));
+        }
     }
     emit(&text)?;
     Ok(Ok(()))

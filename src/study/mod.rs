@@ -13,12 +13,15 @@
 //! 6. [`shard`] — `i/n` shards from flags or the batch scheduler's environment, and the merge
 //!    that checks every case is there exactly once;
 //! 7. [`resume`] — the cases an earlier run already wrote;
-//! 8. [`pareto`] — synthesis across vessels and the Pareto front of ρ_k against clearance.
+//! 8. [`pareto`] — synthesis across vessels and the Pareto front of ρ_k against clearance;
+//!    `recording` (feature `record`) draws both in Rerun.
 
 pub mod cases;
 pub mod file;
 pub mod output;
 pub mod pareto;
+#[cfg(feature = "record")]
+pub mod recording;
 pub mod resume;
 pub mod run;
 pub mod seed;

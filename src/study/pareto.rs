@@ -133,7 +133,7 @@ pub fn synthesis(study: &Study, t: &Table, objective: &Objective) -> Vec<Synthes
 }
 
 /// Each variant that ran in every case, with its smallest ρ_k_min and smallest clearance.
-fn variant_worst_cases(study: &Study, t: &Table) -> Vec<ParetoPoint> {
+pub(crate) fn variant_worst_cases(study: &Study, t: &Table) -> Vec<ParetoPoint> {
     let (Some(rho), Some(clear)) = (f64_column(t, Output::RhoKMin.name()), clearance_column(t)) else { return Vec::new() };
     let ok = ok_rows(t);
     let cases = t.cases();
