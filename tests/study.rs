@@ -270,3 +270,23 @@ fn synthesis_judges_variants_by_their_worst_scenario_and_the_front_drops_dominat
     let front = study::pareto_front(&s, &t);
     assert_eq!(front.iter().map(|p| p.variant.as_str()).collect::<Vec<_>>(), vec!["hinge_width_um=6"]);
 }
+
+#[test]
+fn a_simulated_case_equals_the_simulation_of_its_scene_edited_by_hand() {
+    let dir = scratch("simulate");
+    let file = write_study(&dir, "s.toml", "[parameters]\nstrokes = [1]\npreload_mN = [0.1]\n");
+    let text = std::fs::read_to_string(&file).unwrap().replace("clearance_samples = 51\n", "clearance_samples = 51\nsimulate = true\n");
+    std::fs::write(&file, text).unwrap();
+    let s = Study::from_path(&file).expect("study");
+    let t = run(&s, &[0], 1);
+    assert!(matches!(t.column("ok"), Some(Values::Bool(v)) if v[0]), "{:?}", t.column("error"));
+    // The same scene written by hand: the default scene with one stroke.
+    let scene = microlancet::scene::Scene::from_toml_str(&microlancet::scene::DEFAULT_SCENE_TOML.replace("strokes = 5", "strokes = 1"), Path::new("hand.toml")).expect("scene");
+    let summary = microlancet::cutting::simulate(&scene, &mut microlancet::cutting::NoObserver, &mut Vec::new()).expect("simulate");
+    assert_eq!(f64s(&t, "removed_volume_per_stroke_um3")[0], Some(summary.removed_volume_um3));
+    assert_eq!(f64s(&t, "depth_of_cut_um")[0], Some(summary.depth_of_cut_um));
+    assert_eq!(f64s(&t, "peak_tip_force_mN")[0], Some(summary.peak_tip_force_mn));
+    assert_eq!(f64s(&t, "wall_pressure_peak_kPa")[0], Some(summary.wall_pressure_peak_kpa));
+    assert_eq!(f64s(&t, "debris_count")[0], Some(summary.debris.count as f64));
+    assert!(summary.removed_volume_um3 > 0.0, "the default scene cuts lipid in its first stroke");
+}
