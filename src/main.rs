@@ -674,11 +674,19 @@ fn verify_cm(design: Option<&Path>, format: ReportFormat) -> anyhow::Result<Resu
     Ok(if report.passed { Ok(()) } else { Err(CheckFailed) })
 }
 
-/// `microlancet study FILE`: the shard's remaining cases, checkpointed into the output table.
-fn study(args: StudyArgs) -> anyhow::Result<Result<(), CheckFailed>> {
-    use microlancet::study::{self, resume, Shard};
-    let file = args.file.ok_or_else(|| anyhow!("study: give a study file, e.g. `microlancet study scenes/lumen-study.toml`, or `study merge OUT SHARD...`"))?;
-    let spec = study::Study::from_path(&file)?;
+/// What `study FILE` runs: the checked study, its shard, output table and worker threads.
+struct StudyPlan {
+    spec: microlancet::study::Study,
+    shard: microlancet::study::Shard,
+    out: PathBuf,
+    threads: usize,
+}
+
+/// Reads and checks the study and the flags, before any case runs.
+fn study_plan(args: &StudyArgs) -> anyhow::Result<StudyPlan> {
+    use microlancet::study::{Shard, Study};
+    let file = args.file.as_ref().ok_or_else(|| anyhow!("study: give a study file, e.g. `microlancet study scenes/lumen-study.toml`, or `study merge OUT SHARD...`"))?;
+    let spec = Study::from_path(file)?;
     spec.check_size(args.allow_large)?;
     let shard = match &args.shard {
         Some(text) => Shard::parse(text)?,
@@ -689,7 +697,7 @@ fn study(args: StudyArgs) -> anyhow::Result<Result<(), CheckFailed>> {
             "--record: the synthesis needs the study's [objective] and every case (no shard); hint: after `study merge`, run `microlancet study FILE --out MERGED.parquet --record FILE.rrd`: every case is done, so it only synthesises"
         ));
     }
-    let out = args.out.unwrap_or_else(|| {
+    let out = args.out.clone().unwrap_or_else(|| {
         let stem = if shard == Shard::ALL { spec.name.clone() } else { format!("{}-shard-{}-of-{}", spec.name, shard.index, shard.count) };
         PathBuf::from("recordings").join(format!("{stem}.parquet"))
     });
@@ -698,10 +706,18 @@ fn study(args: StudyArgs) -> anyhow::Result<Result<(), CheckFailed>> {
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
+    Ok(StudyPlan { spec, shard, out, threads })
+}
+
+/// `microlancet study FILE`: the shard's remaining cases, checkpointed into the output table,
+/// then the synthesis when the study has an objective and this run holds every case.
+fn study(args: StudyArgs) -> anyhow::Result<Result<(), CheckFailed>> {
+    use microlancet::study::{self, resume, Shard};
+    let StudyPlan { spec, shard, out, threads } = study_plan(&args)?;
     let existing = resume::existing_rows(&spec, &out)?;
     let mine = shard.cases(spec.case_count());
     let todo = resume::remaining(&mine, existing.as_ref());
-    let base = existing.clone().unwrap_or_else(|| study::rows_to_columns(&spec, &[]));
+    let base = existing.unwrap_or_else(|| study::rows_to_columns(&spec, &[]));
     let table_of = |rows: &[study::Row]| base.concat(&study::rows_to_columns(&spec, rows)).map(|t| t.sorted_by_case());
     let started = std::time::Instant::now();
     let options = study::RunOptions::new(&spec, threads);
@@ -713,9 +729,9 @@ fn study(args: StudyArgs) -> anyhow::Result<Result<(), CheckFailed>> {
     let elapsed_s = started.elapsed().as_secs_f64();
     let table = table_of(&rows)?;
     resume::save(&table, &out, args.csv.as_deref())?;
-    let failed = rows.iter().filter(|r| r.error.is_some()).count();
+    let written = format!("{}{}", out.display(), args.csv.as_ref().map_or(String::new(), |c| format!(" and {}", c.display())));
     let mut text = format!(
-        "study {}: shard {}/{} holds {} of {} cases; ran {} ({} resumed from {}), {} with an error; {:.2} s on {} threads ({:.1} cases/s)\nwrote {}{}\n",
+        "study {}: shard {}/{} holds {} of {} cases; ran {} ({} already in the table), {} with an error; {elapsed_s:.2} s on {threads} threads ({:.1} cases/s)\nwrote {written}\n",
         spec.name,
         shard.index,
         shard.count,
@@ -723,16 +739,11 @@ fn study(args: StudyArgs) -> anyhow::Result<Result<(), CheckFailed>> {
         spec.case_count(),
         todo.len(),
         mine.len() - todo.len(),
-        out.display(),
-        failed,
-        elapsed_s,
-        threads,
+        rows.iter().filter(|r| r.error.is_some()).count(),
         if elapsed_s > 0.0 { todo.len() as f64 / elapsed_s } else { 0.0 },
-        out.display(),
-        args.csv.as_ref().map_or(String::new(), |c| format!(" and {}", c.display())),
     );
-    if let Some(first) = rows.iter().find_map(|r| r.error.as_ref().map(|e| (r.case, e))) {
-        text.push_str(&format!("first error: case {}: {}\n", first.0, first.1));
+    if let Some((case, e)) = rows.iter().find_map(|r| r.error.as_ref().map(|e| (r.case, e))) {
+        text.push_str(&format!("first error: case {case}: {e}\n"));
     }
     if let (Some(objective), true) = (&spec.objective, shard == Shard::ALL) {
         text.push('\n');

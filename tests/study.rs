@@ -198,9 +198,9 @@ fn cli_study_resumes_and_merges_shards() {
     };
     let whole = dir.join("whole.parquet");
     let text = study_run(&["--out", whole.to_str().unwrap(), "--threads", "2", "--csv", dir.join("whole.csv").to_str().unwrap()]);
-    assert!(text.contains("ran 6 (0 resumed") && text.contains("synthesis: per lumen diameter"), "{text}");
+    assert!(text.contains("ran 6 (0 already in the table)") && text.contains("synthesis: per lumen diameter"), "{text}");
     let again = study_run(&["--out", whole.to_str().unwrap()]);
-    assert!(again.contains("ran 0 (6 resumed"), "{again}");
+    assert!(again.contains("ran 0 (6 already in the table)"), "{again}");
     let mut shards = Vec::new();
     for i in 0..4 {
         let p = dir.join(format!("shard{i}.parquet"));
