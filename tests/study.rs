@@ -106,7 +106,7 @@ fn a_case_with_bad_input_is_a_row_with_its_error() {
     let t = run(&s, &[0, 1], 1);
     let Some(Values::Text(errors)) = t.column("error") else { panic!("no error column") };
     let e = errors[0].as_deref().expect("case 0 fails");
-    assert!(e.contains("#case0") && !e.contains('\n'), "{e}");
+    assert!(e.starts_with("default.toml#case0:") && !e.contains('\n'), "{e}");
     assert!(errors[1].is_none(), "{:?}", errors[1]);
     assert!(f64s(&t, "min_clearance_um")[0].is_none() && f64s(&t, "min_clearance_um")[1].is_some());
 }

@@ -74,6 +74,8 @@ pub struct CaseBuilder {
     pub base: toml::Table,
     /// Design variants per `scale` and `tip_offset_um` values.
     pub designs: DesignVariants,
+    /// The folder they are written in (named `design-variants` in messages).
+    pub scratch: PathBuf,
 }
 
 impl CaseBuilder {
@@ -83,7 +85,7 @@ impl CaseBuilder {
     /// A scaled design that cannot be written.
     pub fn new(study: &Study, scratch: &Path) -> Result<CaseBuilder, super::StudyError> {
         let base: toml::Table = toml::from_str(&study.scene_text).map_err(|e| super::StudyError::Mismatch(format!("base scene: {}", e.message())))?;
-        Ok(CaseBuilder { base, designs: DesignVariants::write(study, scratch)? })
+        Ok(CaseBuilder { base, designs: DesignVariants::write(study, scratch)?, scratch: scratch.to_path_buf() })
     }
 }
 
@@ -159,8 +161,8 @@ fn design_variant(base: &toml::Table, scale: f64, tip_offset_um: Option<f64>) ->
 }
 
 /// The scene of `case`: the base scene's TOML values edited, then loaded and validated by
-/// [`Scene::from_toml_str`] under the name `<scene file>#case<i>` (its messages' lines are the
-/// edited text's).
+/// [`Scene::from_toml_str`] under the name `<scene file>#case<i>`; messages name it by its file
+/// name (`default.toml#case7`), their lines are the edited text's.
 ///
 /// # Errors
 /// The one-line message of an edit that does not apply or of the scene loader.
@@ -170,7 +172,12 @@ pub fn case_scene(study: &Study, case: &Case, builder: &CaseBuilder) -> Result<S
     let text = toml::to_string(&table).map_err(|e| e.to_string())?;
     let mut name = study.scene_path.as_os_str().to_owned();
     name.push(format!("#case{}", case.index));
-    Scene::from_toml_str(&text, Path::new(&name)).map_err(|e| e.to_string())
+    // Messages name the scene by its file name only and the variants' folder by a fixed name, so
+    // that a row depends neither on the folder the study ran from nor on the process (shards run
+    // elsewhere must give the same rows).
+    let short = format!("{}#case{}", study.scene_path.file_name().map_or(std::borrow::Cow::Borrowed("scene"), |n| n.to_string_lossy()), case.index);
+    let scratch = builder.scratch.display().to_string();
+    Scene::from_toml_str(&text, Path::new(&name)).map_err(|e| e.to_string().replace(&name.to_string_lossy().into_owned(), &short).replace(&scratch, "design-variants"))
 }
 
 fn apply(study: &Study, case: &Case, designs: &DesignVariants, t: &mut toml::Table) -> Result<(), CaseError> {
