@@ -22,7 +22,7 @@ fn interrupted_run_leaves_nothing(signal: &str) {
     let rrd = dir.join("run.rrd");
     let tmp = dir.join("run.rrd.tmp");
     let csv = dir.join("run.csv");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_microlancet"))
+    let child = Command::new(env!("CARGO_BIN_EXE_microlancet"))
         .args(["simulate", "--record"])
         .arg(&rrd)
         .arg("--csv")
