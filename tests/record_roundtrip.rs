@@ -1,11 +1,15 @@
-//! Recordings read back with Rerun's Rust decoder hold the logged entity paths with the logged row counts, appear under their final name only after `finish`, and leave no file when dropped.
+//! Recordings read back with Rerun's Rust decoder hold the logged entity paths with the logged row counts and the logged values at their times (the
+//! analysis path's tip and force agree with the closed form and virtual work at the decoded Δu), appear under their final name only after `finish`,
+//! and leave no file when dropped.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use microlancet::analysis::{analyze, AnalyzeOptions};
 use microlancet::kinematics::Linkage;
-use microlancet::record::{self, entity_row_counts, mechanism_geometry, paths, AnalysisFigures, RecordTarget, Recorder, TIP_SEGMENT_POINTS};
+use microlancet::record::{self, entity_row_counts, mechanism_geometry, paths, scalar_values, AnalysisFigures, RecordTarget, Recorder, PATH_SAMPLE, TIP_SEGMENT_POINTS};
+use microlancet::statics::{virtual_work_input_force, HingeSet};
+use nalgebra::Vector2;
 
 fn temp_file(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("microlancet-record-{}", std::process::id())).join(name);
@@ -78,7 +82,30 @@ fn analysis_recording_round_trips() {
     // The default report has one ISA pair, solved with 5 and with 6 hinges.
     assert_eq!(rows(&c, "plots/k_Nm_per_rad/report_isa_5_hinges"), 1);
     assert_eq!(rows(&c, "plots/k_Nm_per_rad/report_isa_6_hinges"), 1);
+    path_values_match_the_closed_form(&linkage, &path, n);
     verify_with_cli(&path);
+}
+
+/// The decoded path, sample by sample on `path_sample`: Δu spans the stroke, and the tip and the six-hinge force decoded at that sample are
+/// the closed-form tip (eq. 33) and the virtual-work force computed here at the decoded Δu.
+fn path_values_match_the_closed_form(linkage: &Linkage, path: &Path, n: usize) {
+    let series = |entity: &str| scalar_values(path, entity, PATH_SAMPLE).expect("decode scalars");
+    let (du, tx, ty, f) = (series(paths::DU_UM), series(paths::TIP_X_UM), series(paths::TIP_Y_UM), series(paths::FORCE_VIRTUAL_WORK_MN));
+    assert_eq!((du.len(), tx.len(), ty.len(), f.len()), (n, n, n, n));
+    let k = linkage.design.hinges.k_mn_um_per_rad;
+    for i in 0..n {
+        assert_eq!([du[i].0, tx[i].0, ty[i].0, f[i].0], [i as i64; 4], "sample {i} on its own time");
+        let pose = linkage.pose(du[i].1).expect("decoded Δu assembles");
+        assert!((pose.n.x - tx[i].1).abs() < 1e-9 && (pose.n.y - ty[i].1).abs() < 1e-9, "sample {i}: tip ({}, {}) vs closed form {:?}", tx[i].1, ty[i].1, pose.n);
+        let vw = virtual_work_input_force(linkage, du[i].1, k, Vector2::zeros(), HingeSet::Six).expect("virtual work");
+        assert!((vw - f[i].1).abs() < 1e-9 * vw.abs().max(1.0), "sample {i}: force {} vs virtual work {vw}", f[i].1);
+    }
+    // The default options' path spans Δu = −20 µm … 0 in 1 µm samples.
+    let mut values: Vec<f64> = du.iter().map(|d| d.1).collect();
+    values.sort_by(f64::total_cmp);
+    for (i, v) in values.iter().enumerate() {
+        assert!((v - (-20.0 + i as f64)).abs() < 1e-9, "Δu sample {i}: {v}");
+    }
 }
 
 #[test]
@@ -127,6 +154,17 @@ fn simulation_recording_decimates_geometry() {
     assert_eq!(rows(&c, "world/tip/path/s0000"), frames + 1);
     for s in [paths::DU_UM, paths::FORCE_ACTUATOR_MN, paths::REMOVED_AREA_UM2] {
         assert_eq!(rows(&c, s), steps as usize, "{s}");
+    }
+    // The values that went in come out, each at its step's sim_time (1e-4 s per step, in ns on the duration timeline).
+    for (entity, value) in [(paths::DU_UM, &(|s: f64| -0.2 * s) as &dyn Fn(f64) -> f64), (paths::FORCE_ACTUATOR_MN, &|_| 0.3), (paths::REMOVED_AREA_UM2, &|s| 0.5 * s)] {
+        let got = scalar_values(&path, entity, paths::SIM_TIME).expect("decode scalars");
+        let want: Vec<(i64, f64)> = (0..steps).map(|s| (i64::from(s) * 100_000, value(f64::from(s)))).collect();
+        assert_eq!(got, want, "{entity}");
+    }
+    let tip_x = scalar_values(&path, paths::TIP_X_UM, paths::SIM_TIME).expect("decode scalars");
+    for (step, (t, x)) in tip_x.iter().enumerate() {
+        let pose = linkage.pose(-0.2 * step as f64).expect("pose");
+        assert_eq!((*t, *x), (step as i64 * 100_000, pose.n.x), "tip x at step {step}");
     }
     verify_with_cli(&path);
 }

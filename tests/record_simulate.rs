@@ -1,16 +1,38 @@
 //! A simulated scene recorded to .rrd and read back with Rerun's Rust decoder holds every logged
 //! step of every per-step column, the mechanism at the frame rate, the walls, and the deforming
-//! tissue of every window.
+//! tissue of every window; the lipid plaque of the default scene is cut in the first stroke, and the recorded removed area rises from 0 in that
+//! stroke, never falls, and ends at the summary's total, which the per-stroke areas add up to.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
 use microlancet::cutting;
-use microlancet::record::{entity_row_counts, paths, RecordTarget, Recorder, RecordingObserver, DEFAULT_EVERY_N_STEPS};
+use microlancet::record::{entity_row_counts, paths, scalar_values, RecordTarget, Recorder, RecordingObserver, DEFAULT_EVERY_N_STEPS};
 use microlancet::scene::{Scene, DEFAULT_SCENE_TOML};
 
 fn rows(c: &BTreeMap<String, usize>, entity: &str) -> usize {
     c.get(&format!("/{entity}")).copied().unwrap_or(0)
+}
+
+/// The removed-area series decoded from the recording against the summary's removal, stroke by stroke.
+fn removal_shows_in_the_recording(path: &Path, summary: &cutting::SimulationSummary, stroke_period_s: f64) {
+    let removed = scalar_values(path, paths::REMOVED_AREA_UM2, paths::SIM_TIME).unwrap();
+    assert!(summary.removed_area_um2 > 0.0, "the default scene's lipid is cut: {summary:?}");
+    assert!(summary.per_stroke[0].removed_area_um2 > 0.0, "the first stroke cuts: {:?}", summary.per_stroke[0]);
+    let per_stroke: f64 = summary.per_stroke.iter().map(|p| p.removed_area_um2).sum();
+    assert!((per_stroke - summary.removed_area_um2).abs() < 1e-9 * summary.removed_area_um2, "strokes {per_stroke} µm² vs total {} µm²", summary.removed_area_um2);
+    assert_eq!(removed.first().map(|r| r.1), Some(0.0), "nothing is removed before the tip moves");
+    assert!(removed.windows(2).all(|w| w[1].1 >= w[0].1), "the removed area never falls");
+    assert_eq!(removed.last().map(|r| r.1), Some(summary.removed_area_um2), "the last recorded area is the summary's");
+    let first_cut_s = removed.iter().find(|r| r.1 > 0.0).map(|r| r.0 as f64 * 1e-9).unwrap();
+    assert!(first_cut_s < stroke_period_s, "first removal at {first_cut_s} s, after the first stroke ({stroke_period_s} s)");
+    let end_of_first = removed.iter().filter(|r| (r.0 as f64) * 1e-9 <= stroke_period_s).map(|r| r.1).fold(0.0, f64::max);
+    assert!(
+        (end_of_first - summary.per_stroke[0].removed_area_um2).abs() < 1e-6 * summary.removed_area_um2,
+        "recorded {end_of_first} µm² at the end of stroke 0 vs {:?}",
+        summary.per_stroke[0]
+    );
+    println!("removed: {} µm² in total, {} µm² in stroke 0, first removal at {:.1} µs", summary.removed_area_um2, summary.per_stroke[0].removed_area_um2, first_cut_s * 1e6);
 }
 
 #[test]
@@ -54,7 +76,7 @@ fn a_simulated_scene_round_trips_through_the_decoder() {
     assert_eq!(rows(&c, paths::ANALYTIC_TIP_PATH), 1);
     let tissue = rows(&c, &format!("{}/d0", paths::TISSUE));
     assert!(tissue > 0, "the deforming tissue is recorded: {c:?}");
-    let _ = summary;
+    removal_shows_in_the_recording(&path, &summary, scene.stroke.period_s());
     if let Ok(cli) = std::env::var("MICROLANCET_RERUN_CLI") {
         let out = std::process::Command::new(&cli).args(["rrd", "verify"]).arg(&path).output().unwrap();
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));

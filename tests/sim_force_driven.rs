@@ -1,8 +1,10 @@
-//! Under constant cable tensions the damped Rapier lancet settles where the virtual-work force equals the tension (bisection on the analytic statics), and `equilibrium_check` confirms the settled state.
+//! Under constant cable tensions the damped Rapier lancet settles where the virtual-work force equals the tension (bisection on the analytic statics), the
+//! free-body statics (link equilibria, not virtual work) at the settled Δu need that same tension, and the settled tip and hinges are the closed form's.
 
 use microlancet::kinematics::Linkage;
 use microlancet::sim::verify::analytic_equilibrium_du_um;
 use microlancet::sim::*;
+use microlancet::statics::{free_body_input_force, HingeSet};
 use nalgebra::Vector2;
 use rapier2d_f64::prelude::Pose;
 
@@ -23,8 +25,13 @@ fn settles_at_the_analytic_equilibrium() {
         }
         let du = analytic_equilibrium_du_um(&linkage, force_mn, k_mn).unwrap();
         assert!((state.du_um - du).abs() < 1e-3, "F = {force_mn}: sim {} vs analytic {du}", state.du_um);
+        // The tension a free body of each link needs to hold the settled pose, against the cable tension applied (not the actuator force read
+        // back, which in force mode is the tension by construction). The settled Δu is within 1e-3 µm of the root; the force's slope is
+        // 0.41 mN/µm, so 1e-3 relative is 4-25 × the bias the Δu tolerance allows and 1/500 of the force itself.
+        let fb = free_body_input_force(&linkage, state.du_um, k_mn, Vector2::zeros(), HingeSet::Six).unwrap();
+        println!("F = {force_mn} mN: Δu sim {:.6} µm, analytic {du:.6} µm, free-body force at the settled Δu {:.6} mN", state.du_um, fb.input_force_mn);
+        assert!((fb.input_force_mn - force_mn).abs() < 1e-3 * force_mn, "F = {force_mn}: free-body force at the settled Δu {}", fb.input_force_mn);
         let eq = equilibrium_check(&linkage, &state, Vector2::zeros()).unwrap();
-        assert!((eq.force_sim_mn - force_mn).abs() < 1e-9, "the actuator force is the tension");
-        assert!(eq.force_error_rel < 1e-3 && eq.tip_error_um < 0.01, "{eq:?}");
+        assert!(eq.tip_error_um < 0.01 && eq.hinge_error_rad < 1e-4, "{eq:?}");
     }
 }

@@ -180,3 +180,36 @@ fn clearance_json_reports_the_binding_run_consistently() {
     }
     assert_eq!(v["passed"].as_bool(), Some(a["passed"].as_bool().unwrap() && d["passed"].as_bool().unwrap()));
 }
+
+/// The tight-concentric-stenosis scene's header claims, each derived here from the closed form and the file's numbers, and the binding part
+/// of its dynamic stroke against the analytic one.
+#[test]
+fn the_tight_stenosis_binds_on_link_2_as_its_header_says() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join("tight-concentric-stenosis.toml");
+    let text: String = std::fs::read_to_string(&path).unwrap().lines().map(|l| if l.starts_with("strokes =") { "strokes = 1" } else { l }).collect::<Vec<_>>().join("\n");
+    let scene = Scene::from_toml_str(&text, &path).unwrap();
+    let linkage = &scene.device.linkage;
+    // Walls at x = ±400 µm, a 110 µm stenosis: free lumen x ∈ [−290, 290] µm. The seed frame is the vessel frame (offset 0, no rotation).
+    let (wall_um, free_um, tip_r_um, link_r_um) = (400.0, 400.0 - 110.0, 2.0, 10.0);
+    let (p0, p1) = (linkage.pose(0.0).unwrap(), linkage.pose(-10.0).unwrap());
+    assert!((p0.n.x - 285.64).abs() < 0.01, "tip N at x = {}", p0.n.x);
+    assert!((free_um - p0.n.x - tip_r_um - 2.4).abs() < 0.05, "tip to plaque {} µm", free_um - p0.n.x - tip_r_um);
+    assert!((p1.n.y - p0.n.y + 33.0).abs() < 1.0, "the 10 µm stroke moves the tip {} µm along y", p1.n.y - p0.n.y);
+    assert!((p1.m.x + 317.0).abs() < 1.0, "joint M at full pull at x = {}", p1.m.x);
+    // Link 2 is a capsule of radius 10 µm from M0 to M: its gap to the left wall at full pull.
+    let link2_gap_um = p1.m0.x.min(p1.m.x) - link_r_um + wall_um;
+    assert!((link2_gap_um - 73.0).abs() < 1.0, "link 2 is {link2_gap_um} µm from the left wall");
+
+    let analytic = microlancet::clearance::analytic_sweep(&scene, linkage, 201).unwrap();
+    println!("link 2 gap {link2_gap_um:.3} µm; analytic: {} {:.3} µm at Δu {:.3} µm", analytic.location, analytic.min_margin_um, analytic.du_um);
+    assert_eq!(analytic.location, "link 2 (M0-M)", "{analytic:?}");
+    assert!((analytic.min_margin_um - link2_gap_um).abs() < 1e-6, "analytic {} µm vs capsule {link2_gap_um} µm", analytic.min_margin_um);
+    assert!((analytic.du_um + 10.0).abs() < 1e-9, "the gap is smallest at full pull: {}", analytic.du_um);
+
+    let mut samples = Vec::new();
+    let s = cutting::simulate(&scene, &mut NoObserver, &mut samples).unwrap();
+    println!("dynamic: {} {:.3} µm at Δu {:.3} µm", s.clearance.location, s.clearance.min_margin_um, s.clearance.du_um);
+    assert_eq!(s.clearance.location, "link 2 (M0-M)", "the binding part of the stroke is link 2, not the tip at the plaque: {:?}", s.clearance);
+    assert!((s.clearance.min_margin_um - link2_gap_um).abs() < 1.0, "dynamic margin {} µm vs the closed form's {link2_gap_um} µm", s.clearance.min_margin_um);
+    assert!(s.clearance.passed && s.checks.clearance_passed);
+}
