@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use microlancet::analysis::{analyze, AnalyzeOptions};
 use microlancet::kinematics::Linkage;
 use microlancet::record::{self, entity_row_counts, mechanism_geometry, paths, scalar_values, AnalysisFigures, RecordTarget, Recorder, PATH_SAMPLE, TIP_SEGMENT_POINTS};
-use microlancet::statics::{virtual_work_input_force, HingeSet};
+use microlancet::statics::{free_body_input_force, HingeSet};
 use nalgebra::Vector2;
 
 fn temp_file(name: &str) -> PathBuf {
@@ -87,7 +87,7 @@ fn analysis_recording_round_trips() {
 }
 
 /// The decoded path, sample by sample on `path_sample`: Δu spans the stroke, and the tip and the six-hinge force decoded at that sample are
-/// the closed-form tip (eq. 33) and the virtual-work force computed here at the decoded Δu.
+/// the closed-form tip (eq. 33) and the free-body force (link equilibria; the report's is by virtual work) computed here at the decoded Δu.
 fn path_values_match_the_closed_form(linkage: &Linkage, path: &Path, n: usize) {
     let series = |entity: &str| scalar_values(path, entity, PATH_SAMPLE).expect("decode scalars");
     let (du, tx, ty, f) = (series(paths::DU_UM), series(paths::TIP_X_UM), series(paths::TIP_Y_UM), series(paths::FORCE_VIRTUAL_WORK_MN));
@@ -97,8 +97,8 @@ fn path_values_match_the_closed_form(linkage: &Linkage, path: &Path, n: usize) {
         assert_eq!([du[i].0, tx[i].0, ty[i].0, f[i].0], [i as i64; 4], "sample {i} on its own time");
         let pose = linkage.pose(du[i].1).expect("decoded Δu assembles");
         assert!((pose.n.x - tx[i].1).abs() < 1e-9 && (pose.n.y - ty[i].1).abs() < 1e-9, "sample {i}: tip ({}, {}) vs closed form {:?}", tx[i].1, ty[i].1, pose.n);
-        let vw = virtual_work_input_force(linkage, du[i].1, k, Vector2::zeros(), HingeSet::Six).expect("virtual work");
-        assert!((vw - f[i].1).abs() < 1e-9 * vw.abs().max(1.0), "sample {i}: force {} vs virtual work {vw}", f[i].1);
+        let fb = free_body_input_force(linkage, du[i].1, k, Vector2::zeros(), HingeSet::Six).expect("free body").input_force_mn;
+        assert!((fb - f[i].1).abs() < 1e-8, "sample {i}: force {} mN vs free body {fb} mN", f[i].1);
     }
     // The default options' path spans Δu = −20 µm … 0 in 1 µm samples.
     let mut values: Vec<f64> = du.iter().map(|d| d.1).collect();
@@ -155,16 +155,22 @@ fn simulation_recording_decimates_geometry() {
     for s in [paths::DU_UM, paths::FORCE_ACTUATOR_MN, paths::REMOVED_AREA_UM2] {
         assert_eq!(rows(&c, s), steps as usize, "{s}");
     }
-    // The values that went in come out, each at its step's sim_time (1e-4 s per step, in ns on the duration timeline).
-    for (entity, value) in [(paths::DU_UM, &(|s: f64| -0.2 * s) as &dyn Fn(f64) -> f64), (paths::FORCE_ACTUATOR_MN, &|_| 0.3), (paths::REMOVED_AREA_UM2, &|s| 0.5 * s)] {
+    // The values that went in come out, each at its step's sim_time (1e-4 s per step, in ns on the duration timeline: ±1 ns for the
+    // seconds-to-nanoseconds rounding).
+    let logged: [(&str, fn(f64) -> f64); 3] = [(paths::DU_UM, |s| -0.2 * s), (paths::FORCE_ACTUATOR_MN, |_| 0.3), (paths::REMOVED_AREA_UM2, |s| 0.5 * s)];
+    for (entity, value) in logged {
         let got = scalar_values(&path, entity, paths::SIM_TIME).expect("decode scalars");
-        let want: Vec<(i64, f64)> = (0..steps).map(|s| (i64::from(s) * 100_000, value(f64::from(s)))).collect();
-        assert_eq!(got, want, "{entity}");
+        assert_eq!(got.len(), steps as usize, "{entity}");
+        for (step, (t, v)) in got.iter().enumerate() {
+            assert!((t - step as i64 * 100_000).abs() <= 1, "{entity}: step {step} at {t} ns");
+            assert_eq!(*v, value(step as f64), "{entity}: step {step}");
+        }
     }
     let tip_x = scalar_values(&path, paths::TIP_X_UM, paths::SIM_TIME).expect("decode scalars");
+    assert_eq!(tip_x.len(), steps as usize);
     for (step, (t, x)) in tip_x.iter().enumerate() {
         let pose = linkage.pose(-0.2 * step as f64).expect("pose");
-        assert_eq!((*t, *x), (step as i64 * 100_000, pose.n.x), "tip x at step {step}");
+        assert!((t - step as i64 * 100_000).abs() <= 1 && *x == pose.n.x, "tip x at step {step}: {x} at {t} ns vs {}", pose.n.x);
     }
     verify_with_cli(&path);
 }

@@ -1,4 +1,4 @@
-//! The Rapier lancet rings after a small force step at the first natural frequency of the linearised one-dof model √(K/M)/(2π) within 0.5 %, with K
+//! The Rapier lancet rings after a small force step at the first natural frequency of the linearised one-dof model √(K/M)/(2π) within 0.3 % (measured 0.22 %), with K
 //! cross-checked as the slope of the virtual-work force; with mass-proportional damping c = 2ζω_n it settles into a 2 % band at the time of the
 //! closed-form step response of a linear oscillator with that ζ and ω_n.
 
@@ -36,12 +36,13 @@ fn ringing_matches_the_linearised_first_mode() {
     // f_n = √(K/M)/(2π), with N/m / ng = 1e12 /s².
     let f_n_hz = (report.effective_stiffness_n_per_m / report.reflected_mass_ng * 1e12).sqrt() / std::f64::consts::TAU;
     assert!((f_n_hz - report.natural_frequency_linear_hz).abs() < 1e-9 * f_n_hz);
-    // The README's 30.44 kHz, which the ringing below confirms within 0.5 %.
+    // The README's 30.44 kHz, which the ringing below confirms within 0.3 %.
     assert!((f_n_hz - 30.44e3).abs() < 5.0, "f_n = {f_n_hz} Hz");
 
-    // The ringing against the linear model: measured 0.22 %; 0.5 % is the tolerance the verify band is built on.
+    // The ringing against the linear model: measured 0.22 % (the zero-crossing estimate over 8 periods at 0.5 µs steps); 0.3 % catches an
+    // error of about 1 % in M or K (f ∝ √(K/M)), where the old 2 % let 4 % through.
     let ringing_error = (report.ringing_frequency_rapier_hz - f_n_hz) / f_n_hz;
-    assert!(ringing_error.abs() < 5e-3, "ringing {} Hz vs linear {f_n_hz} Hz: {ringing_error}", report.ringing_frequency_rapier_hz);
+    assert!(ringing_error.abs() < 3e-3, "ringing {} Hz vs linear {f_n_hz} Hz: {ringing_error}", report.ringing_frequency_rapier_hz);
 
     // Settling: the damping the run used is 2ζω_n, and the settling time is the linear oscillator's (ω_n t_s ≈ 5.98 for ζ = 0.7 and a 2 %
     // band; the envelope estimate −ln(band √(1−ζ²))/(ζω_n) is 6.07). Without damping the run would not settle in its 12 periods (≈ 400 µs),
