@@ -1,6 +1,7 @@
 //! The README's closed-form numbers hold when derived a second way: p = 469.28 µm from a wall-parallel tip velocity by finite differences, the
 //! assembly limits −204.66 / +23.29 µm as dead points of the M0-M-F dyad, the ISA k from virtual work, the 1.27 GPa hinge stress and the 17.20 µm
-//! cable limit from beam bending and free-body statics, eq. (30) from its parts, and the default scene's 10° tip turn and link-6 binding gap.
+//! cable limit from beam bending and free-body statics, eq. (30) from its parts, and the default scene's 10° tip turn and
+//! its binding part, link 6 at its pivot A0.
 
 use microlancet::analysis::{analyze, AnalyzeOptions};
 use microlancet::kinematics::Linkage;
@@ -144,14 +145,20 @@ fn default_scene_tip_turn_and_binding_part() {
     let v15 = -tip_velocity_fd(linkage, -15.0);
     assert!(v15.y < 0.0 && v15.x < 0.0, "pulling velocity at −15 µm {v15:?}");
 
-    // Link 6's pivot A0 is fixed in the frame (no rotation, feed along y): its capsule end (radius 10 µm, half the 20 µm link width) against
-    // the nearer of the walls at x = ±950 µm.
-    let a0_x = scene.device.placement.offset_x_um + linkage.pose(0.0).unwrap().a0.x;
+    // Link 6's pivot A0 is fixed in the frame, which the shaft advances 1 µm per stroke toward the plaque's wall (+x, no rotation): its
+    // capsule end (radius 10 µm, half the 20 µm link width) against the nearer of the walls at x = ±950 µm, at the last stroke's feed.
+    // README: "188.5 µm from the wall"; the closed form gives 190.5 µm before any feed and 186.5 µm at the fifth stroke's 4 µm (reported).
+    let last = scene.stroke.strokes - 1;
+    let placement = scene.device.placement.fed(scene.feed.shaft_advance_um(last));
+    let a0_x = placement.offset_x_um + linkage.pose(0.0).unwrap().a0.x;
     let gap = (950.0 - a0_x).min(a0_x + 950.0) - 0.5 * 20.0;
     let sweep = microlancet::clearance::analytic_sweep(&scene, linkage, 201).unwrap();
-    println!("A0 at x = {a0_x:.3} µm, gap {gap:.3} µm; sweep: {} {:.3} µm", sweep.location, sweep.min_margin_um);
-    assert_eq!(sweep.location, "link 6 (A-A0)");
-    assert!((gap - 188.5).abs() < 0.05, "A0 gap {gap} µm");
+    println!(
+        "A0 at x = {a0_x:.3} µm at stroke {last}, gap {gap:.3} µm; sweep: {} {:.3} µm at Δu {} stroke {} feed {} µm",
+        sweep.location, sweep.min_margin_um, sweep.du_um, sweep.stroke, sweep.feed_um
+    );
+    assert_eq!(sweep.location, "link 6 (A-A0)", "the binding part");
+    assert!((sweep.device_point_um[0] - (a0_x + 10.0)).abs() < 1e-6, "at the pivot A0: {:?}", sweep.device_point_um);
     assert!((sweep.min_margin_um - gap).abs() < 1e-6, "sweep {} vs the pivot's {gap}", sweep.min_margin_um);
 }
 
@@ -169,9 +176,9 @@ fn prbm_column_of_the_seed_table_from_free_bodies_and_the_closed_form() {
     let at = tip(-3.71);
     assert!((at.y + 12.36).abs() < 5e-3 && (at.x + 0.36).abs() < 5e-3, "{at:?}");
     assert!((3.71 / at.norm() - 0.300).abs() < 5e-4, "ρ at −3.71 µm {}", 3.71 / at.norm());
-    // Figure 17: |M0N| = 928.1 µm, 0.8 % of it 7.4 µm; the tip at −20 µm is at (−7.75, −64.01) µm from neutral.
-    let p0 = linkage.pose(0.0).unwrap();
-    let m0n = (p0.n - p0.m0).norm();
+    // Figure 17: |M0N| = 928.1 µm at −20 µm, 0.8 % of it 7.4 µm; the tip at −20 µm is at (−7.75, −64.01) µm from neutral.
+    let p20 = linkage.pose(-20.0).unwrap();
+    let m0n = (p20.n - p20.m0).norm();
     assert!((m0n - 928.1).abs() < 0.05 && (0.008 * m0n - 7.4).abs() < 0.05, "|M0N| {m0n}");
     let t20 = tip(-20.0);
     assert!((t20.x + 7.75).abs() < 5e-3 && (t20.y + 64.01).abs() < 5e-3, "{t20:?}");
