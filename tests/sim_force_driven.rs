@@ -27,7 +27,7 @@ fn settles_at_the_analytic_equilibrium() {
         assert!((state.du_um - du).abs() < 1e-3, "F = {force_mn}: sim {} vs analytic {du}", state.du_um);
         // The tension a free body of each link needs to hold the settled pose, against the cable tension applied (not the actuator force read
         // back, which in force mode is the tension by construction). Measured 1.6e-5 (0.5 mN) and 1.2e-5 (3 mN) relative; 1e-3 is the settled
-        // Δu's 1e-3 µm times the 0.41 mN/µm slope over 0.5 mN, and 60 × below the 6 % a hinge left out of the free bodies would make.
+        // Δu's 1e-3 µm tolerance times the 0.41 mN/µm slope, over 0.5 mN.
         let fb = free_body_input_force(&linkage, state.du_um, k_mn, Vector2::zeros(), HingeSet::Six).unwrap();
         println!("F = {force_mn} mN: Δu sim {:.6} µm, analytic {du:.6} µm, free-body force at the settled Δu {:.6} mN", state.du_um, fb.input_force_mn);
         assert!((fb.input_force_mn - force_mn).abs() < 1e-3 * force_mn, "F = {force_mn}: free-body force at the settled Δu {}", fb.input_force_mn);
