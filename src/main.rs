@@ -327,8 +327,8 @@ fn run(cli: Cli) -> anyhow::Result<Result<(), CheckFailed>> {
             let target = rec.target(None);
             if target != RecordTarget::None {
                 let name = design.as_deref().and_then(|p| p.file_stem()).map_or("paper-design".to_string(), |s| s.to_string_lossy().into_owned());
-                let mut recorder = Recorder::open_analysis(&target, &name)?;
                 remove_on_signal(&target);
+                let mut recorder = Recorder::open_analysis(&target, &name)?;
                 record::record_analysis(&mut recorder, &linkage, &report, &record::AnalysisFigures::default())?;
                 recorder.finish()?;
             }
@@ -470,8 +470,9 @@ fn simulate(scene_path: Option<&Path>, format: ReportFormat, outputs: SimulateOu
     }
     let target = rec_args.target(Some(scene.outputs.recording.clone().map_or_else(|| RecordTarget::default_file(&scene.name), RecordTarget::File)));
     // 100 frames of geometry per 2000-step stroke; every step of the time series is kept.
-    let mut rec = Recorder::open(&target, &scene.name)?.with_every_n_steps(20);
+    // Registered before the file exists, so that a signal during the opening finds it.
     remove_on_signal(&target);
+    let mut rec = Recorder::open(&target, &scene.name)?.with_every_n_steps(20);
     let mut samples = Vec::new();
     let bar = progress_bar("simulate");
     let mut summary = {

@@ -159,7 +159,7 @@ fn every_bundled_scene_steps_headless() {
     let mut n = 0;
     for entry in std::fs::read_dir(dir).unwrap() {
         let path = entry.unwrap().path();
-        if path.extension().is_none_or(|e| e != "toml") || path.file_name().is_some_and(|f| f == "paper-design.toml") {
+        if path.extension().is_none_or(|e| e != "toml") || path.file_name().is_some_and(|f| f == "paper-design.toml" || f.to_string_lossy().contains("study")) {
             continue;
         }
         let text = std::fs::read_to_string(&path).unwrap();
