@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{InputError, Location};
+use crate::input::Plausible;
 use crate::units;
 
 pub mod flexures;
@@ -233,33 +234,25 @@ impl Checker<'_> {
     }
 
     /// A value inside its plausible range, the range and its reason in the message.
-    fn within(&self, key: &str, value: f64, range: &crate::input::Plausible) -> Result<f64, InputError> {
-        if value.is_finite() && value >= range.min && value <= range.max {
-            return Ok(value);
-        }
-        let show = crate::input::show_number;
-        let (lo, hi, unit) = (show(range.min), show(range.max), range.unit);
-        Err(self.invalid(key, format!("{} {unit} is outside the plausible {lo}–{hi} {unit} ({})", show(value), range.why), &format!("give {key} between {lo} and {hi} {unit}")))
+    fn within(&self, key: &str, value: f64, range: &Plausible) -> Result<f64, InputError> {
+        range.admit(key, value).map_err(|(problem, hint)| self.invalid(key, problem, &hint))
     }
 }
 
-const fn plausible(min: f64, max: f64, unit: &'static str, why: &'static str) -> crate::input::Plausible {
-    crate::input::Plausible { min, max, unit, why }
-}
 /// Pin-to-pin link lengths and the tip offset p, µm.
-const LINK_LENGTH_UM: crate::input::Plausible = plausible(1.0, 20_000.0, "µm", "links of a MEMS lancet, the seed's are 120-340 µm");
+const LINK_LENGTH_UM: Plausible = Plausible::new(1.0, 20_000.0, "µm", "links of a MEMS lancet, the seed's are 120-340 µm");
 /// The slider's neutral coordinate u0, µm.
-const SLIDER_COORDINATE_UM: crate::input::Plausible = plausible(-20_000.0, 20_000.0, "µm", "within the device, the seed's is 192.5 µm");
+const SLIDER_COORDINATE_UM: Plausible = Plausible::new(-20_000.0, 20_000.0, "µm", "within the device, the seed's is 192.5 µm");
 /// Hinge (flexure) width, µm.
-const HINGE_WIDTH_UM: crate::input::Plausible = plausible(0.1, 200.0, "µm", "etched flexures, the seed's are 5 µm");
+const HINGE_WIDTH_UM: Plausible = Plausible::new(0.1, 200.0, "µm", "etched flexures, the seed's are 5 µm");
 /// Hinge length, µm.
-const HINGE_LENGTH_UM: crate::input::Plausible = plausible(0.5, 5000.0, "µm", "flexures of a MEMS device, the seed's are 92 µm");
+const HINGE_LENGTH_UM: Plausible = Plausible::new(0.5, 5000.0, "µm", "flexures of a MEMS device, the seed's are 92 µm");
 /// Out-of-plane thickness, µm.
-const THICKNESS_UM: crate::input::Plausible = plausible(0.5, 1000.0, "µm", "device layers, the seed's is 30 µm");
+const THICKNESS_UM: Plausible = Plausible::new(0.5, 1000.0, "µm", "device layers, the seed's is 30 µm");
 /// Young's modulus of the structural material, MPa.
-const STRUCTURAL_MODULUS_MPA: crate::input::Plausible = plausible(100.0, 1.2e6, "MPa", "from polymers (SU-8, 2 GPa) to diamond (1.1 TPa); silicon is 165.7 GPa");
+const STRUCTURAL_MODULUS_MPA: Plausible = Plausible::new(100.0, 1.2e6, "MPa", "from polymers (SU-8, 2 GPa) to diamond (1.1 TPa); silicon is 165.7 GPa");
 /// Hinge stiffness, N·m/rad.
-const HINGE_K_NM_PER_RAD: crate::input::Plausible = plausible(1.0e-12, 1.0e-3, "N·m/rad", "flexures of a MEMS device, the seed's is 5.65e-7");
+const HINGE_K_NM_PER_RAD: Plausible = Plausible::new(1.0e-12, 1.0e-3, "N·m/rad", "flexures of a MEMS device, the seed's is 5.65e-7");
 
 impl Design {
     /// The seed's Table 1 design with k from Table 4 (eq. 1 row).

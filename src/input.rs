@@ -228,6 +228,22 @@ pub struct Plausible {
     pub why: &'static str,
 }
 
+impl Plausible {
+    /// A range, for the tables of constants.
+    pub const fn new(min: f64, max: f64, unit: &'static str, why: &'static str) -> Self {
+        Plausible { min, max, unit, why }
+    }
+
+    /// `value` when finite and inside; otherwise the problem and the hint of the message about `key`.
+    pub fn admit(&self, key: &str, value: f64) -> Result<f64, (String, String)> {
+        if value.is_finite() && value >= self.min && value <= self.max {
+            return Ok(value);
+        }
+        let (lo, hi, unit) = (show_number(self.min), show_number(self.max), self.unit);
+        Err((format!("{} {unit} is outside the plausible {lo}–{hi} {unit} ({})", show_number(value), self.why), format!("give {key} between {lo} and {hi} {unit}")))
+    }
+}
+
 /// Checks of single values, bound to one table of one file.
 pub struct Checker<'a> {
     /// File path (messages only).
@@ -285,16 +301,7 @@ impl Checker<'_> {
     /// # Errors
     /// When `value` is not finite or lies outside `range`, naming the range, its unit and why.
     pub fn within(&self, key: &str, value: f64, range: &Plausible) -> Result<f64, InputError> {
-        if value.is_finite() && value >= range.min && value <= range.max {
-            Ok(value)
-        } else {
-            let (lo, hi, unit) = (range.min, range.max, range.unit);
-            Err(self.invalid(
-                key,
-                format!("{} {unit} is outside the plausible {}–{} {unit} ({})", show_number(value), show_number(lo), show_number(hi), range.why),
-                format!("give {key} between {} and {} {unit}", show_number(lo), show_number(hi)),
-            ))
-        }
+        range.admit(key, value).map_err(|(problem, hint)| self.invalid(key, problem, hint))
     }
 
     /// A count inside its bound (at least `min`, at most `max`), so that no input runs for hours
