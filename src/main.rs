@@ -361,9 +361,7 @@ fn run(cli: Cli) -> anyhow::Result<Result<(), CheckFailed>> {
 /// A file recording's `<path>.tmp` is removed if a signal ends the run.
 fn remove_on_signal(target: &RecordTarget) {
     if let RecordTarget::File(p) = target {
-        let mut tmp = p.as_os_str().to_owned();
-        tmp.push(".tmp");
-        temporaries::register(Path::new(&tmp));
+        temporaries::register(&record::tmp_path(p));
     }
 }
 
@@ -392,9 +390,7 @@ impl Staged {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create directory", dir.display()))?;
         }
-        let mut tmp = path.as_os_str().to_owned();
-        tmp.push(".tmp");
-        let tmp = PathBuf::from(tmp);
+        let tmp = record::tmp_path(path);
         temporaries::register(&tmp);
         std::fs::write(&tmp, bytes).with_context(|| format!("{}: cannot write", tmp.display()))?;
         Ok(Staged { tmp, path: path.to_path_buf(), committed: false })

@@ -425,8 +425,9 @@ pub(crate) fn f32v(points: &[[f64; 2]]) -> Vec<[f32; 2]> {
     points.iter().copied().map(f32p).collect()
 }
 
-/// The `.tmp` sibling of a file: `name.rrd` → `name.rrd.tmp`.
-fn tmp_path(path: &Path) -> PathBuf {
+/// The `.tmp` sibling a file recording (or any staged output) is written to: `name.rrd` →
+/// `name.rrd.tmp`.
+pub fn tmp_path(path: &Path) -> PathBuf {
     let mut s = path.as_os_str().to_owned();
     s.push(".tmp");
     PathBuf::from(s)
