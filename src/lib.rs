@@ -50,7 +50,7 @@
 //!
 //! [`sim::LancetWorld`] is the same thing bundled (ordinary Rapier sets with public fields and a
 //! `step()`); `examples/rapier_user.rs` is a complete host world with a calibration block of its
-//! own, whose contact force it checks against virtual work; [`cutting::build_world`] inserts a
+//! own, whose contact force it checks against virtual work; [`cutting::world::build_world`] inserts a
 //! whole lumen scene.
 //!
 //! ## Features
