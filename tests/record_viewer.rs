@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+use microlancet::cutting::COLUMNS;
 use microlancet::record::{entity_row_counts, material_color, paths, scalar_values};
 use microlancet::scene::DEFAULT_SCENE_TOML;
 
@@ -159,9 +160,11 @@ fn a_stream_to_a_real_viewer_saves_what_the_file_holds() {
     assert_eq!(from_viewer, from_file, "the same entities with the same rows");
     let steps = csv_column(&std::fs::read_to_string(&csv).expect("csv"), "time_s").len();
     assert_eq!(steps, 2000, "one stroke of the default scene's 2000 steps");
-    for (series, column) in [(paths::DU_UM, "du_um"), (paths::FORCE_ACTUATOR_MN, "input_force_mN"), (paths::TIP_X_UM, "tip_x_um"), (paths::ENERGY_U_R_NJ, "elastic_energy_nJ")] {
+    for column in ["du_um", "input_force_mN", "tip_x_um", "hinge_energy_nJ", "removed_area_um2"] {
+        let series = COLUMNS.iter().find(|c| c.name == column).unwrap_or_else(|| panic!("no column {column}")).path;
         let a = scalar_values(&file, series, paths::SIM_TIME).expect("file values");
         let b = scalar_values(&saved, series, paths::SIM_TIME).expect("streamed values");
+        assert_eq!(a.len(), steps, "{series}: one value per step in the file recording");
         assert_eq!(a, b, "{series}: the stream carries the file's values");
         let csv_values = csv_column(&std::fs::read_to_string(&csv).expect("csv"), column);
         let values: Vec<f64> = b.iter().map(|(_, v)| *v).collect();
