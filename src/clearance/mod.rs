@@ -29,7 +29,7 @@ use serde::Serialize;
 
 use crate::error::{KinematicsError, StaticsError};
 use crate::kinematics::Linkage;
-use crate::scene::outline::{device_outline, JointPoints, OutlinePart, Part};
+use crate::scene::outline::{device_outline_of_links, JointPoints, LinkJoints, OutlinePart, Part};
 use crate::scene::{Lumen, Placement, Scene, WallSide};
 
 pub use sweep::{stroke_cap, sweep, sweep_with_progress, LargestSafeStroke, StrokeCap, StrokeLimit, SweepReport, SweepRow, SweepSpec};
@@ -169,7 +169,13 @@ fn reference_point(op: &OutlinePart) -> Point2<f64> {
 /// Clearance of a mechanism whose joint points are given in the **vessel** frame.
 /// `None` only when every parry query was unsupported (not expected for these shapes).
 pub fn clearance_of_vessel_joints(lumen: &Lumen, joints_vessel: &JointPoints, link_width_um: f64, tip_radius_um: f64) -> Option<PoseClearance> {
-    let outline = device_outline(joints_vessel, link_width_um, tip_radius_um);
+    clearance_of_vessel_links(lumen, &LinkJoints::rigid(*joints_vessel), link_width_um, tip_radius_um)
+}
+
+/// Clearance of a mechanism whose links carry their own joint points, **vessel** frame (the
+/// compliant mechanism's bodies as Rapier has them). `None` as [`clearance_of_vessel_joints`].
+pub fn clearance_of_vessel_links(lumen: &Lumen, links_vessel: &LinkJoints, link_width_um: f64, tip_radius_um: f64) -> Option<PoseClearance> {
+    let outline = device_outline_of_links(links_vessel, link_width_um, tip_radius_um);
     let (mut nearest, mut tip): (Option<Candidate>, Option<Candidate>) = (None, None);
     for (i, op) in outline.iter().enumerate() {
         let inside = lumen.contains(reference_point(op));
@@ -342,7 +348,28 @@ impl ClearanceTracker {
         vessel_from_seed: &Pose,
         tip_velocity_vessel: Option<Vector2<f64>>,
     ) -> Option<PoseClearance> {
-        let clearance = clearance_of_pose(&scene.lumen, joints_seed, vessel_from_seed, scene.device.link_width_um, scene.device.tip_radius_um)?;
+        self.observe_links(scene, time_s, du_um, stroke, feed_um, &LinkJoints::rigid(*joints_seed), vessel_from_seed, tip_velocity_vessel)
+    }
+
+    /// As [`ClearanceTracker::observe`], with each link's own joint points (seed frame): the
+    /// compliant mechanism's links as its Rapier bodies place them.
+    #[allow(clippy::too_many_arguments)]
+    pub fn observe_links(
+        &mut self,
+        scene: &Scene,
+        time_s: f64,
+        du_um: f64,
+        stroke: u32,
+        feed_um: f64,
+        links_seed: &LinkJoints,
+        vessel_from_seed: &Pose,
+        tip_velocity_vessel: Option<Vector2<f64>>,
+    ) -> Option<PoseClearance> {
+        let placed = links_seed.map(|p| {
+            let q = vessel_from_seed.transform_point(Vector::new(p.x, p.y));
+            Point2::new(q.x, q.y)
+        });
+        let clearance = clearance_of_vessel_links(&scene.lumen, &placed, scene.device.link_width_um, scene.device.tip_radius_um)?;
         let tip_wall_angle_deg = tip_velocity_vessel.and_then(|v| angle_to_wall_deg(v, clearance.tip.wall_tangent));
         self.push(Observation { time_s, du_um, stroke, feed_um, clearance, tip_wall_angle_deg });
         Some(clearance)

@@ -7,6 +7,8 @@
 //! * [`stroke`] — the loop, one step in named stages (head, drive and loads, mechanism, tissue,
 //!   measurements);
 //! * [`world`] — the Rapier world: the lancet and the rigid part of the walls;
+//! * [`mechanism`] — the lancet's model (PRBM or compliant mechanism) behind one set of
+//!   handles: what the loop asks of it;
 //! * [`deformable`] — the bridge to the tissue windows: building them from the scene, the
 //!   device's colliders as tools, the tissue's loads on the bodies;
 //! * [`feed`] — the force-controlled feed (the head on its spring);
@@ -25,6 +27,7 @@ pub mod deformable;
 pub mod feed;
 pub mod margin;
 pub mod measure;
+pub mod mechanism;
 pub mod sample;
 pub mod stroke;
 pub mod summary;
@@ -33,6 +36,7 @@ pub mod world;
 pub use contacts::{Contact, ContactTarget, DevicePart};
 pub use cut_law::CutLaw;
 pub use margin::{force_margin, ForceMargin, MaterialMargin};
+pub use mechanism::{Mechanism, MechanismHandles, MechanismState};
 pub use sample::{samples_columns, samples_csv, Column, StepSample, COLUMNS};
 pub use stroke::{run_steps, simulate};
 pub use summary::{DebrisPiece, DebrisReport, EnergyAudit, SimulationSummary, StrokeSummary, Verdict};

@@ -24,14 +24,14 @@ use crate::cutting::deformable::{apply_loads, device_collider_poses, device_tool
 use crate::cutting::feed::ApposedHead;
 use crate::cutting::margin::{force_margin, ForceMargin};
 use crate::cutting::measure::{Ledger, StrokeAccumulator};
+use crate::cutting::mechanism::MechanismState;
 use crate::cutting::sample::StepSample;
 use crate::cutting::summary::{Checks, DebrisPiece, DebrisReport, SimulationSummary, StrokeSummary, Verdict};
 use crate::cutting::world::{build_world, SceneWorld};
 use crate::cutting::{SimObserver, TissueFrame};
-use crate::kinematics::{point_velocity_at, JointPoints};
+use crate::kinematics::JointPoints;
 use crate::scene::{CutLawKind, Scene};
 use crate::sim::{self, InputCommand, LancetState, SimError};
-use crate::statics::{virtual_work_input_force, HingeSet};
 use crate::units;
 
 /// An actuator force at or above this fraction of the limit counts as force-limited.
@@ -198,38 +198,27 @@ impl<'a> Run<'a> {
         Ok(())
     }
 
-    /// Kinetic energy of the mechanism's moving bodies, µN·µm.
-    fn mechanism_kinetic_energy(&self) -> f64 {
-        let l = &self.sw.lancet;
-        [l.link2, l.link3, l.link4, l.link6, l.slider]
-            .iter()
-            .zip(l.bodies.iter())
-            .filter_map(|(h, b)| {
-                self.sw.world.bodies.get(*h).map(|rb| 0.5 * b.mass.mass_ng * rb.linvel().length_squared() + 0.5 * b.mass.inertia_ng_um2 * rb.angvel() * rb.angvel())
-            })
-            .sum()
-    }
-
     /// Stage 4: Rapier's step, then the medium damping; the energy the damping takes.
-    fn step_mechanism(&mut self) -> Result<LancetState, SimError> {
-        let du_before = sim::measured_du_um(&self.sw.world, &self.sw.lancet)?;
+    fn step_mechanism(&mut self) -> Result<MechanismState, SimError> {
+        let du_before = self.sw.lancet.measured_du_um(&self.sw.world)?;
         self.sw.world.step();
-        let kinetic_stepped = self.mechanism_kinetic_energy();
-        sim::state::apply_medium_damping(&mut self.sw.world, &self.sw.lancet)?;
+        let kinetic_stepped = self.sw.lancet.kinetic_energy_un_um(&self.sw.world);
+        self.sw.lancet.apply_medium_damping(&mut self.sw.world)?;
         // The damping scales every generalised velocity by s (the bodies' velocities follow at the
         // next step), so it takes (1 − s²) of the kinetic energy.
         let s = 1.0 / (1.0 + self.sw.lancet.medium_damping_per_us * self.sw.world.params.dt);
         let kinetic_after = kinetic_stepped * s * s;
         self.mechanism_damping_nj += units::un_um_to_nj(kinetic_stepped - kinetic_after);
         self.mechanism_kinetic_nj = units::un_um_to_nj(kinetic_after);
-        let mut state = sim::read_state(&self.sw.world, &self.sw.lancet)?;
-        state.force_du_um = du_before;
+        let mut state = self.sw.lancet.read_state(&self.sw.world)?;
+        state.lancet.force_du_um = du_before;
         Ok(state)
     }
 
     /// Stage 6: what this step measured.
-    fn measure(&mut self, stroke: u32, t_next: f64, state: &LancetState, vessel_from_seed_now: &Pose, tissue: TissueStep) -> Result<StepOutput, SimError> {
+    fn measure(&mut self, stroke: u32, t_next: f64, mechanism: &MechanismState, vessel_from_seed_now: &Pose, tissue: TissueStep) -> Result<StepOutput, SimError> {
         let scene = self.scene;
+        let state = &mechanism.lancet;
         let linkage = &scene.device.linkage;
         let rigid: Vec<Contact> =
             rigid_contacts_seed(&self.sw.world.narrow_phase, &self.sw.world.colliders, self.sw.world.params.dt, &self.sw.device_colliders, &self.sw.scene_colliders)
@@ -241,7 +230,7 @@ impl<'a> Run<'a> {
         let mut acting: Vec<(DevicePart, Vector2<f64>, Point2<f64>, f64)> =
             rigid.iter().map(|c| (c.part, units::mn_to_un(1.0) * Vector2::new(c.force_mn[0], c.force_mn[1]), Point2::new(c.point_um[0], c.point_um[1]), 0.0)).collect();
         acting.extend(self.acting_loads.iter().copied());
-        let force_vw_mn = virtual_work_force_with_loads(linkage, state.force_du_um, state.k_mn_um_per_rad, &acting, &vessel_from_seed_now.inverse())?;
+        let force_vw_mn = self.sw.lancet.loaded_input_force_mn(&self.sw.world, linkage, state, &acting, &vessel_from_seed_now.inverse())?;
         self.current.residual.push(state.actuator_force_mn, force_vw_mn);
 
         let mut contacts = rigid;
@@ -261,7 +250,7 @@ impl<'a> Run<'a> {
         self.ledger.fracture = energies.fracture_nj;
         self.ledger.friction = energies.friction_nj;
         self.ledger.removed_elastic = energies.chip_unspent_nj;
-        self.ledger.hinge_energy = crate::energy::prbm_energy(&state.hinge_rotations_rad, state.k_mn_um_per_rad, HingeSet::Six);
+        self.ledger.hinge_energy = mechanism.hinge_energy_nj;
         self.ledger.damping = self.mechanism_damping_nj + energies.damping_nj + energies.contact_nj;
         self.ledger.kinetic = self.mechanism_kinetic_nj + units::un_um_to_nj(self.head.kinetic_energy()) + energies.kinetic_nj;
         // Rapier applies the joint impulse it reports as a constant force over the step, from the
@@ -274,7 +263,7 @@ impl<'a> Run<'a> {
             let q = vessel_from_seed_now.transform_point(Vector::new(p.x, p.y));
             Point2::new(q.x, q.y)
         });
-        let clearance = self.track_clearance(state, stroke, vessel_from_seed_now);
+        let clearance = self.track_clearance(mechanism, stroke, vessel_from_seed_now);
         let tip_mn = tip.norm();
         let blade_mn = blade.norm();
         self.update_peaks(state, tip_mn, blade_mn, links.norm(), &tissue);
@@ -335,13 +324,14 @@ impl<'a> Run<'a> {
         pieces
     }
 
-    fn track_clearance(&mut self, state: &LancetState, stroke: u32, vessel_from_seed_now: &Pose) -> Option<PoseClearance> {
+    fn track_clearance(&mut self, mechanism: &MechanismState, stroke: u32, vessel_from_seed_now: &Pose) -> Option<PoseClearance> {
         let scene = self.scene;
+        let state = &mechanism.lancet;
         let tip_v = scene.device.linkage.tip_velocity(state.du_um, state.du_rate_um_per_s).ok().map(|v| {
             let q = vessel_from_seed_now.transform_vector(Vector::new(v.x, v.y));
             Vector2::new(q.x, q.y)
         });
-        self.tracker.observe(scene, state.time_s, state.du_um, stroke, self.head.advance_um(), &state.points, vessel_from_seed_now, tip_v)
+        self.tracker.observe_links(scene, state.time_s, state.du_um, stroke, self.head.advance_um(), &mechanism.links, vessel_from_seed_now, tip_v)
     }
 
     fn update_peaks(&mut self, state: &LancetState, tip_mn: f64, blade_mn: f64, link_mn: f64, tissue: &TissueStep) {
@@ -376,6 +366,7 @@ impl<'a> Run<'a> {
         let verdict = verdict(&self.margin, self.removed_um2, &self.strokes);
         let summary = SimulationSummary {
             scene: self.scene.name.clone(),
+            model: self.sw.lancet.model(),
             strokes: self.scene.stroke.strokes,
             steps: self.scene.total_steps(),
             mesh_um: self.scene.cutting.mesh_um,
@@ -436,41 +427,6 @@ fn verdict(margin: &ForceMargin, removed_um2: f64, strokes: &[StrokeSummary]) ->
             reason: format!("nothing was removed{}; {b}", if limited > 0 { format!(" and the cable hit its limit in {limited} stroke(s)") } else { String::new() }),
         },
     }
-}
-
-/// Rotation rate of a link per unit Δu, rad/µm (eqs. 26-28 and loop I).
-fn link_angular_rate(rates: &crate::kinematics::Rates, link: crate::kinematics::MovingLink) -> f64 {
-    use crate::kinematics::MovingLink;
-    match link {
-        MovingLink::Link2 => rates.alpha,
-        MovingLink::Link3 => rates.beta,
-        MovingLink::Link4 => rates.delta,
-        MovingLink::Link6 => rates.gamma,
-        MovingLink::Slider => 0.0,
-    }
-}
-
-/// Input force by virtual work with every acting load (force µN at a point, torque µN·µm, vessel
-/// frame): F_m = −dU/du + Σ F · dP/du + Σ τ · dθ/du, mN.
-fn virtual_work_force_with_loads(
-    linkage: &crate::kinematics::Linkage,
-    du_um: f64,
-    k_mn_um_per_rad: f64,
-    loads: &[(DevicePart, Vector2<f64>, Point2<f64>, f64)],
-    seed_from_vessel: &Pose,
-) -> Result<f64, SimError> {
-    let mut f = virtual_work_input_force(linkage, du_um, k_mn_um_per_rad, Vector2::zeros(), HingeSet::Six)?;
-    if loads.is_empty() {
-        return Ok(f);
-    }
-    let (pose, rates) = (linkage.pose(du_um)?, linkage.rates(du_um, 1.0)?);
-    for &(part, force_un, point, torque_un_um) in loads {
-        let p = seed_from_vessel.transform_point(Vector::new(point.x, point.y));
-        let force = seed_from_vessel.transform_vector(Vector::new(force_un.x, force_un.y));
-        let v = point_velocity_at(&pose, &rates, part.moving_link(), Point2::new(p.x, p.y), 1.0);
-        f += units::un_to_mn(force.x * v.x + force.y * v.y + torque_un_um * link_angular_rate(&rates, part.moving_link()));
-    }
-    Ok(f)
 }
 
 fn check_finite(s: &StepSample) -> Result<(), SimError> {

@@ -221,6 +221,8 @@ pub struct WindowReport {
 pub struct SimulationSummary {
     /// Scene name.
     pub scene: String,
+    /// The lancet's model that ran (`prbm` or `cm`, the scene's `[device] model`).
+    pub model: crate::scene::MechanismModel,
     /// Strokes simulated.
     pub strokes: u32,
     /// Steps simulated.
@@ -298,8 +300,14 @@ impl SimulationSummary {
         let mut s = String::new();
         let _ = writeln!(
             s,
-            "Scene `{}`: {} strokes, {} steps, plaque mesh {} µm ({} nodes, {} elements)",
-            self.scene, self.strokes, self.steps, self.mesh_um, self.mesh_nodes, self.mesh_elements
+            "Scene `{}` ({} model): {} strokes, {} steps, plaque mesh {} µm ({} nodes, {} elements)",
+            self.scene,
+            self.model.name(),
+            self.strokes,
+            self.steps,
+            self.mesh_um,
+            self.mesh_nodes,
+            self.mesh_elements
         );
         let _ = writeln!(
             s,

@@ -12,16 +12,17 @@ use nalgebra::Point2;
 use rapier2d_f64::prelude::*;
 
 use crate::cutting::contacts::{ContactTarget, DeviceCollider, DevicePart, SceneCollider};
-use crate::scene::{Scene, WallSide};
-use crate::sim::{self, LancetConfig, LancetHandles, LancetWorld, SimError, StepSettings, SCENE_INTERACTION};
+use crate::cutting::mechanism::MechanismHandles;
+use crate::scene::{MechanismModel, Scene, WallSide};
+use crate::sim::{self, LancetConfig, LancetWorld, SimError, StepSettings, SCENE_INTERACTION};
 use crate::units;
 
 /// The Rapier side of a scene.
 pub struct SceneWorld {
     /// The world.
     pub world: LancetWorld,
-    /// The lancet.
-    pub lancet: LancetHandles,
+    /// The lancet, in the scene's model (`[device] model`).
+    pub lancet: MechanismHandles,
     /// The configuration the lancet was inserted with (the loop reads its drive settings).
     pub config: LancetConfig,
     /// The vessel: a kinematic body at seed ← vessel, moved with the feed.
@@ -60,6 +61,17 @@ pub fn lancet_config(scene: &Scene) -> LancetConfig {
     }
 }
 
+/// The Rapier step of a scene: its dt, with the PRBM's substeps from `[sim]` and Rapier's 16
+/// PGS iterations, or the compliant mechanism's one substep and 64 iterations
+/// ([`crate::cm::CM_STEP_SETTINGS`]: its dense multibody costs per substep, its closures
+/// converge with iterations).
+pub fn step_settings(scene: &Scene) -> StepSettings {
+    match scene.device.model {
+        MechanismModel::Prbm => StepSettings { dt_s: scene.sim.dt_s, substeps: scene.sim.substeps as usize, ..StepSettings::default() },
+        MechanismModel::Cm => StepSettings { dt_s: scene.sim.dt_s, ..crate::cm::CM_STEP_SETTINGS },
+    }
+}
+
 /// Refuses a scene whose step lies outside the range the lancet's multibody was verified with,
 /// naming the scene's key (the host check would name Rapier's `dt`). Checked here, not at load:
 /// quasi-static uses of a scene (clearance) never step the multibody.
@@ -86,14 +98,14 @@ fn check_scene_step(scene: &Scene) -> Result<(), SimError> {
 /// # Errors
 /// [`SimError`] when the lancet cannot be inserted.
 pub fn build_world(scene: &Scene, windows: &[WindowSpan], vessel_pose: Pose) -> Result<SceneWorld, SimError> {
-    let settings = StepSettings { dt_s: scene.sim.dt_s, substeps: scene.sim.substeps as usize, ..StepSettings::default() };
+    let settings = step_settings(scene);
     check_scene_step(scene)?;
     let mut world = LancetWorld::new(settings)?;
     // Contact recycling reuses a pair's contact points while the relative pose moves less than
     // 5 % of length_unit: a scraping part then pushes on stale points and jams.
     world.params.contact_recycling = false;
     let config = lancet_config(scene);
-    let lancet = sim::insert_lancet(&mut world, &scene.device.linkage, &config, Pose::identity())?;
+    let lancet = MechanismHandles::insert(&mut world, scene.device.model, &scene.device.linkage, &config, Pose::identity())?;
     let device_colliders = device_colliders(&mut world, &lancet);
     let vessel = world.bodies.insert(RigidBodyBuilder::kinematic_position_based().pose(vessel_pose).build());
     let mut scene_colliders = Vec::new();
@@ -117,7 +129,7 @@ pub fn build_world(scene: &Scene, windows: &[WindowSpan], vessel_pose: Pose) -> 
 }
 
 /// The device's colliders with their parts; friction 0 so the scene's coefficient rules.
-fn device_colliders(world: &mut LancetWorld, l: &LancetHandles) -> Vec<DeviceCollider> {
+fn device_colliders(world: &mut LancetWorld, l: &MechanismHandles) -> Vec<DeviceCollider> {
     let links = [DevicePart::Link2, DevicePart::Link3, DevicePart::Link4, DevicePart::Link6, DevicePart::Slider];
     let mut out: Vec<DeviceCollider> = l.link_colliders.iter().zip(links).map(|(&handle, part)| DeviceCollider { handle, part }).collect();
     out.push(DeviceCollider { handle: l.blade_collider, part: DevicePart::Blade });

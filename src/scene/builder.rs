@@ -68,6 +68,7 @@ impl SceneBuilder {
             hinge_length_um: None,
             link_width_um: 0.0,
             tip_radius_um: 0.0,
+            model: None,
         };
         let stroke = StrokeFile { waveform: String::new(), amplitude_um: 0.0, frequency_hz: 0.0, strokes: 0, force_limit_mn: None, ramp_fraction: None };
         let file = SceneFile {

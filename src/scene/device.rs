@@ -68,6 +68,37 @@ pub struct Device {
     pub link_width_um: f64,
     /// Radius of the tip N, µm.
     pub tip_radius_um: f64,
+    /// Which model of the lancet `simulate` and `clearance --dynamic` step (`[device] model`).
+    pub model: MechanismModel,
+}
+
+/// The model of the lancet a scene's Rapier simulation steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MechanismModel {
+    /// The pseudo-rigid-body model: ideal pivots with torsion springs ([`crate::sim`]).
+    #[default]
+    Prbm,
+    /// The compliant mechanism: the design's `[flexures]` as chains of beam elements ([`crate::cm`]).
+    Cm,
+}
+
+impl MechanismModel {
+    /// Every model, in the order messages list them.
+    pub const ALL: [MechanismModel; 2] = [MechanismModel::Prbm, MechanismModel::Cm];
+
+    /// The name in scene files, JSON and CSV (`prbm`, `cm`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            MechanismModel::Prbm => "prbm",
+            MechanismModel::Cm => "cm",
+        }
+    }
+
+    /// The model of a name in a scene file.
+    pub fn parse(name: &str) -> Option<MechanismModel> {
+        MechanismModel::ALL.into_iter().find(|m| m.name() == name)
+    }
 }
 
 /// Shape of one stroke of the cable, Δu(t) from 0 down to −amplitude and back.
@@ -168,7 +199,7 @@ pub struct SimSettings {
     pub dt_s: f64,
     /// Steps per stroke period (dt_s = period / steps, rounded when dt_s was given).
     pub steps_per_stroke: u32,
-    /// Solver substeps per step.
+    /// Solver substeps per step (the PRBM's; the compliant mechanism uses `cm::CM_STEP_SETTINGS`).
     pub substeps: u32,
     /// Damping rate of the medium, 1/s.
     pub medium_damping_per_s: f64,

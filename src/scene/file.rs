@@ -199,6 +199,10 @@ pub struct DeviceFile {
     pub link_width_um: f64,
     /// Radius of the rounded tip N, µm.
     pub tip_radius_um: f64,
+    /// Model of the lancet in the simulation: `prbm` (default) or `cm` (the design's flexures
+    /// as beams).
+    #[serde(default)]
+    pub model: Option<String>,
 }
 
 /// `[stroke]`: the cable program.
@@ -265,7 +269,7 @@ pub struct SimFile {
     /// Steps per stroke period (default 2000).
     #[serde(default)]
     pub steps_per_stroke: Option<u32>,
-    /// Solver substeps per step, 8 to 32 (default 8).
+    /// Solver substeps per step of the PRBM, 8 to 32 (default 8); the compliant mechanism (`[device] model = "cm"`) steps with one substep and 64 PGS iterations whatever this says (`cm::CM_STEP_SETTINGS`).
     #[serde(default)]
     pub substeps: Option<u32>,
     /// Viscous damping of the medium (blood), 1/s, as a body damping rate.

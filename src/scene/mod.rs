@@ -40,11 +40,11 @@ use crate::units;
 
 use crate::input::{from_toml_error, Checker, Table};
 pub use builder::SceneBuilder;
-pub use device::{Device, Outputs, Placement, SimSettings, StrokeProgram, Waveform, DEFAULT_FORCE_LIMIT_MN};
+pub use device::{Device, MechanismModel, Outputs, Placement, SimSettings, StrokeProgram, Waveform, DEFAULT_FORCE_LIMIT_MN};
 use file::{ClearanceFile, DeviceFile, LumenFile, OutputFile, PlaqueFile, SceneFile, SimFile, StrokeFile};
 pub use lumen::{Lumen, LumenShape, Wall, WallSide};
 pub use material::{Material, MaterialPreset, MaterialProperties};
-pub use outline::{device_outline, JointPoints, OutlinePart, Part};
+pub use outline::{device_outline, device_outline_of_links, JointPoints, LinkJoints, OutlinePart, Part};
 pub use plaque::{Deposit, DepositShape, Layer};
 pub use tissue::{CutLawKind, Cutting, FeedProgram, Friction, WallLayer};
 
@@ -433,7 +433,25 @@ impl<'a> Ctx<'a> {
         };
         let link_width_um = c.within("link_width_um", f.link_width_um, &ranges::LINK_WIDTH_UM)?;
         let tip_radius_um = c.within("tip_radius_um", f.tip_radius_um, &ranges::TIP_RADIUS_UM)?;
-        Ok(Device { linkage, design_path, placement, link_width_um, tip_radius_um })
+        let model = self.model(&c, f)?;
+        Ok(Device { linkage, design_path, placement, link_width_um, tip_radius_um, model })
+    }
+
+    /// `[device] model`; the compliant mechanism takes its hinges from the design's
+    /// `[flexures]`, so the scene's hinge overrides (which change only the PRBM's k) are refused.
+    fn model(&self, c: &Checker<'_>, f: &DeviceFile) -> Result<MechanismModel, InputError> {
+        let Some(name) = f.model.as_deref() else { return Ok(MechanismModel::default()) };
+        let Some(model) = MechanismModel::parse(name) else {
+            let names: Vec<String> = MechanismModel::ALL.iter().map(|m| format!("\"{}\"", m.name())).collect();
+            return Err(c.invalid("model", format!("unknown model `{name}`"), format!("use {}", names.join(" or "))));
+        };
+        if model == MechanismModel::Cm {
+            let why = "by model = \"cm\" (its hinges are the design file's [flexures] beams; set them there)";
+            c.unused("hinge_k_Nm_per_rad", f.hinge_k_nm_per_rad.is_some(), why)?;
+            c.unused("hinge_width_um", f.hinge_width_um.is_some(), why)?;
+            c.unused("hinge_length_um", f.hinge_length_um.is_some(), why)?;
+        }
+        Ok(model)
     }
 
     fn hinges(&self, c: &Checker<'_>, f: &DeviceFile, base: &Hinges) -> Result<Hinges, InputError> {

@@ -121,25 +121,62 @@ fn v(p: Point2<f64>) -> Vector {
     Vector::new(p.x, p.y)
 }
 
+/// The joint points as each moving link's body carries them (one frame for all four). In a
+/// rigid-link model (the PRBM) every link carries the same points; in the compliant mechanism
+/// the beams bend and stretch, so a pivot carried by its two links lies in two places (the axis
+/// drift) and each link's outline must come from its own copy.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkJoints {
+    /// As link 2 (M0-M) carries them.
+    pub link2: JointPoints,
+    /// As link 3 (M-F, blade, tip N) carries them.
+    pub link3: JointPoints,
+    /// As link 4 (A-B-F) carries them.
+    pub link4: JointPoints,
+    /// As link 6 (A-A0) carries them.
+    pub link6: JointPoints,
+}
+
+impl LinkJoints {
+    /// Every link carrying the same points (rigid links on ideal pivots).
+    pub fn rigid(j: JointPoints) -> Self {
+        LinkJoints { link2: j, link3: j, link4: j, link6: j }
+    }
+
+    /// Each link's points mapped by `f` (e.g. seed → vessel).
+    #[must_use]
+    pub fn map(&self, f: impl Fn(Point2<f64>) -> Point2<f64>) -> Self {
+        LinkJoints { link2: self.link2.map(&f), link3: self.link3.map(&f), link4: self.link4.map(&f), link6: self.link6.map(&f) }
+    }
+}
+
 /// The outline shapes of a mechanism from its joint points in the vessel frame.
 pub fn device_outline(j: &JointPoints, link_width_um: f64, tip_radius_um: f64) -> Vec<OutlinePart> {
+    device_outline_of_links(&LinkJoints::rigid(*j), link_width_um, tip_radius_um)
+}
+
+/// The outline shapes of a mechanism whose links carry their own joint points (vessel frame):
+/// tip, blade and link 3 from link 3's points, each other link from its own.
+pub fn device_outline_of_links(links: &LinkJoints, link_width_um: f64, tip_radius_um: f64) -> Vec<OutlinePart> {
     let r = 0.5 * link_width_um;
     let capsule = |part, a, b| OutlinePart { part, shape: PartShape::Capsule(Capsule::new(v(a), v(b), r)) };
-    let mut parts = vec![OutlinePart { part: Part::Tip, shape: PartShape::Ball { centre: v(j.n), ball: Ball::new(tip_radius_um) } }];
-    let axis = j.n - j.f;
+    let j3 = &links.link3;
+    let mut parts = vec![OutlinePart { part: Part::Tip, shape: PartShape::Ball { centre: v(j3.n), ball: Ball::new(tip_radius_um) } }];
+    let axis = j3.n - j3.f;
     if let Some(dir) = axis.try_normalize(1e-9) {
         let nrm = nalgebra::Vector2::new(-dir.y, dir.x);
-        let pts = [v(j.f + nrm * r), v(j.f - nrm * r), v(j.n - nrm * tip_radius_um), v(j.n + nrm * tip_radius_um)];
+        let pts = [v(j3.f + nrm * r), v(j3.f - nrm * r), v(j3.n - nrm * tip_radius_um), v(j3.n + nrm * tip_radius_um)];
         if let Some(poly) = ConvexPolygon::from_convex_hull(&pts) {
             parts.push(OutlinePart { part: Part::Blade, shape: PartShape::Polygon(poly) });
         }
     }
-    parts.push(capsule(Part::Link3, j.m, j.f));
-    parts.push(capsule(Part::Link2, j.m0, j.m));
-    parts.push(capsule(Part::Link4, j.a, j.b));
-    parts.push(capsule(Part::Link4, j.b, j.f));
-    parts.push(capsule(Part::Link4, j.f, j.a));
-    parts.push(capsule(Part::Link6, j.a, j.a0));
+    let (j2, j4, j6) = (&links.link2, &links.link4, &links.link6);
+    parts.push(capsule(Part::Link3, j3.m, j3.f));
+    parts.push(capsule(Part::Link2, j2.m0, j2.m));
+    parts.push(capsule(Part::Link4, j4.a, j4.b));
+    parts.push(capsule(Part::Link4, j4.b, j4.f));
+    parts.push(capsule(Part::Link4, j4.f, j4.a));
+    parts.push(capsule(Part::Link6, j6.a, j6.a0));
     parts
 }
 

@@ -207,6 +207,7 @@ fn apply(study: &Study, case: &Case, designs: &DesignVariants, t: &mut toml::Tab
                 set(t, "device", "hinge_length_um", f(study.base.device.linkage.design.hinges.length_um))?;
             }
             (Parameter::Scale | Parameter::TipOffsetUm, ParamValue::Number(_)) => {}
+            (Parameter::Model, ParamValue::Text(m)) => set(t, "device", "model", toml::Value::String(m.clone()))?,
             (Parameter::PlaqueMaterial, ParamValue::Text(m)) => for_each_deposit(t, |d| {
                 d.insert("material".into(), toml::Value::String(m.clone()));
                 Some(())

@@ -43,6 +43,9 @@ pub enum Parameter {
     TipOffsetUm,
     /// Hinge beam width, µm, at the base design's beam length (k ∝ w³, seed eq. 1).
     HingeWidthUm,
+    /// `device.model`: the lancet's model in the simulated outputs, `prbm` or `cm` (the
+    /// closed-form outputs are the PRBM's either way).
+    Model,
     /// `device.offset_x_um`, µm.
     OffsetXUm,
     /// Gap from the tip to the plaque surface of a right-wall deposit at Δu = 0, µm: sets
@@ -66,13 +69,14 @@ pub enum Parameter {
 
 impl Parameter {
     /// Every parameter, in the order cases vary them (the last fastest) and columns appear.
-    pub const ALL: [Parameter; 15] = [
+    pub const ALL: [Parameter; 16] = [
         Parameter::LumenDiameterUm,
         Parameter::PlaqueMaterial,
         Parameter::PlaqueThicknessUm,
         Parameter::Scale,
         Parameter::TipOffsetUm,
         Parameter::HingeWidthUm,
+        Parameter::Model,
         Parameter::OffsetXUm,
         Parameter::TipGapUm,
         Parameter::OffsetYUm,
@@ -93,6 +97,7 @@ impl Parameter {
             Parameter::Scale => "scale",
             Parameter::TipOffsetUm => "tip_offset_um",
             Parameter::HingeWidthUm => "hinge_width_um",
+            Parameter::Model => "model",
             Parameter::OffsetXUm => "offset_x_um",
             Parameter::TipGapUm => "tip_gap_um",
             Parameter::OffsetYUm => "offset_y_um",
@@ -107,7 +112,7 @@ impl Parameter {
 
     /// Whether the values are text (material names) rather than numbers.
     pub const fn is_text(self) -> bool {
-        matches!(self, Parameter::PlaqueMaterial)
+        matches!(self, Parameter::PlaqueMaterial | Parameter::Model)
     }
 
     /// Whether it describes the vessel and its plaque (a scenario the design must cope with)
@@ -424,7 +429,11 @@ impl Ctx<'_> {
 
     fn values(&self, p: Parameter, v: &toml::Value) -> Result<Vec<ParamValue>, InputError> {
         let key = p.name();
-        let form = if p.is_text() { "a list of material names, e.g. [\"lipid\", \"fibrous\"]" } else { "a list of numbers or { from = a, to = b, steps = n }" };
+        let form = match p {
+            Parameter::Model => "a list of models, e.g. [\"prbm\", \"cm\"]",
+            _ if p.is_text() => "a list of material names, e.g. [\"lipid\", \"fibrous\"]",
+            _ => "a list of numbers or { from = a, to = b, steps = n }",
+        };
         let bad = |problem: String| self.bad("parameters", key, problem, format!("give {form}"));
         let values = match v {
             toml::Value::Array(items) => {
@@ -438,6 +447,12 @@ impl Ctx<'_> {
         }
         if let Some(x) = values.iter().find_map(|v| v.number().filter(|x| !x.is_finite())) {
             return Err(bad(format!("{x} is not finite")));
+        }
+        if let Some(m) = values.iter().find_map(|v| match v {
+            ParamValue::Text(m) if p == Parameter::Model && crate::scene::MechanismModel::parse(m).is_none() => Some(m),
+            _ => None,
+        }) {
+            return Err(bad(format!("unknown model `{m}`")));
         }
         if p == Parameter::Strokes && values.iter().any(|v| v.number().is_some_and(|x| x.fract() != 0.0 || x < 1.0)) {
             return Err(self.bad("parameters", key, "strokes must be whole numbers ≥ 1", "give integers, e.g. [5, 10]"));
