@@ -582,11 +582,16 @@ fn clearance(scene_path: Option<&Path>, min_margin: Option<f64>, dynamic: bool, 
             v["passed"] = passed.into();
             v["analytic"] = serde_json::to_value(&analytic)?;
             v["dynamic"] = serde_json::to_value(d)?;
+            // The analytic sweep is the PRBM's closed form; the dynamic run steps the scene's model.
+            v["model"] = scene.device.model.name().into();
             v
         }
         None => serde_json::to_value(&analytic)?,
     };
     let mut table = clearance::side_by_side(&analytic, dynamic_report.as_ref());
+    if dynamic_report.is_some() {
+        table.push_str(&format!("(analytic: the PRBM closed form; dynamic: the {} model in Rapier)\n", scene.device.model.name()));
+    }
     if let Some(r) = &sweep_report {
         json["sweep"] = serde_json::to_value(r)?;
         table.push_str(&format!("\n{}", r.table()));
