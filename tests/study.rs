@@ -290,3 +290,18 @@ fn a_simulated_case_equals_the_simulation_of_its_scene_edited_by_hand() {
     assert_eq!(f64s(&t, "debris_count")[0], Some(summary.debris.count as f64));
     assert!(summary.removed_volume_um3 > 0.0, "the default scene cuts lipid in its first stroke");
 }
+
+#[test]
+fn the_model_parameter_is_checked_at_load_and_reaches_each_case_scene() {
+    let dir = scratch("model");
+    let bad = write_study(&dir, "bad.toml", "[parameters]\nmodel = [\"prbm\", \"beams\"]\n");
+    let e = Study::from_path(&bad).unwrap_err().to_string();
+    assert!(e.starts_with(&format!("{}:7: key `parameters.model`", bad.display())) && e.contains("unknown model `beams`") && !e.contains('\n'), "{e}");
+    let s = Study::from_path(&write_study(&dir, "s.toml", "[parameters]\nmodel = [\"prbm\", \"cm\"]\n")).expect("study");
+    let builder = study::cases::CaseBuilder::new(&s, &dir).expect("builder");
+    let models: Vec<_> = (0..2).map(|i| study::cases::case_scene(&s, &study::cases::case_at(&s, i).unwrap(), &builder).expect("scene").device.model.name()).collect();
+    assert_eq!(models, ["prbm", "cm"]);
+    let t = run(&s, &[0, 1], 1);
+    let Some(Values::Text(names)) = t.column("model") else { panic!("no model column") };
+    assert_eq!(names, &[Some("prbm".to_string()), Some("cm".to_string())]);
+}
