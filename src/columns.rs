@@ -1,6 +1,6 @@
 //! Named columns of results, each name carrying its unit as in the CSVs (`min_margin_um`,
 //! `hinge_k_Nm_per_rad`), and their Parquet form for analysis tools (pandas, polars, DuckDB
-//! read it natively). A table is a list of [`Column`]s of equal length; [`write_parquet`] turns
+//! read it natively). A table is a list of [`Column`]s of equal length; `write_parquet` (feature `parquet`) turns
 //! it into the bytes of a Parquet file, one Arrow column per [`Column`], so any per-row result
 //! (a sweep, Monte Carlo draws, a simulation's steps) needs only its list of columns.
 

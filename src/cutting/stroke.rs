@@ -2,13 +2,13 @@
 //! of the catheter head, and the measurements, in named stages.
 //!
 //! Order within a step (t → t + dt):
-//! 1. [`Run::begin_stroke_if_due`] closes the previous stroke (its open cuts become debris);
-//! 2. [`Run::advance_head`]: the head on its spring, pushed back by the last step's contacts;
+//! 1. `Run::begin_stroke_if_due` closes the previous stroke (its open cuts become debris);
+//! 2. `Run::advance_head`: the head on its spring, pushed back by the last step's contacts;
 //!    the vessel body is moved to the new relative pose;
-//! 3. [`Run::drive_and_load`]: the cable command, and the tissue's last loads on the links;
-//! 4. [`Run::step_mechanism`]: Rapier's step plus the medium damping, with its energy;
-//! 5. [`Run::step_tissue`]: the tissue against the device's colliders over the same interval;
-//! 6. [`Run::measure`]: contacts, forces, equilibrium, clearance, energies → a [`StepSample`].
+//! 3. `Run::drive_and_load`: the cable command, and the tissue's last loads on the links;
+//! 4. `Run::step_mechanism`: Rapier's step plus the medium damping, with its energy;
+//! 5. `Run::step_tissue`: the tissue against the device's colliders over the same interval;
+//! 6. `Run::measure`: contacts, forces, equilibrium, clearance, energies → a [`StepSample`].
 //!
 //! The tissue's loads reach the mechanism one step late (explicit coupling); the step is chosen
 //! so that the coupling stiffness is resolved (see `deformable`).

@@ -1,6 +1,6 @@
 //! Tissue materials of the plaque deposits and of the healthy wall layer under them.
 //!
-//! A preset is one line of [`presets!`]: its file name, its documentation and its values live
+//! A preset is one line of `presets!`: its file name, its documentation and its values live
 //! there and nowhere else, so a new preset is one place, and [`MaterialPreset::properties`] is
 //! an exhaustive match the compiler checks. Values and their sources: see the table in
 //! [`MaterialPreset`]'s documentation; every value says whether it was measured on that tissue
@@ -43,7 +43,7 @@ macro_rules! presets {
         }
 
         impl MaterialPreset {
-            /// Every preset, in file order of [`presets!`].
+            /// Every preset, in file order of `presets!`.
             pub const ALL: &'static [MaterialPreset] = &[$(MaterialPreset::$variant),*];
 
             /// The name used in scene files.

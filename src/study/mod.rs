@@ -2,7 +2,7 @@
 //! the normal [`crate::scene::Scene`] loader, evaluated in parallel, one row per case.
 //!
 //! Stages, one file each:
-//! 1. [`file`] — the study TOML (`[study]`, `[parameters]`, `[monte_carlo]`, `[outputs]`,
+//! 1. [`file`](mod@file) — the study TOML (`[study]`, `[parameters]`, `[monte_carlo]`, `[outputs]`,
 //!    `[objective]`) parsed and checked, every error one line naming file:line:key;
 //! 2. [`cases`] — the cartesian product of the parameter lists, case `i` by mixed radix, and the
 //!    edits of the base scene's TOML table values that make its scene;
