@@ -1,37 +1,17 @@
 //! PRBM limit of the compliant mechanism: shrinking every beam at fixed eq. (1) stiffness k = E I/L (w ∝ L^(1/3)), the CM's tip path and input force converge to the PRBM's closed form (`kinematics`, `statics`), the error falling at least as fast as L^(2/3).
 
+mod cm_support;
+
 use microlancet::cm::chain::CmModel;
 use microlancet::cm::statics::{solve, tip_um, Loads};
-use microlancet::design::{BeamShape, Bulge, Discretisation, Flexure, Flexures};
 use microlancet::kinematics::Linkage;
 use microlancet::sim::LancetConfig;
 use microlancet::statics::{virtual_work_input_force, HingeSet};
 use nalgebra::Vector2;
 
-/// Six 90° arcs of length L whose width keeps E t w³/(12 L) at the design's k.
-fn flexures(linkage: &Linkage, length_um: f64) -> Flexures {
-    let k = linkage.design.hinges.k_mn_um_per_rad;
-    let (e, t) = (165.7, 30.0); // mN/µm², µm
-    let w = (12.0 * k * length_um / (e * t)).cbrt();
-    let phi = std::f64::consts::FRAC_PI_2;
-    let f = Flexure {
-        width_um: w,
-        thickness_um: t,
-        youngs_modulus_mpa: e * 1e3,
-        shape: BeamShape::Arc { radius_um: length_um / phi, subtended_angle_rad: phi },
-        orientation_rad: 0.0,
-        bulge: Bulge::Corner,
-        segments: 3,
-        discretisation: Discretisation::Gauss,
-        stress_concentration: 1.0,
-    };
-    assert!((f.eq1_stiffness_mn_um_per_rad() / k - 1.0).abs() < 1e-12);
-    Flexures { link_width_um: 20.0, hinges: [f; 6], from_file: false }
-}
-
 /// Largest tip error (µm) and relative input-force error against the PRBM over Δu ∈ {−2, −10, −20} µm.
 fn errors(linkage: &Linkage, length_um: f64) -> (f64, f64) {
-    let model = CmModel::new(linkage, &flexures(linkage, length_um), &LancetConfig::default()).unwrap();
+    let model = CmModel::new(linkage, &cm_support::arcs_at_design_k(linkage, length_um), &LancetConfig::default()).unwrap();
     let k = linkage.design.hinges.k_mn_um_per_rad;
     let (mut tip_err, mut force_err) = (0.0f64, 0.0f64);
     let mut prev = None;

@@ -3,13 +3,14 @@
 //! tip load as its static compliance says, makes the dynamic clearance differ from the analytic
 //! one, and a bad `model` is one line naming file:line:key (exit 2).
 
+mod cm_support;
+
 use std::path::Path;
 
 use microlancet::clearance::{analytic_sweep, clearance_of_vessel_links};
 use microlancet::cm::chain::{CmModel, LINK_BODIES};
 use microlancet::cm::statics::{solve, tip_um, Loads};
 use microlancet::cutting::{self, NoObserver, SimulationSummary, StepSample};
-use microlancet::design::{BeamShape, Bulge, Discretisation, Flexure, Flexures};
 use microlancet::energy::prbm_energy_at;
 use microlancet::kinematics::{JointPoints, Linkage};
 use microlancet::scene::{LinkJoints, Scene};
@@ -157,26 +158,6 @@ fn a_lateral_tip_load_bends_the_cm_as_its_static_compliance_says_and_not_the_prb
     }
 }
 
-/// Six 90° arcs of length L whose width keeps E t w³/(12 L) at the design's k.
-fn short_flexures(linkage: &Linkage, length_um: f64) -> Flexures {
-    let k = linkage.design.hinges.k_mn_um_per_rad;
-    let (e, t) = (165.7, 30.0); // mN/µm², µm
-    let w = (12.0 * k * length_um / (e * t)).cbrt();
-    let phi = std::f64::consts::FRAC_PI_2;
-    let f = Flexure {
-        width_um: w,
-        thickness_um: t,
-        youngs_modulus_mpa: e * 1e3,
-        shape: BeamShape::Arc { radius_um: length_um / phi, subtended_angle_rad: phi },
-        orientation_rad: 0.0,
-        bulge: Bulge::Corner,
-        segments: 3,
-        discretisation: Discretisation::Gauss,
-        stress_concentration: 1.0,
-    };
-    Flexures { link_width_um: 20.0, hinges: [f; 6], from_file: false }
-}
-
 /// Against the closed form at each sample's measured Δu: the largest tip distance (µm), the
 /// largest input-force and hinge-energy errors relative to their peaks.
 fn off_the_closed_form(scene: &Scene, samples: &[StepSample]) -> (f64, f64, f64) {
@@ -202,7 +183,7 @@ fn short_stiff_beams_run_the_prbm_stroke() {
     let (tip_p, force_p, energy_p) = measured(&prbm);
     let long = wall_scene("cm", 0.0, 20.0, 15.0, 400, 0.0);
     let mut short = long.clone();
-    short.device.linkage.design.flexures = short_flexures(&short.device.linkage, 3.0);
+    short.device.linkage.design.flexures = cm_support::arcs_at_design_k(&short.device.linkage, 3.0);
     let ((tip_l, force_l, energy_l), (tip_s, force_s, energy_s)) = (measured(&long), measured(&short));
     println!("off the closed form: PRBM tip {tip_p:.4} µm, force {force_p:.2e}, energy {energy_p:.2e}; CM 91.65 µm beams {tip_l:.4} µm, {force_l:.2e}, {energy_l:.2e}; CM 3 µm beams {tip_s:.4} µm, {force_s:.2e}, {energy_s:.2e}");
     // Measured: PRBM 0.025 µm, 0.98 %, 0.12 %; default beams 6.07 µm, 10 %, 12 %; 3 µm beams
