@@ -4,6 +4,8 @@
 
 use parry2d_f64::math::Pose;
 
+use super::elastic::deformation_gradient;
+use super::material::largest_stretch;
 use super::measure::DebrisPiece;
 use super::solid::{PlaqueSolid, ToolAcc};
 use super::surface::interpolate;
@@ -79,6 +81,13 @@ impl ChipLine {
 /// Largest cutting resistance on the tool, in units of G_c t: bounds the force when the edge barely
 /// moves while the tip advances (the rest of the fracture energy is borrowed from the chip).
 const MAX_RESISTANCE: f64 = 2.0;
+
+/// Stretch of the gripped cells at which the material under the edge has failed and the crack
+/// starts even before the push reaches G_c t: the model's validity limit, above every preset's
+/// failure stretch (1.01-1.25, Teng et al. 2015). Without it a soft, tough material gripped by a
+/// stalled edge was dragged to stretch 7-10 in the surface cells, whose stiffness (≈ λ² for a nearly
+/// incompressible cell) then outran the substep (the default scene diverged at h = 0.5 µm).
+const GRIP_FAILURE_STRETCH: f64 = super::STRETCH_LIMIT;
 
 impl PlaqueSolid {
     /// The cutting point E of `tool` at `pose`: its outline point deepest along −N, N the wall
@@ -379,7 +388,7 @@ impl PlaqueSolid {
         let g = norm(motion);
         let along = dot(add(acc.normal_substep, acc.tangential_substep), g) / dt;
         let Some((t, w, tip)) = self.caught_point(e1) else { return true };
-        if along < self.toughness_force(t) {
+        if along < self.toughness_force(t) && self.grip_stretch(t / 2) < GRIP_FAILURE_STRETCH {
             return true;
         }
         let (dir, dir_sn) = self.direction_of(motion, self.wall_coords_of(t, w)[0]);
@@ -395,6 +404,22 @@ impl PlaqueSolid {
         cut.s_range = [sn[0], sn[0]];
         cut.cutting = true;
         true
+    }
+
+    /// Largest principal stretch of the cells within two cells of quad `q` (the gripped patch).
+    fn grip_stretch(&self, q: usize) -> f64 {
+        let nr1 = self.mesh.nr - 1;
+        let (qi, qj) = (q / nr1, q % nr1);
+        let mut st: f64 = 1.0;
+        for i in qi.saturating_sub(2)..(qi + 3).min(self.mesh.cols - 1) {
+            for j in qj.saturating_sub(2)..(qj + 3).min(nr1) {
+                let qq = self.mesh.quad(i, j);
+                for t in [2 * qq, 2 * qq + 1] {
+                    st = st.max(largest_stretch(deformation_gradient(self.mesh.tri[t], self.el.dm_inv[t], &self.x)));
+                }
+            }
+        }
+        st
     }
 
     /// True while `tool_id` grips (stick phase): its contacts stick.

@@ -178,3 +178,26 @@ pub(crate) fn triangle_stress(mesh: &Mesh, el: &Elements, params: &[SnhParams; 2
     let ft = if t == t0 { f0 } else { f1 };
     (p.stress(ft, j_bar), ft)
 }
+
+/// Adds the Kelvin-Voigt viscous forces −τ K₀ v to `f` (K₀ the small-strain plane-strain stiffness,
+/// τ = `tau_us` the retardation time, µs): the rate stress τ (μ (L + Lᵀ) + λ tr L̄ I) with L = V D_m⁻¹
+/// the velocity gradient and tr L̄ the quad pair's mean (as the elastic mean dilatation). Its
+/// dissipation τ ∫ L:C:L is never negative.
+pub(crate) fn add_viscous_forces(tri: &[[u32; 3]], el: &Elements, lame: &[(f64, f64); 2], tau_us: f64, v: &[V2], f: &mut [V2]) {
+    for q in 0..el.mat.len() {
+        let (mu, lambda) = lame[el.mat[q] as usize];
+        let (t0, t1) = (2 * q, 2 * q + 1);
+        let (w0, w1) = (el.w[t0], el.w[t1]);
+        if w0 + w1 <= 0.0 {
+            continue;
+        }
+        let l0 = deformation_gradient(tri[t0], el.dm_inv[t0], v);
+        let l1 = deformation_gradient(tri[t1], el.dm_inv[t1], v);
+        let tr = (w0 * (l0[0] + l0[3]) + w1 * (l1[0] + l1[3])) / (w0 + w1);
+        for (t, l, w) in [(t0, l0, w0), (t1, l1, w1)] {
+            let shear = l[1] + l[2];
+            let p = [tau_us * (2.0 * mu * l[0] + lambda * tr), tau_us * mu * shear, tau_us * mu * shear, tau_us * (2.0 * mu * l[3] + lambda * tr)];
+            scatter(tri[t], el.dm_inv[t], w, p, f);
+        }
+    }
+}

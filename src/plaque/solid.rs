@@ -3,7 +3,7 @@
 use parry2d_f64::math::Pose;
 
 use super::cut::Cut;
-use super::elastic::{add_forces, Elements};
+use super::elastic::{add_forces, add_viscous_forces, Elements};
 use super::error::{check_positive, check_range, PlaqueError};
 use super::measure::{DebrisPiece, SolidDiagnostics, SolidEnergies, StepReport, ToolLoad};
 use super::mesh::{self, BuildSpec, Mesh, Profile};
@@ -19,6 +19,13 @@ use crate::units;
 /// response by ≈ λ²; 1/S² = 8 covers λ ≈ 2.8, which a soft plaque reaches under the grip of an edge
 /// that cannot cut it (the fibrous-cap scene diverged at S = 0.5).
 pub(crate) const STABILITY_SAFETY: f64 = 0.35;
+/// Damping ratio ζ_g of the stiffest cell's mode (ω dt_s = 2S) from the Kelvin-Voigt term:
+/// τ = 2 ζ_g/ω = ζ_g dt_s/S. Grid-scale modes (excited by every contact, grip release and remap)
+/// are barely touched by the mass-proportional damping (ζ = α/2ω); undamped, they held the default
+/// scene's kinetic energy at ≈ 0.9 of its strain energy. The modes that carry the quasi-static
+/// answer (ω ≪ ω_max) get ζ_g ω/ω_max: τ vanishes with the substep. Stability with it:
+/// ω dt_s ≤ 2(√(1 + ζ²) − ζ), which keeps a margin for stretch λ ≈ 2.1 (ζ_g = 0.15).
+const GRID_DAMPING_RATIO: f64 = 0.15;
 /// Kinetic over strain energy below which an untouched solid may sleep.
 const SLEEP_KINETIC_FRACTION: f64 = 1e-9;
 
@@ -33,6 +40,8 @@ pub(crate) struct TimePlan {
     pub max_scale: f64,
     /// Mass-proportional damping, 1/µs.
     pub alpha: f64,
+    /// Kelvin-Voigt retardation time (stiffness-proportional damping), µs.
+    pub tau_us: f64,
     /// Estimated lowest mode, rad/µs.
     pub omega1: f64,
     /// Slowest scaled shear wave speed of the cells in the fine zone, µm/µs.
@@ -134,6 +143,8 @@ pub(crate) struct Scratch {
     pub col_v: Vec<V2>,
     pub exclude: Vec<usize>,
     pub poses: Vec<(Pose, Pose)>,
+    /// Viscous forces of the current substep, µN.
+    pub viscous: Vec<V2>,
 }
 
 /// The deformable plaque and media of one wall window.
@@ -446,6 +457,7 @@ impl PlaqueSolid {
         for f in self.f.iter_mut() {
             *f = [0.0; 2];
         }
+        self.viscous_forces();
         if measure {
             let mut exclude = std::mem::take(&mut self.scratch.exclude);
             self.tip_quads(&mut exclude);
@@ -457,6 +469,21 @@ impl PlaqueSolid {
         } else {
             add_forces::<false>(&self.mesh.tri, &self.el, &self.params, &self.x, &mut self.f, &[]);
         }
+    }
+
+    /// The Kelvin-Voigt forces at the current velocities into `scratch.viscous`, added to `f`.
+    fn viscous_forces(&mut self) {
+        let mut fv = std::mem::take(&mut self.scratch.viscous);
+        fv.clear();
+        fv.resize(self.x.len(), [0.0; 2]);
+        if self.plan.tau_us > 0.0 {
+            add_viscous_forces(&self.mesh.tri, &self.el, &self.lame, self.plan.tau_us, &self.v, &mut fv);
+        }
+        for (f, g) in self.f.iter_mut().zip(&fv) {
+            f[0] += g[0];
+            f[1] += g[1];
+        }
+        self.scratch.viscous = fv;
     }
 
     /// v* = (1 − α dt) v + dt f/m (explicit damping: a node held at rest by a contact feels no
@@ -486,14 +513,18 @@ impl PlaqueSolid {
     /// x += dt v; books the damping work α dt m v_old·v̄ (v̄ the substep's mean velocity, after
     /// every impulse).
     fn drift(&mut self, dt: f64) {
-        let mut diss = 0.0;
+        let (mut diss, mut visc) = (0.0, 0.0);
+        let fv = &self.scratch.viscous;
         for k in 0..self.x.len() {
             let (v0, v1) = (self.v_prev[k], self.v[k]);
             self.x[k][0] += dt * v1[0];
             self.x[k][1] += dt * v1[1];
             diss += self.m[k] * 0.5 * (dot(v0, v0) + dot(v0, v1));
+            if self.inv_m[k] > 0.0 {
+                visc -= 0.5 * (dot(fv[k], v0) + dot(fv[k], v1));
+            }
         }
-        self.ledger.damping += self.plan.alpha * dt * diss;
+        self.ledger.damping += self.plan.alpha * dt * diss + dt * visc;
     }
 
     /// True when no tool can reach the surface this step, no cut is open and the solid is at rest.
@@ -549,6 +580,9 @@ impl PlaqueSolid {
     /// Strain energy (µN·µm) and internal forces at the current positions (one element pass).
     pub(super) fn strain_energy_and_forces(&self) -> (f64, Vec<V2>) {
         let mut f = vec![[0.0; 2]; self.x.len()];
+        if self.plan.tau_us > 0.0 {
+            add_viscous_forces(&self.mesh.tri, &self.el, &self.lame, self.plan.tau_us, &self.v, &mut f);
+        }
         let e = add_forces::<true>(&self.mesh.tri, &self.el, &self.params, &self.x, &mut f, &[]).energy;
         (e, f)
     }
@@ -749,7 +783,7 @@ fn time_plan(t: &TimeSpec, mats: &[SolidMaterial; 2], el: &Elements, mesh: &Mesh
         (Some(s), None) => n_for(s),
         (None, None) => substeps_for_mach(t, mats, el, mesh, rho_real, fine),
     };
-    let mut plan = TimePlan { dt: t.dt_us, n_sub, max_scale: 1.0, alpha: 0.0, omega1: 0.0, c_s_min: f64::INFINITY, c_p_max: 0.0, design_mach: 0.0, rho_real };
+    let mut plan = TimePlan { dt: t.dt_us, n_sub, max_scale: 1.0, alpha: 0.0, tau_us: 0.0, omega1: 0.0, c_s_min: f64::INFINITY, c_p_max: 0.0, design_mach: 0.0, rho_real };
     let allowed = plan.omega2_allowed();
     let mut c_p_max: f64 = 0.0;
     for q in 0..el.mat.len() {
@@ -769,6 +803,7 @@ fn time_plan(t: &TimeSpec, mats: &[SolidMaterial; 2], el: &Elements, mesh: &Mesh
     plan.design_mach = t.tool_speed_um_per_us / plan.c_s_min;
     plan.omega1 = lowest_mode(mats, mesh, el, w, &plan);
     plan.alpha = 2.0 * t.damping_ratio * plan.omega1;
+    plan.tau_us = GRID_DAMPING_RATIO * plan.dt_sub() / STABILITY_SAFETY;
     Ok(plan)
 }
 
