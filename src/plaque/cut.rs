@@ -463,8 +463,9 @@ impl PlaqueSolid {
         if len(edge_move) > 1e-12 {
             let moving = self.direction_of(edge_move, self.cuts[c].tip_sn[0]);
             if dot(moving.0, self.cuts[c].dir) < 0.0 {
-                // The tool backs away along the cut: the cut ends (kinematic, immune to ringing).
-                return false;
+                // The edge moves back along the cut (the mechanism rings, or the stroke returns): the
+                // crack stays where it is, and the cut ends only once the edge has left it.
+                return !self.edge_left_tip(c, tool, e1);
             }
             (self.cuts[c].dir, self.cuts[c].dir_sn) = moving;
         }
@@ -511,6 +512,25 @@ impl PlaqueSolid {
         self.ledger.fracture += cost;
         self.set_tip_located(c, target, t, w);
         true
+    }
+
+    /// True when the cutting point `e1` is further behind cut `c`'s deformed crack tip, along the
+    /// cut, than the material springs back after the edge: the edge no longer loads the crack.
+    ///
+    /// The material at the tip was pushed ahead by the cutting force G_c t over a contact of the
+    /// edge's size, so it recovers by about G_c/E* as the edge retreats, following it; an edge that
+    /// retreats less than that (a ringing mechanism reverses for a few steps by ≪ 1 µm) still bears on
+    /// the crack, and the cut goes on when it moves forward again. Capped by the tool's size (an edge
+    /// that backs off by its own size has left), and at least h/4 (the contact resolves the tip to
+    /// h/10 per substep).
+    fn edge_left_tip(&self, c: usize, tool: &PosedTool, e1: V2) -> bool {
+        let cut = &self.cuts[c];
+        let (t, w) = (cut.tri, self.bary(cut.tri, cut.tip));
+        let tip = self.mesh.tri[t].iter().zip(w).fold([0.0; 2], |acc, (k, wk)| add(acc, scale(self.x[*k as usize], wk)));
+        let mat = &self.materials[self.el.mat[t / 2] as usize];
+        let recovery = mat.fracture_energy_un_per_um() / mat.plane_strain_modulus_un_per_um2();
+        let reach = recovery.min(tool.reach).max(0.25 * self.mesh.h);
+        dot(sub(tip, e1), cut.dir) > reach
     }
 
     /// True when the tip is back at the uncut surface (the surface at engagement) moving out of the
