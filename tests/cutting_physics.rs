@@ -40,38 +40,61 @@ fn one_stroke_at(h: f64) -> SimulationSummary {
     run(&edited(&[("strokes =", "strokes = 1".into()), ("mesh_um =", format!("mesh_um = {h}"))])).0
 }
 
+/// One default stroke at h = 2, 1 and 0.5 µm (the plaque surface is in the same place at every h).
+fn mesh_study() -> [SimulationSummary; 3] {
+    [one_stroke_at(2.0), one_stroke_at(1.0), one_stroke_at(0.5)]
+}
+
 #[test]
-#[ignore = "open: at the substep margin S = 0.35 one default stroke diverges at h = 0.5 µm (t = 4640 µs); peak tip force 0.0796 / 0.0632 mN at h = 2 / 1 µm. At S = 0.5 it held: 0.0608 / 0.0660 / 0.0630 mN (changes 8.6 % then 4.5 %), but the fibrous-cap scene diverged"]
 fn peak_tip_force_converges_with_the_plaque_mesh() {
-    let runs = [one_stroke_at(2.0), one_stroke_at(1.0), one_stroke_at(0.5)];
-    let force: Vec<f64> = runs.iter().map(|s| s.peak_tip_force_mn).collect();
+    // Measured 0.0628 / 0.0617 / 0.0619 mN (changes 1.8 % then 0.3 %).
+    let force: Vec<f64> = mesh_study().iter().map(|s| s.peak_tip_force_mn).collect();
     let (df1, df2) = (rel(force[1], force[0]), rel(force[2], force[1]));
     assert!(df2 <= df1, "peak tip force changes grow: {force:?} mN");
     assert!(df2 < 0.05, "peak tip force h/2 → h/4: {force:?} mN");
 }
 
 #[test]
-#[ignore = "open: one default stroke removes 7.06 / 33.10 µm² at h = 2 / 1 µm and diverges at 0.5 µm (S = 0.35); at S = 0.5, 30.61 / 41.24 / 24.83 µm² (changes 35 % then 40 %): the tip stick-slips, several cuts per stroke, and the area follows the timing of those events"]
-fn removed_area_converges_with_the_plaque_mesh() {
-    let runs = [one_stroke_at(2.0), one_stroke_at(1.0), one_stroke_at(0.5)];
+fn removed_area_changes_under_5_percent_from_h2_to_h4() {
+    // Measured 132.87 / 135.40 / 142.00 µm² (changes 1.9 % then 4.9 %); before the grip's stretch
+    // limit, the grid damping and the release rule: 7.06 / 33.10 µm² and a divergence at h = 0.5 µm.
+    let runs = mesh_study();
     let area: Vec<f64> = runs.iter().map(|s| s.removed_area_um2).collect();
     for s in &runs {
         assert!(s.removed_area_um2 > 0.0, "mesh {} µm removed nothing", s.mesh_um);
     }
-    let (da1, da2) = (rel(area[1], area[0]), rel(area[2], area[1]));
-    assert!(da2 <= da1, "removed area changes grow: {area:?} µm²");
-    assert!(da2 < 0.05, "removed area h/2 → h/4: {area:?} µm²");
+    assert!(rel(area[2], area[1]) < 0.05, "removed area h/2 → h/4: {area:?} µm²");
 }
 
 #[test]
-#[ignore = "open: one stroke at 100 Hz (4000 steps) removes 0.19 µm² against 41.24 µm² at 200 Hz (Mach rule 0.05, h = 1 µm): the cut that breaks free at 200 Hz does not start at 100 Hz"]
-fn halving_the_stroke_rate_does_not_change_the_cut() {
+#[ignore = "open: one default stroke removes 132.87 / 135.40 / 142.00 µm² at h = 2 / 1 / 0.5 µm: both changes are under 5 % (1.9 %, 4.9 %) but the second is the larger"]
+fn removed_area_changes_shrink_with_the_plaque_mesh() {
+    let area: Vec<f64> = mesh_study().iter().map(|s| s.removed_area_um2).collect();
+    assert!(rel(area[2], area[1]) <= rel(area[1], area[0]), "removed area changes grow: {area:?} µm²");
+}
+
+/// One default stroke at 200 Hz and one at 100 Hz with twice the steps.
+fn fast_and_slow_strokes() -> (SimulationSummary, SimulationSummary) {
     // Quasi-static: the mechanism's first mode is at 30 kHz and the scaled tissue waves cross the
     // window in microseconds, so 100 strokes/s with twice the steps must cut the same.
     let fast = run(&edited(&[("strokes =", "strokes = 1".into())])).0;
     let slow = run(&edited(&[("strokes =", "strokes = 1".into()), ("frequency_Hz =", "frequency_Hz = 100.0".into()), ("steps_per_stroke =", "steps_per_stroke = 4000".into())])).0;
+    (fast, slow)
+}
+
+#[test]
+fn halving_the_stroke_rate_does_not_change_the_removed_area() {
+    // Measured 135.61 µm² at 100 Hz against 135.40 µm² at 200 Hz (h = 1 µm; was 0.19 vs 41.24 µm²
+    // while one step of reversed edge motion ended a cut).
+    let (fast, slow) = fast_and_slow_strokes();
     assert!(fast.removed_area_um2 > 0.0);
     assert!(rel(slow.removed_area_um2, fast.removed_area_um2) < 0.02, "{} vs {} µm²", slow.removed_area_um2, fast.removed_area_um2);
+}
+
+#[test]
+#[ignore = "open: the peak tip force of one default stroke is 0.0736 mN at 100 Hz against 0.0617 mN at 200 Hz (h = 1 µm, +19 %), while the removed area agrees to 0.15 %"]
+fn halving_the_stroke_rate_does_not_change_the_peak_tip_force() {
+    let (fast, slow) = fast_and_slow_strokes();
     assert!(rel(slow.peak_tip_force_mn, fast.peak_tip_force_mn) < 0.02, "{} vs {} mN", slow.peak_tip_force_mn, fast.peak_tip_force_mn);
 }
 

@@ -28,9 +28,9 @@ const MESH_GROWTH: f64 = 1.3;
 /// Why 0.05: the inertial part of the tissue's response to a tool at Mach M is of order M² of the
 /// elastic part (kinetic over strain energy of a field carried at speed v is ρv²/μ = M²), and
 /// the real tip moves up to 2.2× faster than the closed-form estimate when the cut breaks free
-/// (stick-slip: measured peak Mach 0.11 at this setting, 1.2 % inertia). On the default scene the first
-/// stroke removes 28.9 / 41.2 / 40.9 / 55.9 µm² at 0.1 / 0.05 / 0.035 / 0.025 (10 / 18 / 26 / 36
-/// substeps); the peak tip force is 0.0699 / 0.0660 / 0.0632 / 0.0619 mN.
+/// (measured peak Mach 0.16 at this setting). On the default scene at h = 1 µm the first stroke
+/// removes 133.8 / 135.4 / 133.6 µm² at 0.1 / 0.05 / 0.025 (13 / 26 / 51 substeps); the peak tip
+/// force is 0.0669 / 0.0617 / 0.0642 mN.
 const MAX_TOOL_MACH: f64 = 0.05;
 /// Damping ratio of a window's lowest mode.
 const WINDOW_DAMPING_RATIO: f64 = 0.3;
@@ -45,12 +45,18 @@ struct Window {
     max_stretch: f64,
     deposit: usize,
     material_name: String,
+    /// The deposit's material (for a divergence's hint).
+    material: MaterialProperties,
     friction: f64,
 }
 
 /// Every deformable window of a scene.
 pub struct DeformableTissue {
     windows: Vec<Window>,
+    /// `cutting.mesh_um`, µm.
+    mesh_um: f64,
+    /// `stroke.frequency_Hz`, Hz.
+    stroke_hz: f64,
 }
 
 /// What the tissue did in one step, vessel frame.
@@ -254,11 +260,12 @@ impl DeformableTissue {
                     max_stretch: 1.0,
                     deposit,
                     material_name: d.material.display_name(),
+                    material: d.material.properties,
                     friction: scene.friction.device_plaque.unwrap_or(d.material.properties.friction_on_silicon),
                 });
             }
         }
-        Ok((DeformableTissue { windows }, spans))
+        Ok((DeformableTissue { windows, mesh_um: scene.cutting.mesh_um, stroke_hz: scene.stroke.frequency_hz }, spans))
     }
 
     /// The deformed windows, for drawing.
@@ -349,7 +356,7 @@ impl DeformableTissue {
                 .enumerate()
                 .map(|(i, t)| Tool { id: i as u32, shape: t.shape.clone(), pose_start: t.pose_start, pose_end: t.pose_end, friction: w.friction, cuts: can_cut && t.part.cuts() })
                 .collect();
-            let report = w.solid.step(&plaque_tools).map_err(|e| SimError::Measurement { what: format!("deformable plaque of deposit {}: {e}", w.deposit) })?;
+            let report = w.solid.step(&plaque_tools).map_err(|e| step_error(w, &e, self.mesh_um, self.stroke_hz))?;
             for load in &report.tools {
                 let Some(tool) = tools.get(load.id as usize) else { continue };
                 if load.contacts.is_empty() && !load.cutting && load.force_un == [0.0, 0.0] {
@@ -378,6 +385,30 @@ impl DeformableTissue {
         }
         Ok(out)
     }
+}
+
+/// The tissue's step error in the scene's terms: a divergence names the scene key likeliest to
+/// cure it (the plaque solid's own hint names its library fields).
+fn step_error(w: &Window, e: &crate::plaque::PlaqueError, mesh_um: f64, stroke_hz: f64) -> SimError {
+    let crate::plaque::PlaqueError::NonFinite { time_us, max_stretch, mach, .. } = *e else {
+        return SimError::Measurement { what: format!("deformable plaque of deposit {}: {e}", w.deposit) };
+    };
+    let m = &w.material;
+    let hint = if max_stretch > crate::plaque::STRETCH_LIMIT {
+        format!(
+            "the {} under the edge was stretched {max_stretch:.2}× (validity {}): give a coarser `cutting.mesh_um` (now {mesh_um} µm, e.g. {}), or check its `youngs_modulus_MPa` ({} MPa) against its `fracture_energy_J_per_m2` ({} J/m²)",
+            w.material_name,
+            crate::plaque::STRETCH_LIMIT,
+            2.0 * mesh_um,
+            m.youngs_modulus_mpa,
+            m.fracture_energy_j_per_m2
+        )
+    } else if mach > 0.2 {
+        format!("the tip moved at Mach {mach:.2} of the tissue's mass-scaled wave speed: lower `stroke.frequency_Hz` (now {stroke_hz} Hz, e.g. {})", 0.5 * stroke_hz)
+    } else {
+        format!("give a coarser `cutting.mesh_um` (now {mesh_um} µm, e.g. {})", 2.0 * mesh_um)
+    };
+    SimError::Measurement { what: format!("the deformable {} of deposit {} diverged at t = {time_us:.1} µs (explicit step); {hint}", w.material_name, w.deposit) }
 }
 
 /// A device collider as a rigid tool for the tissue, vessel frame.

@@ -59,13 +59,34 @@ pub enum PlaqueError {
         h_um: f64,
     },
     /// A non-finite number appeared in the state (the explicit step diverged).
-    #[error("non-finite {what} at t = {time_us:.3} µs: the explicit step diverged; hint: lower `time.max_mach` or give more `time.substeps`")]
+    #[error("non-finite {what} at t = {time_us:.3} µs: the explicit step diverged (largest stretch {max_stretch:.2}, tool Mach {mach:.3}); hint: {hint}")]
     NonFinite {
         /// Which quantity.
         what: &'static str,
         /// Simulated time, µs.
         time_us: f64,
+        /// Largest principal stretch of any cell at the last measured substep.
+        max_stretch: f64,
+        /// Fastest tool speed of the last step over the reach's slowest scaled shear wave speed.
+        mach: f64,
+        /// What to change (the likeliest cure, from the stretch and the Mach).
+        hint: &'static str,
     },
+}
+
+/// The likeliest cause of a divergence, for the library's own fields (the cutting loop names the
+/// scene's): a stretch beyond the validity limit means the material under an edge is distorted
+/// beyond what the substep margin covers (a coarser `mesh.h_um` spreads the load over larger cells;
+/// a stiffer material stretches less); a Mach above 0.2 means a tool outran the mass-scaled wave
+/// speed (lower `time.max_mach`); otherwise more substeps.
+pub(crate) fn divergence_hint(max_stretch: f64, mach: f64) -> &'static str {
+    if max_stretch > super::STRETCH_LIMIT {
+        "a cell was stretched beyond the model's validity: coarsen `mesh.h_um` or check the material's E against its G_c"
+    } else if mach > 0.2 {
+        "a tool outran the mass-scaled wave speed: lower `time.max_mach` or the tool speed"
+    } else {
+        "give more `time.substeps` or coarsen `mesh.h_um`"
+    }
 }
 
 /// `Err(OutOfRange)` unless `lo <= value <= hi` (with `open_hi`, `value < hi`) and finite.

@@ -426,7 +426,15 @@ impl PlaqueSolid {
         self.time_us += self.plan.dt;
         self.close_cuts_of_absent_tools(&posed);
         if !self.state_is_finite() {
-            return Err(PlaqueError::NonFinite { what: "node position or velocity", time_us: self.time_us });
+            let mach = posed.iter().map(|t| len(sub([t.p1.translation.x, t.p1.translation.y], [t.p0.translation.x, t.p0.translation.y])) / self.plan.dt).fold(0.0, f64::max)
+                / self.plan.c_s_min;
+            return Err(PlaqueError::NonFinite {
+                what: "node position or velocity",
+                time_us: self.time_us,
+                max_stretch: self.max_stretch,
+                mach,
+                hint: super::error::divergence_hint(self.max_stretch, mach),
+            });
         }
         Ok(self.report(&posed, acc, n))
     }
@@ -463,7 +471,10 @@ impl PlaqueSolid {
             self.tip_quads(&mut exclude);
             let m = add_forces::<true>(&self.mesh.tri, &self.el, &self.params, &self.x, &mut self.f, &exclude);
             self.scratch.exclude = exclude;
-            self.max_stretch = m.max_stretch_away;
+            if m.max_stretch_away.is_finite() {
+                // A diverging step keeps the last finite stretch, for the error's hint.
+                self.max_stretch = m.max_stretch_away;
+            }
             let ke = self.leapfrog_kinetic(&self.f);
             self.snapshot = self.energies_with(m.energy, ke);
         } else {
@@ -520,9 +531,9 @@ impl PlaqueSolid {
             self.x[k][0] += dt * v1[0];
             self.x[k][1] += dt * v1[1];
             diss += self.m[k] * 0.5 * (dot(v0, v0) + dot(v0, v1));
-            if self.inv_m[k] > 0.0 {
-                visc -= 0.5 * (dot(fv[k], v0) + dot(fv[k], v1));
-            }
+            // Pinned nodes do not move; roller nodes move along their track, which the kick's
+            // projected force and this product both see.
+            visc -= 0.5 * (dot(fv[k], v0) + dot(fv[k], v1));
         }
         self.ledger.damping += self.plan.alpha * dt * diss + dt * visc;
     }
