@@ -27,7 +27,7 @@ const MESH_GROWTH: f64 = 1.3;
 ///
 /// Why 0.05: the inertial part of the tissue's response to a tool at Mach M is of order M² of the
 /// elastic part (kinetic over strain energy of a field carried at speed v is ρv²/μ = M²), and
-/// the real tip moves up to 2.2× faster than the closed-form estimate when the cut breaks free
+/// the real tip moves up to 3× faster than the closed-form estimate when the cut breaks free
 /// (measured peak Mach 0.16 at this setting). On the default scene at h = 1 µm the first stroke
 /// removes 133.8 / 135.4 / 133.6 µm² at 0.1 / 0.05 / 0.025 (13 / 26 / 51 substeps); the peak tip
 /// force is 0.0669 / 0.0617 / 0.0642 mN.
