@@ -43,6 +43,11 @@ pub(crate) struct Cut {
     pub credit: f64,
     /// False while the edge grips the material (stick phase), true once the crack runs.
     pub cutting: bool,
+    /// Largest resistance the running crack may put on the tool, µN: the push the tool delivered
+    /// along its motion when the crack started (at most MAX_RESISTANCE G_c t). A crack started at the
+    /// stretch limit by a tool that cannot push with G_c t runs only as fast as that push pays, and
+    /// stalls once the edge runs more than the lag limit ahead of it.
+    pub resistance_cap: f64,
 }
 
 /// A stick-phase tie impulse of a substep, booked after the drift (see `settle_impulses`).
@@ -99,8 +104,9 @@ impl PlaqueSolid {
     }
 
     /// The chip filter of `tool_id`'s open cut.
-    pub(super) fn chip_line(&self, tool_id: u32) -> Option<ChipLine> {
-        let c = self.cuts.iter().find(|c| c.tool_id == tool_id && c.cutting)?;
+    pub(super) fn chip_line(&self, tool: &PosedTool) -> Option<ChipLine> {
+        let k = self.cuts.iter().position(|c| c.tool_id == tool.id && c.cutting)?;
+        let c = &self.cuts[k];
         let i = self.mesh.s.partition_point(|s| *s < c.tip_sn[0]).clamp(1, self.mesh.cols - 1);
         Some(ChipLine { tip: c.tip_sn, dir: c.dir_sn, last_s: c.last_sn[0], half_spacing: 0.5 * (self.mesh.s[i] - self.mesh.s[i - 1]) })
     }
@@ -311,6 +317,7 @@ impl PlaqueSolid {
             s_range: [sn[0], sn[0]],
             credit: 0.0,
             cutting: false,
+            resistance_cap: 0.0,
         })
     }
 
@@ -356,7 +363,7 @@ impl PlaqueSolid {
         }
         let predicted = nodes.iter().zip(w).fold([0.0; 2], |p, (k, wk)| add(p, scale(add(self.x[*k], scale(self.v[*k], dt)), wk)));
         // At most the contacts' push-out per substep (a tip jump must not launch the nodes).
-        let gap = dot(sub(predicted, e1), up).min(super::contact::MAX_PUSH_OUT * self.mesh.h);
+        let gap = dot(sub(predicted, e1), up).min(self.max_push_out(dt));
         if gap <= 0.0 {
             return;
         }
@@ -393,6 +400,7 @@ impl PlaqueSolid {
         }
         let (dir, dir_sn) = self.direction_of(motion, self.wall_coords_of(t, w)[0]);
         let sn = self.wall_coords_of(t, w);
+        let cap = along.clamp(0.0, MAX_RESISTANCE * self.toughness_force(t));
         let cut = &mut self.cuts[c];
         cut.tip = tip;
         cut.tri = t;
@@ -403,6 +411,7 @@ impl PlaqueSolid {
         cut.groove = vec![tip];
         cut.s_range = [sn[0], sn[0]];
         cut.cutting = true;
+        cut.resistance_cap = cap;
         true
     }
 
@@ -482,12 +491,18 @@ impl PlaqueSolid {
         let gct = self.toughness_force(t);
         let travel = len(edge_move);
         // The crack runs only as far as it is paid for: by the energy the chip released so far and by
-        // the tool's resistance (at most MAX_RESISTANCE G_c t over E's travel). Material ahead of a
-        // lagging tip is still chip (not enforced against the tool) and is cut as the tool pays.
+        // the tool's resistance (the push it delivered when the crack started, at most
+        // MAX_RESISTANCE G_c t, over E's travel). Material up to the lag limit ahead of a lagging tip
+        // is still chip (not enforced against the tool) and is cut as the tool pays; beyond it the
+        // cut stalls.
         let credit = self.cuts[c].credit.max(0.0);
-        let payable = credit + MAX_RESISTANCE * gct * travel;
+        let payable = credit + self.cuts[c].resistance_cap.min(MAX_RESISTANCE * gct) * travel;
         let (t, w, target, step) = if gct * step <= payable {
             (t, w, target, step)
+        } else if (1.0 - payable / (gct * step)) * step > self.lag_limit(c, tool) {
+            // The edge has run ahead of a crack it cannot pay for: the cut stalls (it is closed, and
+            // the uncut material bears on the edge again).
+            return false;
         } else {
             let short = add(self.cuts[c].tip, scale(dx, payable / (gct * step)));
             match self.locate(short, self.cuts[c].tri / 2) {
@@ -527,10 +542,17 @@ impl PlaqueSolid {
         let cut = &self.cuts[c];
         let (t, w) = (cut.tri, self.bary(cut.tri, cut.tip));
         let tip = self.mesh.tri[t].iter().zip(w).fold([0.0; 2], |acc, (k, wk)| add(acc, scale(self.x[*k as usize], wk)));
+        dot(sub(tip, e1), cut.dir) > self.lag_limit(c, tool)
+    }
+
+    /// How far the edge may be from cut `c`'s crack tip along the cut and still load it, µm: the
+    /// spring-back G_c/E* of the material at the tip, capped by the tool's size, at least h/4 (see
+    /// `edge_left_tip`).
+    fn lag_limit(&self, c: usize, tool: &PosedTool) -> f64 {
+        let t = self.cuts[c].tri;
         let mat = &self.materials[self.el.mat[t / 2] as usize];
         let recovery = mat.fracture_energy_un_per_um() / mat.plane_strain_modulus_un_per_um2();
-        let reach = recovery.min(tool.reach).max(0.25 * self.mesh.h);
-        dot(sub(tip, e1), cut.dir) > reach
+        recovery.min(tool.reach).max(0.25 * self.mesh.h)
     }
 
     /// True when the tip is back at the uncut surface (the surface at engagement) moving out of the
