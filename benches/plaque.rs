@@ -41,7 +41,15 @@ fn tip(k: usize) -> [f64; 2] {
 
 fn tools(k: usize) -> Vec<Tool> {
     let (a, b) = (tip(k), tip(k + 1));
-    vec![Tool { id: 1, shape: ToolShape::Ball { radius_um: 2.0 }, pose_start: Pose::translation(a[0], a[1]), pose_end: Pose::translation(b[0], b[1]), friction: 0.1, cuts: true }]
+    vec![Tool {
+        id: 1,
+        shape: ToolShape::Ball { radius_um: 2.0 },
+        pose_start: Pose::translation(a[0], a[1]),
+        pose_end: Pose::translation(b[0], b[1]),
+        friction: 0.1,
+        cuts: true,
+        push_limit_un: f64::INFINITY,
+    }]
 }
 
 fn solid(h: f64) -> PlaqueSolid {

@@ -348,13 +348,23 @@ impl DeformableTissue {
     ///
     /// # Errors
     /// [`SimError::Measurement`] when a window refuses a tool (a non-finite pose).
-    pub fn step(&mut self, tools: &[DeviceTool], can_cut: bool) -> Result<TissueStep, SimError> {
+    /// `push_limit_mn` is the most the cable can push the edge with along the tip's path (the force
+    /// margin's available tip force).
+    pub fn step(&mut self, tools: &[DeviceTool], can_cut: bool, push_limit_mn: f64) -> Result<TissueStep, SimError> {
         let mut out = TissueStep::default();
         for w in &mut self.windows {
             let plaque_tools: Vec<Tool> = tools
                 .iter()
                 .enumerate()
-                .map(|(i, t)| Tool { id: i as u32, shape: t.shape.clone(), pose_start: t.pose_start, pose_end: t.pose_end, friction: w.friction, cuts: can_cut && t.part.cuts() })
+                .map(|(i, t)| Tool {
+                    id: i as u32,
+                    shape: t.shape.clone(),
+                    pose_start: t.pose_start,
+                    pose_end: t.pose_end,
+                    friction: w.friction,
+                    cuts: can_cut && t.part.cuts(),
+                    push_limit_un: crate::units::mn_to_un(push_limit_mn),
+                })
                 .collect();
             let report = w.solid.step(&plaque_tools).map_err(|e| step_error(w, &e, self.mesh_um, self.stroke_hz))?;
             for load in &report.tools {

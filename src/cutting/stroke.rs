@@ -136,7 +136,8 @@ impl<'a> Run<'a> {
         let poses_end = device_collider_poses(&self.sw);
         let tools = device_tools(&self.sw, &poses_start, &poses_end, &from_before, &from_after);
         let can_cut = self.scene.cutting.cut_law != CutLawKind::None;
-        let tissue = self.tissue.step(&tools, can_cut)?;
+        let push_limit_mn = self.margin.materials.iter().map(|m| m.available_tip_force_mn).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+        let tissue = self.tissue.step(&tools, can_cut, push_limit_mn)?;
         let mut out = self.measure(stroke, t_next, &state, &from_after, tissue)?;
         closed.append(&mut out.removed_debris);
         out.removed_debris = closed;

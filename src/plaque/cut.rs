@@ -43,10 +43,11 @@ pub(crate) struct Cut {
     pub credit: f64,
     /// False while the edge grips the material (stick phase), true once the crack runs.
     pub cutting: bool,
-    /// Largest resistance the running crack may put on the tool, µN: the push the tool delivered
-    /// along its motion when the crack started (at most MAX_RESISTANCE G_c t). A crack started at the
-    /// stretch limit by a tool that cannot push with G_c t runs only as fast as that push pays, and
-    /// stalls once the edge runs more than the lag limit ahead of it.
+    /// Largest resistance the running crack may put on the tool, µN, at most MAX_RESISTANCE G_c t:
+    /// what its drive can push with ([`super::Tool::push_limit_un`]) when that reaches G_c t, else
+    /// only the push it delivered when the crack started (at the stretch limit). A tool that cannot
+    /// push with G_c t runs a crack only as fast as that push pays, and the cut stalls once the edge
+    /// runs more than the lag limit ahead of it.
     pub resistance_cap: f64,
 }
 
@@ -400,7 +401,10 @@ impl PlaqueSolid {
         }
         let (dir, dir_sn) = self.direction_of(motion, self.wall_coords_of(t, w)[0]);
         let sn = self.wall_coords_of(t, w);
-        let cap = along.clamp(0.0, MAX_RESISTANCE * self.toughness_force(t));
+        let (gct, most) = (self.toughness_force(t), MAX_RESISTANCE * self.toughness_force(t));
+        // A drive that can push with G_c t runs the crack at the edge's speed (it feels what the
+        // crack costs); one that cannot only tears as far as the push it delivered pays.
+        let cap = if tool.push_limit >= gct { along.max(tool.push_limit.min(most)) } else { along }.clamp(0.0, most);
         let cut = &mut self.cuts[c];
         cut.tip = tip;
         cut.tri = t;

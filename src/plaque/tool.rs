@@ -36,6 +36,10 @@ pub struct Tool {
     pub friction: f64,
     /// Whether this tool's edge cuts (the cut law of [`crate::plaque`]) or only presses.
     pub cuts: bool,
+    /// Largest force its drive can push the edge with along its motion, µN (`f64::INFINITY` for a
+    /// prescribed motion): a crack is charged at most this resistance, so a tool that cannot push
+    /// with G_c t runs a crack only as fast as it can pay for it.
+    pub push_limit_un: f64,
 }
 
 impl Tool {
@@ -43,6 +47,13 @@ impl Tool {
     pub fn validate(&self) -> Result<(), PlaqueError> {
         let field = |f: &str| format!("tool[{}].{f}", self.id);
         check_range(&field("friction"), self.friction, 0.0, 10.0, false, "[0, 10]", "give a Coulomb coefficient (wet tissue on silicon 0.05-0.4)")?;
+        if self.push_limit_un.is_nan() || self.push_limit_un <= 0.0 {
+            return Err(PlaqueError::Invalid {
+                field: field("push_limit_un"),
+                problem: format!("{} is not a positive force", self.push_limit_un),
+                hint: "give the drive's largest push at the edge in µN, or f64::INFINITY for a prescribed motion",
+            });
+        }
         if !self.pose_start.is_finite() || !self.pose_end.is_finite() {
             return Err(PlaqueError::Invalid { field: field("pose"), problem: "a pose is not finite".into(), hint: "pass the tool's vessel-frame pose from the Rapier body" });
         }
@@ -88,6 +99,8 @@ pub(crate) struct PosedTool {
     pub p1: Pose,
     /// Largest distance of the outline from the pose origin, µm.
     pub reach: f64,
+    /// [`Tool::push_limit_un`], µN.
+    pub push_limit: f64,
 }
 
 /// Where a point sits relative to the tool at one pose.
@@ -123,7 +136,7 @@ impl PosedTool {
                 (Outline::Polygon { pts, nrm }, reach)
             }
         };
-        Some(Self { id: t.id, friction: t.friction, cuts: t.cuts, outline, p0: t.pose_start, p1: t.pose_end, reach })
+        Some(Self { id: t.id, friction: t.friction, cuts: t.cuts, outline, p0: t.pose_start, p1: t.pose_end, reach, push_limit: t.push_limit_un })
     }
 
     /// Pose at fraction `s` ∈ [0, 1] of the step.

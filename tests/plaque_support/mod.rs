@@ -51,7 +51,7 @@ impl Layer {
 
 /// A tool at vessel-frame position `p` (no rotation) moving to `q` in one step.
 pub fn tool(id: u32, shape: &ToolShape, p: [f64; 2], q: [f64; 2], friction: f64, cuts: bool) -> Tool {
-    Tool { id, shape: shape.clone(), pose_start: Pose::translation(p[0], p[1]), pose_end: Pose::translation(q[0], q[1]), friction, cuts }
+    Tool { id, shape: shape.clone(), pose_start: Pose::translation(p[0], p[1]), pose_end: Pose::translation(q[0], q[1]), friction, cuts, push_limit_un: f64::INFINITY }
 }
 
 /// A rectangle [x0, x1] × [y0, y1] in the tool frame.
