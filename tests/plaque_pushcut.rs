@@ -3,7 +3,7 @@
 
 mod plaque_support;
 
-use microlancet::plaque::{BottomSupport, EndSupport, MeshSpec, TimeSpec};
+use microlancet::plaque::{BottomSupport, EndSupport, MeshSpec, TimeSpec, Tool};
 use plaque_support::{material, tool, wedge, Layer};
 
 const T_PLAQUE: f64 = 10.0;
@@ -22,7 +22,9 @@ fn press(load: f64) -> (f64, f64, bool) {
     for _ in 0..1200 {
         let pushed = reports.last().map(|r: &microlancet::plaque::StepReport| r.tools[0].force_un[1]).unwrap_or(0.0);
         let next = y - (5e-4 * (load - pushed)).clamp(-0.02, 0.02);
-        reports.push(solid.step(&[tool(1, &blade, [40.0, y], [40.0, next], 0.0, true)]).expect("step"));
+        // The servo pushes with `load` at most: that is its drive's limit.
+        let servo = Tool { push_limit_un: load, ..tool(1, &blade, [40.0, y], [40.0, next], 0.0, true) };
+        reports.push(solid.step(&[servo]).expect("step"));
         y = next;
     }
     let tail = &reports[reports.len() - 200..];

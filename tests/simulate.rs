@@ -72,13 +72,9 @@ fn the_fibrous_cap_is_not_cut_and_the_verdict_says_where_it_flips() {
     let scene = Scene::from_toml_str(&short, Path::new("fibrous-cap.toml")).unwrap();
     let mut samples = Vec::new();
     let s = cutting::simulate(&scene, &mut NoObserver, &mut samples).unwrap();
-    // The cable cannot push G_c·t (8.7 mN) along the tip's path: no cut. Where the edge stretched the
-    // cap to the limit a crack starts, but it runs only as far as the tool's push pays for it: the
-    // fracture energy stays below the work the tool put in, and the tears are slivers (measured
-    // 0.02-0.18 µm² at h = 4/2/1 µm, against 34-78 µm² of lipid in the default scene's stroke).
-    assert!(!s.verdict.cuts && s.removed_area_um2 < 1.0, "{} µm²: {:?}", s.removed_area_um2, s.verdict);
-    let e = &s.energy_audit;
-    assert!(e.fracture_nj <= e.actuator_gross_work_nj + e.feed_spring_work_nj.max(0.0), "{e:?}");
+    // The cable cannot push G_c·t (8.7 mN) along the tip's path: where the edge stretches the cap to
+    // its limit the grip slips, and nothing is cut.
+    assert!(!s.verdict.cuts && s.removed_area_um2 == 0.0, "{} µm²: {:?}", s.removed_area_um2, s.verdict);
     // By virtual work at Δu = 0 the cable pushes ρ_k(0)·F_limit along the tip's path (the springs
     // are relaxed), against G_c·t + μ·P: the flip fracture energy is (ρ_k·F_limit − μ·P)/t.
     let m = &s.force_margin.materials[0];

@@ -420,17 +420,8 @@ fn verdict(margin: &ForceMargin, removed_um2: f64, strokes: &[StrokeSummary]) ->
         )
     });
     let limited = strokes.iter().filter(|s| s.force_limited).count();
-    // Below G_c t the edge cannot run a crack at its own speed (Atkins): what it removes then are
-    // surface tears, each paid by its push and stalled within the lag limit, not a cut.
-    let can_push = worst.is_some_and(|m| m.margin >= 1.0);
     match (removed_um2 > 0.0, balance) {
         (_, None) => Verdict { cuts: false, reason: "no plaque in the scene".to_string() },
-        (true, Some(b)) if !can_push => Verdict {
-            cuts: false,
-            reason: format!(
-                "only tore {removed_um2:.3} µm² at the surface (cracks started where the edge stretched the plaque to its limit, each paid by a push below G_c·t and stalled); {b}"
-            ),
-        },
         (true, Some(b)) => Verdict { cuts: true, reason: format!("removed {removed_um2:.2} µm²; {b}") },
         (false, Some(b)) => Verdict {
             cuts: false,

@@ -43,11 +43,9 @@ pub(crate) struct Cut {
     pub credit: f64,
     /// False while the edge grips the material (stick phase), true once the crack runs.
     pub cutting: bool,
-    /// Largest resistance the running crack may put on the tool, µN, at most MAX_RESISTANCE G_c t:
-    /// what its drive can push with ([`super::Tool::push_limit_un`]) when that reaches G_c t, else
-    /// only the push it delivered when the crack started (at the stretch limit). A tool that cannot
-    /// push with G_c t runs a crack only as fast as that push pays, and the cut stalls once the edge
-    /// runs more than the lag limit ahead of it.
+    /// Largest resistance the running crack may put on the tool, µN: what its drive can push with
+    /// ([`super::Tool::push_limit_un`], at least G_c t since the crack started), at most
+    /// MAX_RESISTANCE G_c t.
     pub resistance_cap: f64,
 }
 
@@ -88,11 +86,13 @@ impl ChipLine {
 /// moves while the tip advances (the rest of the fracture energy is borrowed from the chip).
 const MAX_RESISTANCE: f64 = 2.0;
 
-/// Stretch of the gripped cells at which the material under the edge has failed and the crack
-/// starts even before the push reaches G_c t: the model's validity limit, above every preset's
-/// failure stretch (1.01-1.25, Teng et al. 2015). Without it a soft, tough material gripped by a
-/// stalled edge was dragged to stretch 7-10 in the surface cells, whose stiffness (≈ λ² for a nearly
-/// incompressible cell) then outran the substep (the default scene diverged at h = 0.5 µm).
+/// Stretch of the gripped cells at which the material under the edge has failed: the crack starts
+/// even before the push reaches G_c t if the tool's drive can push with G_c t, else the grip slips.
+/// The model's validity limit, above every preset's failure stretch (1.01-1.25, Teng et al. 2015).
+/// Without it a soft, tough material gripped by a stalled edge was dragged to stretch 7-10 in the
+/// surface cells, whose stiffness (≈ λ² for a nearly incompressible cell) then outran the substep
+/// (the default scene diverged at h = 0.5 µm). Starting the crack there whatever the drive cut a
+/// fibrous cap the cable cannot push G_c t through (244 µm² at h = 4 µm, energy books off by 2.4×).
 const GRIP_FAILURE_STRETCH: f64 = super::STRETCH_LIMIT;
 
 impl PlaqueSolid {
@@ -364,7 +364,7 @@ impl PlaqueSolid {
         }
         let predicted = nodes.iter().zip(w).fold([0.0; 2], |p, (k, wk)| add(p, scale(add(self.x[*k], scale(self.v[*k], dt)), wk)));
         // At most the contacts' push-out per substep (a tip jump must not launch the nodes).
-        let gap = dot(sub(predicted, e1), up).min(self.max_push_out(dt));
+        let gap = dot(sub(predicted, e1), up).min(super::contact::MAX_PUSH_OUT * self.mesh.h);
         if gap <= 0.0 {
             return;
         }
@@ -396,15 +396,22 @@ impl PlaqueSolid {
         let g = norm(motion);
         let along = dot(add(acc.normal_substep, acc.tangential_substep), g) / dt;
         let Some((t, w, tip)) = self.caught_point(e1) else { return true };
-        if along < self.toughness_force(t) && self.grip_stretch(t / 2) < GRIP_FAILURE_STRETCH {
-            return true;
+        if along < self.toughness_force(t) {
+            if self.grip_stretch(t / 2) < GRIP_FAILURE_STRETCH {
+                return true;
+            }
+            if tool.push_limit < self.toughness_force(t) {
+                // The material under the edge has failed, but a drive that cannot push with G_c t
+                // cannot run a crack (Atkins): the grip slips (the edge slides on, the material
+                // springs back and is caught again), and no cut is opened that it could not pay for.
+                return false;
+            }
         }
         let (dir, dir_sn) = self.direction_of(motion, self.wall_coords_of(t, w)[0]);
         let sn = self.wall_coords_of(t, w);
-        let (gct, most) = (self.toughness_force(t), MAX_RESISTANCE * self.toughness_force(t));
-        // A drive that can push with G_c t runs the crack at the edge's speed (it feels what the
-        // crack costs); one that cannot only tears as far as the push it delivered pays.
-        let cap = if tool.push_limit >= gct { along.max(tool.push_limit.min(most)) } else { along }.clamp(0.0, most);
+        // The crack is charged at most what the drive can push with (it reaches G_c t here).
+        let most = MAX_RESISTANCE * self.toughness_force(t);
+        let cap = along.max(tool.push_limit.min(most)).clamp(0.0, most);
         let cut = &mut self.cuts[c];
         cut.tip = tip;
         cut.tri = t;
@@ -495,18 +502,12 @@ impl PlaqueSolid {
         let gct = self.toughness_force(t);
         let travel = len(edge_move);
         // The crack runs only as far as it is paid for: by the energy the chip released so far and by
-        // the tool's resistance (the push it delivered when the crack started, at most
-        // MAX_RESISTANCE G_c t, over E's travel). Material up to the lag limit ahead of a lagging tip
-        // is still chip (not enforced against the tool) and is cut as the tool pays; beyond it the
-        // cut stalls.
+        // the tool's resistance (at most its cap over E's travel). Material ahead of a lagging tip is
+        // still chip (not enforced against the tool) and is cut as the tool pays.
         let credit = self.cuts[c].credit.max(0.0);
         let payable = credit + self.cuts[c].resistance_cap.min(MAX_RESISTANCE * gct) * travel;
         let (t, w, target, step) = if gct * step <= payable {
             (t, w, target, step)
-        } else if (1.0 - payable / (gct * step)) * step > self.lag_limit(c, tool) {
-            // The edge has run ahead of a crack it cannot pay for: the cut stalls (it is closed, and
-            // the uncut material bears on the edge again).
-            return false;
         } else {
             let short = add(self.cuts[c].tip, scale(dx, payable / (gct * step)));
             match self.locate(short, self.cuts[c].tri / 2) {
