@@ -38,7 +38,17 @@ pub(crate) fn contact_impulse(m: f64, v: V2, v_tool: V2, n: V2, depth: f64, mu: 
 /// Largest normal correction per substep, in units of h.
 pub(crate) const MAX_PUSH_OUT: f64 = 0.1;
 
+/// Fastest push-out of material found inside a tool, in units of the slowest (mass-scaled) shear
+/// wave speed: material the chip rule let in returns as a subsonic motion, not as a shock that
+/// outruns the cells.
+const PUSH_OUT_MACH: f64 = 0.2;
+
 impl PlaqueSolid {
+    /// Largest normal correction of a substep of `dt` µs, µm.
+    pub(super) fn max_push_out(&self, dt: f64) -> f64 {
+        (MAX_PUSH_OUT * self.mesh.h).min(PUSH_OUT_MACH * self.plan.c_s_min * dt)
+    }
+
     /// Projects every surface node that the tools' end-of-substep poses would contain.
     pub(super) fn contacts(&mut self, tools: &[PosedTool], poses: &[(Pose, Pose)], acc: &mut [ToolAcc], dt: f64) {
         let top = self.mesh.top_row();
@@ -66,7 +76,7 @@ impl PlaqueSolid {
                 let v_tool = PosedTool::point_velocity(&p0, &p1, pen.surface, dt);
                 // A node found deep inside (material the chip rule let in) is pushed out over several
                 // substeps, not in one violent jump.
-                let depth = pen.depth.min(MAX_PUSH_OUT * self.mesh.h);
+                let depth = pen.depth.min(self.max_push_out(dt));
                 let (jn, jt) = contact_impulse(m, v, v_tool, pen.normal, depth, mu, dt);
                 let j = [jn * pen.normal[0] + jt[0], jn * pen.normal[1] + jt[1]];
                 self.v[k] = [v[0] + j[0] / m, v[1] + j[1] / m];

@@ -364,7 +364,7 @@ impl PlaqueSolid {
         }
         let predicted = nodes.iter().zip(w).fold([0.0; 2], |p, (k, wk)| add(p, scale(add(self.x[*k], scale(self.v[*k], dt)), wk)));
         // At most the contacts' push-out per substep (a tip jump must not launch the nodes).
-        let gap = dot(sub(predicted, e1), up).min(super::contact::MAX_PUSH_OUT * self.mesh.h);
+        let gap = dot(sub(predicted, e1), up).min(self.max_push_out(dt));
         if gap <= 0.0 {
             return;
         }

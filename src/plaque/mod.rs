@@ -82,7 +82,10 @@
 //!    inverts it once G_c/E ≳ h (plaque: G_c/E ≈ 5-300 µm).
 //! 3. **Initiation**: once the tool pushes along E's motion with G_c t (normal plus friction forces of
 //!    its contacts: an integral of the load), the crack starts at the material point under E. A
-//!    pressed edge below G_c t only indents (push-cut threshold).
+//!    pressed edge below G_c t only indents (push-cut threshold). When the gripped cells reach the
+//!    stretch limit first, the material under the edge has failed: the crack starts there if the
+//!    tool's drive can push with G_c t ([`Tool::push_limit_un`]), else the grip slips (the edge
+//!    slides on and catches the material again), so a tool that cannot pay G_c t never cuts.
 //! 4. **Cutting**: the crack tip X_tip follows the material point at E (found in the deformed mesh
 //!    after each drift); the advance costs exactly G_c t |ΔX_tip| (reference length), paid first by
 //!    the strain and kinetic energy removed with the chip (Griffith: it is released at the tip), the
