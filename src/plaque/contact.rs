@@ -40,7 +40,8 @@ pub(crate) const MAX_PUSH_OUT: f64 = 0.1;
 
 /// Fastest push-out of material found inside a tool, in units of the slowest (mass-scaled) shear
 /// wave speed: material the chip rule let in returns as a subsonic motion, not as a shock that
-/// outruns the cells.
+/// outruns the cells (at 0.1 h per substep alone it moved at about Mach 3 at h = 0.5 µm, and the
+/// default scene's five strokes diverged in the fourth).
 const PUSH_OUT_MACH: f64 = 0.2;
 
 impl PlaqueSolid {

@@ -394,7 +394,9 @@ impl PlaqueSolid {
             return true;
         }
         let g = norm(motion);
-        let along = dot(add(acc.normal_substep, acc.tangential_substep), g) / dt;
+        // A drive pushes at most its limit: a transient above it (the contact's inertia) is not a
+        // push the tool can sustain.
+        let along = (dot(add(acc.normal_substep, acc.tangential_substep), g) / dt).min(tool.push_limit);
         let Some((t, w, tip)) = self.caught_point(e1) else { return true };
         if along < self.toughness_force(t) {
             if self.grip_stretch(t / 2) < GRIP_FAILURE_STRETCH {
