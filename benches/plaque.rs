@@ -15,8 +15,8 @@ const STEPS: usize = 2000;
 const PATH_UM: f64 = 50.0;
 
 fn window() -> LayerWindow {
-    let plaque = SolidMaterial { youngs_modulus_mpa: 0.5, poisson_ratio: 0.45, density_kg_per_m3: 1050.0, fracture_energy_j_per_m2: 1.0 };
-    let media = SolidMaterial { youngs_modulus_mpa: 1.0, poisson_ratio: 0.45, density_kg_per_m3: 1050.0, fracture_energy_j_per_m2: 50.0 };
+    let plaque = SolidMaterial { youngs_modulus_mpa: 0.5, poisson_ratio: 0.45, density_kg_per_m3: 1050.0, fracture_energy_j_per_m2: 1.0, failure_strain: 0.25 };
+    let media = SolidMaterial { youngs_modulus_mpa: 1.0, poisson_ratio: 0.45, density_kg_per_m3: 1050.0, fracture_energy_j_per_m2: 50.0, failure_strain: 0.21 };
     LayerWindow {
         wall_um: vec![[0.0, 0.0], [600.0, 0.0]],
         inward_normals: vec![[0.0, 1.0], [0.0, 1.0]],

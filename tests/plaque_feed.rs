@@ -33,11 +33,11 @@ struct Stroke {
 }
 
 fn lipid() -> SolidMaterial {
-    SolidMaterial { youngs_modulus_mpa: 0.28, poisson_ratio: 0.45, density_kg_per_m3: 1000.0, fracture_energy_j_per_m2: 1.0 }
+    SolidMaterial { youngs_modulus_mpa: 0.28, poisson_ratio: 0.45, density_kg_per_m3: 1000.0, fracture_energy_j_per_m2: 1.0, failure_strain: 0.25 }
 }
 
 fn media() -> SolidMaterial {
-    SolidMaterial { youngs_modulus_mpa: 1.0, poisson_ratio: 0.45, density_kg_per_m3: 1060.0, fracture_energy_j_per_m2: 290.0 }
+    SolidMaterial { youngs_modulus_mpa: 1.0, poisson_ratio: 0.45, density_kg_per_m3: 1060.0, fracture_energy_j_per_m2: 290.0, failure_strain: 0.21 }
 }
 
 fn x_at(t_us: f64) -> f64 {

@@ -4,7 +4,7 @@
 use microlancet::plaque::{SnhParams, SolidMaterial};
 
 fn mat(e: f64, nu: f64) -> SolidMaterial {
-    SolidMaterial { youngs_modulus_mpa: e, poisson_ratio: nu, density_kg_per_m3: 1000.0, fracture_energy_j_per_m2: 1.0 }
+    SolidMaterial { youngs_modulus_mpa: e, poisson_ratio: nu, density_kg_per_m3: 1000.0, fracture_energy_j_per_m2: 1.0, failure_strain: 0.2 }
 }
 
 /// Linear plane-strain stress of the small displacement gradient `h`, from E and ν directly.
@@ -94,6 +94,8 @@ fn invalid_materials_give_one_line_errors_naming_the_field_and_range() {
         (SolidMaterial { youngs_modulus_mpa: -2.0, ..mat(1.0, 0.3) }, "plaque.youngs_modulus_mpa", "(0, ∞)"),
         (SolidMaterial { fracture_energy_j_per_m2: -1.0, ..mat(1.0, 0.3) }, "plaque.fracture_energy_j_per_m2", "[0, ∞)"),
         (SolidMaterial { density_kg_per_m3: f64::NAN, ..mat(1.0, 0.3) }, "plaque.density_kg_per_m3", "(0, ∞)"),
+        (SolidMaterial { failure_strain: 0.0, ..mat(1.0, 0.3) }, "plaque.failure_strain", "(0, 5)"),
+        (SolidMaterial { failure_strain: 5.0, ..mat(1.0, 0.3) }, "plaque.failure_strain", "(0, 5)"),
     ] {
         let e = m.validate("plaque").expect_err("must be rejected").to_string();
         assert!(e.contains(field) && e.contains(range) && !e.contains('\n') && e.contains("hint"), "{e}");

@@ -109,6 +109,7 @@ fn solid_material(m: &MaterialProperties, law: &dyn CutLaw) -> SolidMaterial {
         // The solid ties a crack tip to the edge up to G_c × width; a law that never cuts gives
         // no tool the right to cut (see `tools`), so the value is then irrelevant.
         fracture_energy_j_per_m2: law.cutting_force_per_width_n_per_m(m).unwrap_or(m.fracture_energy_j_per_m2),
+        failure_strain: m.failure_strain,
     }
 }
 

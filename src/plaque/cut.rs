@@ -86,8 +86,8 @@ impl ChipLine {
 /// moves while the tip advances (the rest of the fracture energy is borrowed from the chip).
 const MAX_RESISTANCE: f64 = 2.0;
 
-/// Stretch of the gripped cells at which the material under the edge has failed: the crack starts
-/// even before the push reaches G_c t if the tool's drive can push with G_c t, else the grip slips.
+/// Stretch of the gripped cells at which a drive that can push G_c t starts the crack before its push
+/// reaches G_c t (a drive that cannot slips at the material's own failure stretch, see `grip`).
 /// The model's validity limit, above every preset's failure stretch (1.01-1.25, Teng et al. 2015).
 /// Without it a soft, tough material gripped by a stalled edge was dragged to stretch 7-10 in the
 /// surface cells, whose stiffness (≈ λ² for a nearly incompressible cell) then outran the substep
@@ -399,13 +399,17 @@ impl PlaqueSolid {
         let along = (dot(add(acc.normal_substep, acc.tangential_substep), g) / dt).min(tool.push_limit);
         let Some((t, w, tip)) = self.caught_point(e1) else { return true };
         if along < self.toughness_force(t) {
-            if self.grip_stretch(t / 2) < GRIP_FAILURE_STRETCH {
+            let can_pay = tool.push_limit >= self.toughness_force(t);
+            // A drive that cannot push with G_c t cannot run a crack (Atkins): once the material
+            // under the edge fails in tension, its grip slips (the edge slides on, the material
+            // springs back and is caught again), and no cut is opened that it could not pay for.
+            // Holding such a grip to the model's validity limit instead dragged a stiff calcified
+            // nodule (ε_f 0.01) to λ 1.8, where its cells outran the substep.
+            let limit = if can_pay { GRIP_FAILURE_STRETCH } else { self.materials[self.el.mat[t / 2] as usize].failure_stretch() };
+            if self.grip_stretch(t / 2) < limit {
                 return true;
             }
-            if tool.push_limit < self.toughness_force(t) {
-                // The material under the edge has failed, but a drive that cannot push with G_c t
-                // cannot run a crack (Atkins): the grip slips (the edge slides on, the material
-                // springs back and is caught again), and no cut is opened that it could not pay for.
+            if !can_pay {
                 return false;
             }
         }

@@ -29,6 +29,9 @@ pub struct SolidMaterial {
     pub density_kg_per_m3: f64,
     /// Fracture energy G_c, J/m² (the cut law's toughness; 0 cuts for free).
     pub fracture_energy_j_per_m2: f64,
+    /// Tensile failure strain ε_f, dimensionless, in (0, 5): the material under an edge whose drive
+    /// cannot push G_c t fails at the stretch 1 + ε_f, and the edge's grip then slips.
+    pub failure_strain: f64,
 }
 
 /// Largest Poisson ratio the model is documented for (linear triangles with mean dilatation).
@@ -38,7 +41,7 @@ impl SolidMaterial {
     /// Checks the admissible ranges; `which` (`plaque` or `media`) prefixes the field names.
     ///
     /// E > 0 MPa, ν ∈ [0, 0.49] (a compressible model: ν → 0.5 is incompressible), ρ > 0 kg/m³,
-    /// G_c ≥ 0 J/m².
+    /// G_c ≥ 0 J/m², ε_f ∈ (0, 5).
     pub fn validate(&self, which: &str) -> Result<(), PlaqueError> {
         check_positive(&format!("{which}.youngs_modulus_mpa"), self.youngs_modulus_mpa, "give a positive Young's modulus in MPa (soft tissue 0.01-10 MPa)")?;
         check_range(
@@ -59,7 +62,23 @@ impl SolidMaterial {
             false,
             "[0, ∞)",
             "the fracture energy G_c is a non-negative J/m² (arterial tissue 20-300 J/m²)",
-        )
+        )?;
+        let eps = self.failure_strain;
+        if !(eps.is_finite() && eps > 0.0 && eps < 5.0) {
+            return Err(PlaqueError::OutOfRange {
+                field: format!("{which}.failure_strain"),
+                value: eps,
+                range: "(0, 5)",
+                hint: "the tensile failure strain is a positive fraction (plaque 0.01-0.3)",
+            });
+        }
+        Ok(())
+    }
+
+    /// Stretch 1 + ε_f at which the material fails in tension, capped by the model's validity
+    /// ([`super::STRETCH_LIMIT`]).
+    pub fn failure_stretch(&self) -> f64 {
+        (1.0 + self.failure_strain).min(super::STRETCH_LIMIT)
     }
 
     /// 3-D Lamé constants (μ, λ), µN/µm².

@@ -84,8 +84,10 @@
 //!    its contacts: an integral of the load), the crack starts at the material point under E. A
 //!    pressed edge below G_c t only indents (push-cut threshold). When the gripped cells reach the
 //!    stretch limit first, the material under the edge has failed: the crack starts there if the
-//!    tool's drive can push with G_c t ([`Tool::push_limit_un`]), else the grip slips (the edge
-//!    slides on and catches the material again), so a tool that cannot pay G_c t never cuts.
+//!    tool's drive can push with G_c t ([`Tool::push_limit_un`]). A drive that cannot slips as soon
+//!    as the gripped cells reach the material's own failure stretch 1 + ε_f
+//!    ([`SolidMaterial::failure_strain`]): the edge slides on and catches the material again, so a
+//!    tool that cannot pay G_c t never cuts, and never drags the material far past its failure.
 //! 4. **Cutting**: the crack tip X_tip follows the material point at E (found in the deformed mesh
 //!    after each drift); the advance costs exactly G_c t |ΔX_tip| (reference length), paid first by
 //!    the strain and kinetic energy removed with the chip (Griffith: it is released at the tip), the

@@ -6,7 +6,7 @@ use parry2d_f64::math::{Pose, Vector};
 
 /// A material with tissue density.
 pub fn material(e_mpa: f64, nu: f64, gc_j_per_m2: f64) -> SolidMaterial {
-    SolidMaterial { youngs_modulus_mpa: e_mpa, poisson_ratio: nu, density_kg_per_m3: 1050.0, fracture_energy_j_per_m2: gc_j_per_m2 }
+    SolidMaterial { youngs_modulus_mpa: e_mpa, poisson_ratio: nu, density_kg_per_m3: 1050.0, fracture_energy_j_per_m2: gc_j_per_m2, failure_strain: 0.2 }
 }
 
 /// A flat layer on the wall y = 0 (inward normal +y), the window spanning x ∈ [0, width]:
