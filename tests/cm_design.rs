@@ -1,6 +1,7 @@
 //! The design file's `[flexures]` table: the bundled beams reproduce the seed's eq. (1) k = 5.65e-7 N·m/rad as a consequence of their geometry (so does the default when the table is absent), and beam geometry that cannot fit is rejected with one line naming file:line:key, the admissible range and a fix, exit 2, nothing written.
 
 use std::path::Path;
+#[cfg(feature = "cli")]
 use std::process::Command;
 
 use microlancet::design::{BeamShape, Design, PAPER_DESIGN_TOML};
@@ -75,6 +76,7 @@ fn hinge_tables_override_and_are_located() {
 }
 
 #[test]
+#[cfg(feature = "cli")] // runs the binary
 fn cli_rejects_bad_beams_and_writes_nothing() {
     let dir = std::env::temp_dir().join(format!("microlancet-cm-design-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
