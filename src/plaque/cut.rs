@@ -4,6 +4,8 @@
 
 use parry2d_f64::math::Pose;
 
+use super::elastic::deformation_gradient;
+use super::material::largest_stretch;
 use super::measure::DebrisPiece;
 use super::solid::{PlaqueSolid, ToolAcc};
 use super::surface::interpolate;
@@ -41,6 +43,10 @@ pub(crate) struct Cut {
     pub credit: f64,
     /// False while the edge grips the material (stick phase), true once the crack runs.
     pub cutting: bool,
+    /// Largest resistance the running crack may put on the tool, µN: what its drive can push with
+    /// ([`super::Tool::push_limit_un`], at least G_c t since the crack started), at most
+    /// MAX_RESISTANCE G_c t.
+    pub resistance_cap: f64,
 }
 
 /// A stick-phase tie impulse of a substep, booked after the drift (see `settle_impulses`).
@@ -80,6 +86,15 @@ impl ChipLine {
 /// moves while the tip advances (the rest of the fracture energy is borrowed from the chip).
 const MAX_RESISTANCE: f64 = 2.0;
 
+/// Stretch of the gripped cells at which a drive that can push G_c t starts the crack before its push
+/// reaches G_c t (a drive that cannot slips at the material's own failure stretch, see `grip`).
+/// The model's validity limit, above every preset's failure stretch (1.01-1.25, Teng et al. 2015).
+/// Without it a soft, tough material gripped by a stalled edge was dragged to stretch 7-10 in the
+/// surface cells, whose stiffness (≈ λ² for a nearly incompressible cell) then outran the substep
+/// (the default scene diverged at h = 0.5 µm). Starting the crack there whatever the drive cut a
+/// fibrous cap the cable cannot push G_c t through (244 µm² at h = 4 µm, energy books off by 2.4×).
+const GRIP_FAILURE_STRETCH: f64 = super::STRETCH_LIMIT;
+
 impl PlaqueSolid {
     /// The cutting point E of `tool` at `pose`: its outline point deepest along −N, N the wall
     /// normal at the tool origin's arc length.
@@ -90,8 +105,9 @@ impl PlaqueSolid {
     }
 
     /// The chip filter of `tool_id`'s open cut.
-    pub(super) fn chip_line(&self, tool_id: u32) -> Option<ChipLine> {
-        let c = self.cuts.iter().find(|c| c.tool_id == tool_id && c.cutting)?;
+    pub(super) fn chip_line(&self, tool: &PosedTool) -> Option<ChipLine> {
+        let k = self.cuts.iter().position(|c| c.tool_id == tool.id && c.cutting)?;
+        let c = &self.cuts[k];
         let i = self.mesh.s.partition_point(|s| *s < c.tip_sn[0]).clamp(1, self.mesh.cols - 1);
         Some(ChipLine { tip: c.tip_sn, dir: c.dir_sn, last_s: c.last_sn[0], half_spacing: 0.5 * (self.mesh.s[i] - self.mesh.s[i - 1]) })
     }
@@ -302,6 +318,7 @@ impl PlaqueSolid {
             s_range: [sn[0], sn[0]],
             credit: 0.0,
             cutting: false,
+            resistance_cap: 0.0,
         })
     }
 
@@ -347,7 +364,7 @@ impl PlaqueSolid {
         }
         let predicted = nodes.iter().zip(w).fold([0.0; 2], |p, (k, wk)| add(p, scale(add(self.x[*k], scale(self.v[*k], dt)), wk)));
         // At most the contacts' push-out per substep (a tip jump must not launch the nodes).
-        let gap = dot(sub(predicted, e1), up).min(super::contact::MAX_PUSH_OUT * self.mesh.h);
+        let gap = dot(sub(predicted, e1), up).min(self.max_push_out(dt));
         if gap <= 0.0 {
             return;
         }
@@ -377,13 +394,30 @@ impl PlaqueSolid {
             return true;
         }
         let g = norm(motion);
-        let along = dot(add(acc.normal_substep, acc.tangential_substep), g) / dt;
+        // A drive pushes at most its limit: a transient above it (the contact's inertia) is not a
+        // push the tool can sustain.
+        let along = (dot(add(acc.normal_substep, acc.tangential_substep), g) / dt).min(tool.push_limit);
         let Some((t, w, tip)) = self.caught_point(e1) else { return true };
         if along < self.toughness_force(t) {
-            return true;
+            let can_pay = tool.push_limit >= self.toughness_force(t);
+            // A drive that cannot push with G_c t cannot run a crack (Atkins): once the material
+            // under the edge fails in tension, its grip slips (the edge slides on, the material
+            // springs back and is caught again), and no cut is opened that it could not pay for.
+            // Holding such a grip to the model's validity limit instead dragged a stiff calcified
+            // nodule (ε_f 0.01) to λ 1.8, where its cells outran the substep.
+            let limit = if can_pay { GRIP_FAILURE_STRETCH } else { self.materials[self.el.mat[t / 2] as usize].failure_stretch() };
+            if self.grip_stretch(t / 2) < limit {
+                return true;
+            }
+            if !can_pay {
+                return false;
+            }
         }
         let (dir, dir_sn) = self.direction_of(motion, self.wall_coords_of(t, w)[0]);
         let sn = self.wall_coords_of(t, w);
+        // The crack is charged at most what the drive can push with (it reaches G_c t here).
+        let most = MAX_RESISTANCE * self.toughness_force(t);
+        let cap = along.max(tool.push_limit.min(most)).clamp(0.0, most);
         let cut = &mut self.cuts[c];
         cut.tip = tip;
         cut.tri = t;
@@ -394,7 +428,24 @@ impl PlaqueSolid {
         cut.groove = vec![tip];
         cut.s_range = [sn[0], sn[0]];
         cut.cutting = true;
+        cut.resistance_cap = cap;
         true
+    }
+
+    /// Largest principal stretch of the cells within two cells of quad `q` (the gripped patch).
+    fn grip_stretch(&self, q: usize) -> f64 {
+        let nr1 = self.mesh.nr - 1;
+        let (qi, qj) = (q / nr1, q % nr1);
+        let mut st: f64 = 1.0;
+        for i in qi.saturating_sub(2)..(qi + 3).min(self.mesh.cols - 1) {
+            for j in qj.saturating_sub(2)..(qj + 3).min(nr1) {
+                let qq = self.mesh.quad(i, j);
+                for t in [2 * qq, 2 * qq + 1] {
+                    st = st.max(largest_stretch(deformation_gradient(self.mesh.tri[t], self.el.dm_inv[t], &self.x)));
+                }
+            }
+        }
+        st
     }
 
     /// True while `tool_id` grips (stick phase): its contacts stick.
@@ -438,8 +489,9 @@ impl PlaqueSolid {
         if len(edge_move) > 1e-12 {
             let moving = self.direction_of(edge_move, self.cuts[c].tip_sn[0]);
             if dot(moving.0, self.cuts[c].dir) < 0.0 {
-                // The tool backs away along the cut: the cut ends (kinematic, immune to ringing).
-                return false;
+                // The edge moves back along the cut (the mechanism rings, or the stroke returns): the
+                // crack stays where it is, and the cut ends only once the edge has left it.
+                return !self.edge_left_tip(c, tool, e1);
             }
             (self.cuts[c].dir, self.cuts[c].dir_sn) = moving;
         }
@@ -456,10 +508,10 @@ impl PlaqueSolid {
         let gct = self.toughness_force(t);
         let travel = len(edge_move);
         // The crack runs only as far as it is paid for: by the energy the chip released so far and by
-        // the tool's resistance (at most MAX_RESISTANCE G_c t over E's travel). Material ahead of a
-        // lagging tip is still chip (not enforced against the tool) and is cut as the tool pays.
+        // the tool's resistance (at most its cap over E's travel). Material ahead of a lagging tip is
+        // still chip (not enforced against the tool) and is cut as the tool pays.
         let credit = self.cuts[c].credit.max(0.0);
-        let payable = credit + MAX_RESISTANCE * gct * travel;
+        let payable = credit + self.cuts[c].resistance_cap.min(MAX_RESISTANCE * gct) * travel;
         let (t, w, target, step) = if gct * step <= payable {
             (t, w, target, step)
         } else {
@@ -486,6 +538,32 @@ impl PlaqueSolid {
         self.ledger.fracture += cost;
         self.set_tip_located(c, target, t, w);
         true
+    }
+
+    /// True when the cutting point `e1` is further behind cut `c`'s deformed crack tip, along the
+    /// cut, than the material springs back after the edge: the edge no longer loads the crack.
+    ///
+    /// The material at the tip was pushed ahead by the cutting force G_c t over a contact of the
+    /// edge's size, so it recovers by about G_c/E* as the edge retreats, following it; an edge that
+    /// retreats less than that (a ringing mechanism reverses for a few steps by ≪ 1 µm) still bears on
+    /// the crack, and the cut goes on when it moves forward again. Capped by the tool's size (an edge
+    /// that backs off by its own size has left), and at least h/4 (the contact resolves the tip to
+    /// h/10 per substep).
+    fn edge_left_tip(&self, c: usize, tool: &PosedTool, e1: V2) -> bool {
+        let cut = &self.cuts[c];
+        let (t, w) = (cut.tri, self.bary(cut.tri, cut.tip));
+        let tip = self.mesh.tri[t].iter().zip(w).fold([0.0; 2], |acc, (k, wk)| add(acc, scale(self.x[*k as usize], wk)));
+        dot(sub(tip, e1), cut.dir) > self.lag_limit(c, tool)
+    }
+
+    /// How far the edge may be from cut `c`'s crack tip along the cut and still load it, µm: the
+    /// spring-back G_c/E* of the material at the tip, capped by the tool's size, at least h/4 (see
+    /// `edge_left_tip`).
+    fn lag_limit(&self, c: usize, tool: &PosedTool) -> f64 {
+        let t = self.cuts[c].tri;
+        let mat = &self.materials[self.el.mat[t / 2] as usize];
+        let recovery = mat.fracture_energy_un_per_um() / mat.plane_strain_modulus_un_per_um2();
+        recovery.min(tool.reach).max(0.25 * self.mesh.h)
     }
 
     /// True when the tip is back at the uncut surface (the surface at engagement) moving out of the

@@ -82,7 +82,12 @@
 //!    inverts it once G_c/E ≳ h (plaque: G_c/E ≈ 5-300 µm).
 //! 3. **Initiation**: once the tool pushes along E's motion with G_c t (normal plus friction forces of
 //!    its contacts: an integral of the load), the crack starts at the material point under E. A
-//!    pressed edge below G_c t only indents (push-cut threshold).
+//!    pressed edge below G_c t only indents (push-cut threshold). When the gripped cells reach the
+//!    stretch limit first, the material under the edge has failed: the crack starts there if the
+//!    tool's drive can push with G_c t ([`Tool::push_limit_un`]). A drive that cannot slips as soon
+//!    as the gripped cells reach the material's own failure stretch 1 + ε_f
+//!    ([`SolidMaterial::failure_strain`]): the edge slides on and catches the material again, so a
+//!    tool that cannot pay G_c t never cuts, and never drags the material far past its failure.
 //! 4. **Cutting**: the crack tip X_tip follows the material point at E (found in the deformed mesh
 //!    after each drift); the advance costs exactly G_c t |ΔX_tip| (reference length), paid first by
 //!    the strain and kinetic energy removed with the chip (Griffith: it is released at the tip), the
@@ -103,7 +108,9 @@
 //!    step is kept at the groove's ends); the mesh columns passed are lowered to the groove by the ALE
 //!    remap. While cutting, contacts with surface nodes above the groove line (the edge's motion
 //!    through the tip) ahead of the last removal are not enforced (the chip).
-//! 6. **Release**: when the tool backs away along the cut, when E leaves the material, when the tip
+//! 6. **Release**: when the edge has backed away from the crack tip, along the cut, by more than the
+//!    material's spring-back G_c/E* (capped by the tool's size, at least h/4; a ringing edge that
+//!    reverses for a few steps by less still loads the crack, so one cut is not split into many), when E leaves the material, when the tip
 //!    is back at the uncut surface moving out, or at [`PlaqueSolid::finish_cut`]; each cut is one
 //!    [`DebrisPiece`] (an upper bound on debris size: a real chip may segment). A cut reaching the
 //!    minimum plaque thickness t_min is stopped and flagged `cut_into_media`.

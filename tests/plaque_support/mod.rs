@@ -6,7 +6,7 @@ use parry2d_f64::math::{Pose, Vector};
 
 /// A material with tissue density.
 pub fn material(e_mpa: f64, nu: f64, gc_j_per_m2: f64) -> SolidMaterial {
-    SolidMaterial { youngs_modulus_mpa: e_mpa, poisson_ratio: nu, density_kg_per_m3: 1050.0, fracture_energy_j_per_m2: gc_j_per_m2 }
+    SolidMaterial { youngs_modulus_mpa: e_mpa, poisson_ratio: nu, density_kg_per_m3: 1050.0, fracture_energy_j_per_m2: gc_j_per_m2, failure_strain: 0.2 }
 }
 
 /// A flat layer on the wall y = 0 (inward normal +y), the window spanning x ∈ [0, width]:
@@ -51,7 +51,7 @@ impl Layer {
 
 /// A tool at vessel-frame position `p` (no rotation) moving to `q` in one step.
 pub fn tool(id: u32, shape: &ToolShape, p: [f64; 2], q: [f64; 2], friction: f64, cuts: bool) -> Tool {
-    Tool { id, shape: shape.clone(), pose_start: Pose::translation(p[0], p[1]), pose_end: Pose::translation(q[0], q[1]), friction, cuts }
+    Tool { id, shape: shape.clone(), pose_start: Pose::translation(p[0], p[1]), pose_end: Pose::translation(q[0], q[1]), friction, cuts, push_limit_un: f64::INFINITY }
 }
 
 /// A rectangle [x0, x1] × [y0, y1] in the tool frame.
