@@ -47,7 +47,7 @@ fn mesh_study() -> [SimulationSummary; 3] {
 
 #[test]
 fn peak_tip_force_converges_with_the_plaque_mesh() {
-    // Measured 0.0638 / 0.0623 / 0.0601 mN (changes 2.4 % then 3.5 %); every mesh cuts.
+    // Measured 0.0628 / 0.0613 / 0.0621 mN (changes 2.4 % then 1.3 %); every mesh cuts.
     let runs = mesh_study();
     for s in &runs {
         assert!(s.removed_area_um2 > 0.0, "mesh {} µm removed nothing", s.mesh_um);
@@ -57,14 +57,14 @@ fn peak_tip_force_converges_with_the_plaque_mesh() {
 }
 
 #[test]
-#[ignore = "open by a hair: one default stroke removes 129.78 / 135.45 / 142.58 µm² at h = 2 / 1 / 0.5 µm (changes 4.4 % then 5.3 %, the criterion is 5 %); before the grip's stretch limit, the grid damping and the release rule: 7.06 / 33.10 µm² and a divergence at h = 0.5 µm"]
+#[ignore = "open: one default stroke removes 129.30 / 130.12 / 108.04 µm² at h = 2 / 1 / 0.5 µm (changes 0.6 % then 17 %: at h = 0.5 µm the first cut releases early, three pieces of 4.4 / 0.8 / 5.2 µm instead of one of 13 µm); with two cracks at the one edge 129.78 / 135.45 / 142.58 µm²; before the grip's stretch limit, the grid damping and the release rule: 7.06 / 33.10 µm² and a divergence at h = 0.5 µm"]
 fn removed_area_changes_under_5_percent_from_h2_to_h4() {
     let area: Vec<f64> = mesh_study().iter().map(|s| s.removed_area_um2).collect();
     assert!(rel(area[2], area[1]) < 0.05, "removed area h/2 → h/4: {area:?} µm²");
 }
 
 #[test]
-#[ignore = "open: one default stroke removes 129.78 / 135.45 / 142.58 µm² at h = 2 / 1 / 0.5 µm: the second change (5.3 %) is the larger"]
+#[ignore = "open: one default stroke removes 129.30 / 130.12 / 108.04 µm² at h = 2 / 1 / 0.5 µm: the second change (17 %) is the larger"]
 fn removed_area_changes_shrink_with_the_plaque_mesh() {
     let area: Vec<f64> = mesh_study().iter().map(|s| s.removed_area_um2).collect();
     assert!(rel(area[2], area[1]) <= rel(area[1], area[0]), "removed area changes grow: {area:?} µm²");
@@ -81,7 +81,7 @@ fn fast_and_slow_strokes() -> (SimulationSummary, SimulationSummary) {
 
 #[test]
 fn halving_the_stroke_rate_does_not_change_the_removed_area() {
-    // Measured 135.61 µm² at 100 Hz against 135.40 µm² at 200 Hz (h = 1 µm; was 0.19 vs 41.24 µm²
+    // Measured before the one-crack rule: 135.61 µm² at 100 Hz against 135.40 µm² at 200 Hz (h = 1 µm; was 0.19 vs 41.24 µm²
     // while one step of reversed edge motion ended a cut).
     let (fast, slow) = fast_and_slow_strokes();
     assert!(fast.removed_area_um2 > 0.0);

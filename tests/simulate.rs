@@ -1,5 +1,5 @@
 //! Cutting strokes of the deformable plaque: the default scene cuts its lipid plaque with the
-//! actuator force in loaded equilibrium by virtual work (every stroke's energy audit closing to 2 % is open),
+//! actuator force in loaded equilibrium by virtual work, every stroke's energy audit closes to 2 %,
 //! the fibrous-cap scene does not cut and says where the verdict flips, the run is
 //! deterministic, bad scenes write nothing, and the CLI JSON carries the documented keys.
 
@@ -63,9 +63,10 @@ fn a_slow_stroke_cuts_lipid_and_stays_in_loaded_equilibrium() {
 }
 
 #[test]
-#[ignore = "open: the first stroke's audit leaves 3.1 % of the gross actuator work (1.3 nJ of 43 nJ; fracture 4.10 nJ against 2.77 nJ net actuator and 0.25 nJ feed work): the crack's resistance is booked on the solid with the step's edge motion but acts on the mechanism one Rapier step later; it closed below 2 % before the stretch-limit initiation"]
 fn every_strokes_energy_audit_closes_to_2_percent() {
     // Actuator and feed work against hinges, tissue, fracture, friction, damping and kinetic energy.
+    // Measured 1.49 % and 1.42 % of the gross actuator work (41-42 nJ); with the tip and the blade
+    // each running a crack at the one edge, the first stroke left 2.8 % (fracture charged twice).
     let scene = scene_from(&short_default(2, 2000));
     let s = cutting::simulate(&scene, &mut NoObserver, &mut Vec::new()).unwrap();
     for st in &s.per_stroke {

@@ -251,11 +251,15 @@ impl PlaqueSolid {
         self.mesh.tri[t].iter().zip(w).fold([0.0; 2], |acc, (k, wk)| add(acc, scale(self.v[*k as usize], wk)))
     }
 
-    /// Catches the material at E for every cutting tool that pressed the surface near its cutting
-    /// point this substep (the sharp edge grips what it touches).
+    /// Catches the material at E for the first cutting tool that pressed the surface near its
+    /// cutting point this substep (the sharp edge grips what it touches), unless a cut is open.
     pub(super) fn engage(&mut self, tools: &[PosedTool], poses: &[(Pose, Pose)], acc: &[ToolAcc], dt: f64) {
         for (ti, tool) in tools.iter().enumerate() {
-            if !tool.cuts || !acc[ti].pressed_near_edge || self.cuts.iter().any(|c| c.tool_id == tool.id) {
+            // One crack per window: the lancet has one edge, where the blade F-N meets the tip N,
+            // and both tools reach its cutting point. Each ran its own crack there before, so the
+            // same advance was charged twice (the default stroke booked 3.50 nJ of fracture for
+            // 129.8 µm², its energy audit left 4.2 %, 1.9 % with one crack).
+            if !tool.cuts || !acc[ti].pressed_near_edge || !self.cuts.is_empty() {
                 continue;
             }
             let (p0, p1) = poses[ti];

@@ -79,7 +79,9 @@
 //! 2. **Grip (stick phase)**: when the tool presses a surface node within max(1.5 spacings, half the
 //!    tool size) of E, its contacts stick (infinite friction over its contact patch) — not a point
 //!    tie: a point force G_c t on a soft solid strains the cell at the tie by ≈ G_c/(E h), which
-//!    inverts it once G_c/E ≳ h (plaque: G_c/E ≈ 5-300 µm).
+//!    inverts it once G_c/E ≳ h (plaque: G_c/E ≈ 5-300 µm). One crack per window at a time: the
+//!    lancet's blade and tip meet at one edge, and a second tool engaging there would charge the
+//!    same advance again.
 //! 3. **Initiation**: once the tool pushes along E's motion with G_c t (normal plus friction forces of
 //!    its contacts: an integral of the load), the crack starts at the material point under E. A
 //!    pressed edge below G_c t only indents (push-cut threshold). When the gripped cells reach the
