@@ -106,8 +106,7 @@ impl PlaqueSolid {
 
     /// The chip filter of `tool_id`'s open cut.
     pub(super) fn chip_line(&self, tool: &PosedTool) -> Option<ChipLine> {
-        let k = self.cuts.iter().position(|c| c.tool_id == tool.id && c.cutting)?;
-        let c = &self.cuts[k];
+        let c = self.cuts.iter().find(|c| c.tool_id == tool.id && c.cutting)?;
         let i = self.mesh.s.partition_point(|s| *s < c.tip_sn[0]).clamp(1, self.mesh.cols - 1);
         Some(ChipLine { tip: c.tip_sn, dir: c.dir_sn, last_s: c.last_sn[0], half_spacing: 0.5 * (self.mesh.s[i] - self.mesh.s[i - 1]) })
     }
@@ -407,8 +406,7 @@ impl PlaqueSolid {
             // A drive that cannot push with G_c t cannot run a crack (Atkins): once the material
             // under the edge fails in tension, its grip slips (the edge slides on, the material
             // springs back and is caught again), and no cut is opened that it could not pay for.
-            // Holding such a grip to the model's validity limit instead dragged a stiff calcified
-            // nodule (ε_f 0.01) to λ 1.8, where its cells outran the substep.
+            // The material's own failure stretch, not the model's validity limit, is where it fails.
             let limit = if can_pay { GRIP_FAILURE_STRETCH } else { self.materials[self.el.mat[t / 2] as usize].failure_stretch() };
             if self.grip_stretch(t / 2) < limit {
                 return true;
