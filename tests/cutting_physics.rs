@@ -5,6 +5,7 @@
 //! healthy wall.
 
 use std::path::Path;
+use std::sync::OnceLock;
 
 use microlancet::cutting::{self, NoObserver, SimulationSummary, StepSample};
 use microlancet::scene::{Scene, DEFAULT_SCENE_TOML};
@@ -35,21 +36,28 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-12)
 }
 
-/// One stroke of the default scene at plaque resolution `h` µm.
-fn one_stroke_at(h: f64) -> SimulationSummary {
-    run(&edited(&[("strokes =", "strokes = 1".into()), ("mesh_um =", format!("mesh_um = {h}"))])).0
+/// The mesh study's plaque resolutions h, h/2, h/4, µm (the default scene's is h/2).
+const MESH_UM: [f64; 3] = [2.0, 1.0, 0.5];
+
+/// One default stroke at plaque resolution `MESH_UM[i]`, simulated once for every test that reads it.
+fn one_stroke_at(i: usize) -> &'static SimulationSummary {
+    static RUNS: [OnceLock<SimulationSummary>; 3] = [OnceLock::new(), OnceLock::new(), OnceLock::new()];
+    RUNS[i].get_or_init(|| run(&edited(&[("strokes =", "strokes = 1".into()), ("mesh_um =", format!("mesh_um = {}", MESH_UM[i]))])).0)
 }
 
 /// One default stroke at h = 2, 1 and 0.5 µm (the plaque surface is in the same place at every h).
-fn mesh_study() -> [SimulationSummary; 3] {
-    [one_stroke_at(2.0), one_stroke_at(1.0), one_stroke_at(0.5)]
+fn mesh_study() -> [&'static SimulationSummary; 3] {
+    // The finest, longest run first, so that it overlaps the stroke-rate test's runs on the other thread.
+    let fine = one_stroke_at(2);
+    [one_stroke_at(0), one_stroke_at(1), fine]
 }
 
 #[test]
+#[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
 fn peak_tip_force_converges_with_the_plaque_mesh() {
     // Measured 0.0628 / 0.0613 / 0.0621 mN (changes 2.4 % then 1.3 %); every mesh cuts.
     let runs = mesh_study();
-    for s in &runs {
+    for s in runs {
         assert!(s.removed_area_um2 > 0.0, "mesh {} µm removed nothing", s.mesh_um);
     }
     let force: Vec<f64> = runs.iter().map(|s| s.peak_tip_force_mn).collect();
@@ -71,15 +79,16 @@ fn removed_area_changes_shrink_with_the_plaque_mesh() {
 }
 
 /// One default stroke at 200 Hz and one at 100 Hz with twice the steps.
-fn fast_and_slow_strokes() -> (SimulationSummary, SimulationSummary) {
+fn fast_and_slow_strokes() -> (&'static SimulationSummary, &'static SimulationSummary) {
     // Quasi-static: the mechanism's first mode is at 30 kHz and the scaled tissue waves cross the
     // window in microseconds, so 100 strokes/s with twice the steps must cut the same.
-    let fast = run(&edited(&[("strokes =", "strokes = 1".into())])).0;
-    let slow = run(&edited(&[("strokes =", "strokes = 1".into()), ("frequency_Hz =", "frequency_Hz = 100.0".into()), ("steps_per_stroke =", "steps_per_stroke = 4000".into())])).0;
-    (fast, slow)
+    static SLOW: OnceLock<SimulationSummary> = OnceLock::new();
+    let slow = SLOW.get_or_init(|| run(&edited(&[("strokes =", "strokes = 1".into()), ("frequency_Hz =", "frequency_Hz = 100.0".into()), ("steps_per_stroke =", "steps_per_stroke = 4000".into())])).0);
+    (one_stroke_at(1), slow)
 }
 
 #[test]
+#[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
 fn halving_the_stroke_rate_does_not_change_the_removed_area() {
     // Measured before the one-crack rule: 135.61 µm² at 100 Hz against 135.40 µm² at 200 Hz (h = 1 µm; was 0.19 vs 41.24 µm²
     // while one step of reversed edge motion ended a cut).

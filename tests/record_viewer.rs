@@ -23,12 +23,19 @@ fn temp_dir(name: &str) -> PathBuf {
     dir
 }
 
-/// The default scene cut to one stroke (of its 2000 steps), written to `dir/short.toml`.
+/// Steps of the short scene's one stroke.
+const SHORT_STEPS: usize = 400;
+
+/// The default scene cut to one stroke of 400 steps at its 2.5 µs step (1000 Hz), written to
+/// `dir/short.toml`: these tests check what reaches the viewer, not the cut, and the binary they run
+/// is the unoptimised one `cargo test` builds (a 2000-step stroke takes it about 2 min).
 fn short_scene(dir: &Path) -> PathBuf {
     let text: String = DEFAULT_SCENE_TOML
         .lines()
         .map(|l| match l {
             l if l.starts_with("strokes =") => "strokes = 1".to_string(),
+            l if l.starts_with("steps_per_stroke =") => format!("steps_per_stroke = {SHORT_STEPS}"),
+            l if l.starts_with("frequency_Hz =") => "frequency_Hz = 1000.0".to_string(),
             l if l.starts_with("name =") => "name = \"short\"".to_string(),
             l => l.to_string(),
         })
@@ -128,6 +135,21 @@ impl Drop for SavingServer {
 }
 
 /// One column of the simulation CSV.
+/// Waits until `path` has kept its size for `quiet` (at most `limit`).
+fn wait_until_size_settles(path: &Path, quiet: Duration, limit: Duration) {
+    let start = Instant::now();
+    let (mut size, mut since) = (None, Instant::now());
+    while start.elapsed() < limit {
+        let now = std::fs::metadata(path).map(|m| m.len()).ok();
+        if now != size {
+            (size, since) = (now, Instant::now());
+        } else if size.is_some() && since.elapsed() >= quiet {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
 fn csv_column(csv: &str, name: &str) -> Vec<f64> {
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().expect("header").split(',').collect();
@@ -152,6 +174,8 @@ fn a_stream_to_a_real_viewer_saves_what_the_file_holds() {
     let url = format!("rerun+http://127.0.0.1:{port}/proxy");
     let out = bin().current_dir(&dir).arg("simulate").arg(&scene).args(["--connect", &url]).output().expect("simulate --connect");
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // The client has flushed; the server writes what it received a little later.
+    wait_until_size_settles(&saved, Duration::from_secs(2), Duration::from_secs(60));
     server.stop();
 
     let from_file = entity_row_counts(&file).expect("the file recording");
@@ -159,7 +183,7 @@ fn a_stream_to_a_real_viewer_saves_what_the_file_holds() {
     assert!(from_file.len() > 30, "{from_file:?}");
     assert_eq!(from_viewer, from_file, "the same entities with the same rows");
     let steps = csv_column(&std::fs::read_to_string(&csv).expect("csv"), "time_s").len();
-    assert_eq!(steps, 2000, "one stroke of the default scene's 2000 steps");
+    assert_eq!(steps, SHORT_STEPS, "one stroke of the short scene's steps");
     for column in ["du_um", "input_force_mN", "tip_x_um", "hinge_energy_nJ", "removed_area_um2"] {
         let series = COLUMNS.iter().find(|c| c.name == column).unwrap_or_else(|| panic!("no column {column}")).path;
         let a = scalar_values(&file, series, paths::SIM_TIME).expect("file values");

@@ -6,8 +6,9 @@
 use std::path::Path;
 #[cfg(feature = "cli")]
 use std::process::Command;
+use std::sync::OnceLock;
 
-use microlancet::cutting::{self, NoObserver};
+use microlancet::cutting::{self, NoObserver, SimulationSummary, StepSample};
 use microlancet::scene::{Scene, DEFAULT_SCENE_TOML};
 
 /// The bundled scenes' step, s: fewer steps per stroke mean a shorter stroke, not a coarser step
@@ -38,11 +39,54 @@ fn scene_from(text: &str) -> Scene {
     Scene::from_toml_str(text, Path::new("test-scene.toml")).unwrap()
 }
 
+/// The bundled scenes (`scenes/`) whose first stroke a test reads.
+const BUNDLED: [&str; 5] = ["default.toml", "fibrous-cap.toml", "calcified-nodule.toml", "tight-concentric-stenosis.toml", "clear-vessel.toml"];
+
+/// The bundled scene at `path` cut to one stroke, without its output keys.
+fn one_stroke_of(path: &Path) -> Scene {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut short = String::new();
+    for line in text.lines() {
+        let l = line.trim_start();
+        if l.starts_with("strokes =") {
+            short.push_str("strokes = 1\n");
+        } else if !(l.starts_with("recording =") || l.starts_with("summary =") || l.starts_with("csv =")) {
+            short.push_str(line);
+            short.push('\n');
+        }
+    }
+    Scene::from_toml_str(&short, path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The first stroke of bundled scene `file` (one of [`BUNDLED`]), simulated once for every test that
+/// reads it (the nodule's 8000 steps take minutes).
+fn bundled_stroke(file: &str) -> &'static (Scene, SimulationSummary) {
+    static RUNS: [OnceLock<(Scene, SimulationSummary)>; 5] = [const { OnceLock::new() }; 5];
+    let i = BUNDLED.iter().position(|f| *f == file).unwrap_or_else(|| panic!("{file} is not in BUNDLED"));
+    RUNS[i].get_or_init(|| {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(file);
+        let scene = one_stroke_of(&path);
+        let s = cutting::simulate(&scene, &mut NoObserver, &mut Vec::new()).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        (scene, s)
+    })
+}
+
+/// Two default strokes of 2000 steps, simulated once for the tests that read them (about a third
+/// of this file's run time each).
+fn two_default_strokes() -> &'static (Scene, SimulationSummary, Vec<StepSample>) {
+    static RUN: OnceLock<(Scene, SimulationSummary, Vec<StepSample>)> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let scene = scene_from(&short_default(2, 2000));
+        let mut samples = Vec::new();
+        let s = cutting::simulate(&scene, &mut NoObserver, &mut samples).unwrap();
+        (scene, s, samples)
+    })
+}
+
 #[test]
+#[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
 fn a_slow_stroke_cuts_lipid_and_stays_in_loaded_equilibrium() {
-    let scene = scene_from(&short_default(2, 2000));
-    let mut samples = Vec::new();
-    let s = cutting::simulate(&scene, &mut NoObserver, &mut samples).unwrap();
+    let (scene, s, samples) = two_default_strokes();
     assert_eq!(samples.len(), 4000);
     assert!(s.verdict.cuts && s.removed_area_um2 > 0.0 && s.materials_cut == vec!["lipid".to_string()], "{:?} {}", s.verdict, s.removed_area_um2);
     assert!((s.removed_volume_um3 - s.removed_area_um2 * 30.0).abs() < 1e-9 * s.removed_volume_um3.max(1.0));
@@ -63,12 +107,12 @@ fn a_slow_stroke_cuts_lipid_and_stays_in_loaded_equilibrium() {
 }
 
 #[test]
+#[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
 fn every_strokes_energy_audit_closes_to_2_percent() {
     // Actuator and feed work against hinges, tissue, fracture, friction, damping and kinetic energy.
     // Measured 1.49 % and 1.42 % of the gross actuator work (41-42 nJ); with the tip and the blade
     // each running a crack at the one edge, the first stroke left 2.8 % (fracture charged twice).
-    let scene = scene_from(&short_default(2, 2000));
-    let s = cutting::simulate(&scene, &mut NoObserver, &mut Vec::new()).unwrap();
+    let (_, s, _) = two_default_strokes();
     for st in &s.per_stroke {
         assert!(st.energy_audit.residual_rel < 0.02, "stroke {}: {:?}", st.stroke, st.energy_audit);
     }
@@ -76,11 +120,7 @@ fn every_strokes_energy_audit_closes_to_2_percent() {
 
 #[test]
 fn the_fibrous_cap_is_not_cut_and_the_verdict_says_where_it_flips() {
-    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/fibrous-cap.toml")).unwrap();
-    let short = text.replace("strokes = 5", "strokes = 1");
-    let scene = Scene::from_toml_str(&short, Path::new("fibrous-cap.toml")).unwrap();
-    let mut samples = Vec::new();
-    let s = cutting::simulate(&scene, &mut NoObserver, &mut samples).unwrap();
+    let (scene, s) = bundled_stroke("fibrous-cap.toml");
     // The cable cannot push G_c·t (8.7 mN) along the tip's path: where the edge stretches the cap to
     // its limit the grip slips, and nothing is cut.
     assert!(!s.verdict.cuts && s.removed_area_um2 == 0.0, "{} µm²: {:?}", s.removed_area_um2, s.verdict);
@@ -165,32 +205,40 @@ fn cli_json_has_the_documented_keys() {
 }
 
 #[test]
+#[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
 fn every_bundled_scene_steps_headless() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
     let mut n = 0;
     for entry in std::fs::read_dir(dir).unwrap() {
         let path = entry.unwrap().path();
-        if path.extension().is_none_or(|e| e != "toml") || path.file_name().is_some_and(|f| f == "paper-design.toml" || f.to_string_lossy().contains("study")) {
+        let Some(file) = path.file_name().map(|f| f.to_string_lossy().into_owned()) else { continue };
+        if path.extension().is_none_or(|e| e != "toml") || file == "paper-design.toml" || file.contains("study") {
             continue;
         }
-        let text = std::fs::read_to_string(&path).unwrap();
-        let mut short = String::new();
-        for line in text.lines() {
-            let l = line.trim_start();
-            if l.starts_with("strokes =") {
-                short.push_str("strokes = 1\n");
-            } else if !(l.starts_with("recording =") || l.starts_with("summary =") || l.starts_with("csv =")) {
-                short.push_str(line);
-                short.push('\n');
-            }
+        assert!(BUNDLED.contains(&file.as_str()), "a new bundled scene {file}: add it to BUNDLED");
+        if file == "calcified-nodule.toml" {
+            // Its own test below, which runs beside this one.
+            n += 1;
+            continue;
         }
-        let scene = Scene::from_toml_str(&short, &path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let mut samples = Vec::new();
-        let s = cutting::simulate(&scene, &mut NoObserver, &mut samples).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        assert!(s.steps > 0 && s.min_wall_clearance_um.is_finite());
+        // The default scene's strokes are the two the other tests read.
+        let s = if file == "default.toml" { &two_default_strokes().1 } else { &bundled_stroke(&file).1 };
+        assert!(s.steps > 0 && s.min_wall_clearance_um.is_finite(), "{file}");
         n += 1;
     }
-    assert!(n >= 4, "expected the four bundled scenes, found {n}");
+    assert_eq!(n, BUNDLED.len(), "expected the bundled scenes {BUNDLED:?}");
+}
+
+#[test]
+#[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
+fn the_calcified_nodule_is_pressed_and_slid_on_without_a_cut() {
+    // Its header: the cable cannot push G_c·t of calcified plaque (100 J/m²) through the linkage, so
+    // the tip presses and slides on the nodule; at 8000 steps per stroke its stiff contact is stable
+    // (at 2000 it diverged at 325 µs, see the scene's header).
+    let (_, s) = bundled_stroke("calcified-nodule.toml");
+    assert!(!s.verdict.cuts && s.removed_area_um2 == 0.0, "{} µm²: {:?}", s.removed_area_um2, s.verdict);
+    assert!(s.peak_tip_force_mn > 0.0 && s.peak_tip_force_mn.is_finite(), "the tip presses on the nodule: {} mN", s.peak_tip_force_mn);
+    assert!(s.min_wall_clearance_um.is_finite());
 }
 
 #[test]
@@ -216,9 +264,7 @@ fn clearance_json_reports_the_binding_run_consistently() {
 /// of its dynamic stroke against the analytic one.
 #[test]
 fn the_tight_stenosis_binds_on_link_2_as_its_header_says() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join("tight-concentric-stenosis.toml");
-    let text: String = std::fs::read_to_string(&path).unwrap().lines().map(|l| if l.starts_with("strokes =") { "strokes = 1" } else { l }).collect::<Vec<_>>().join("\n");
-    let scene = Scene::from_toml_str(&text, &path).unwrap();
+    let (scene, s) = bundled_stroke("tight-concentric-stenosis.toml");
     let linkage = &scene.device.linkage;
     // Walls at x = ±400 µm, a 110 µm stenosis: free lumen x ∈ [−290, 290] µm. The seed frame is the vessel frame (offset 0, no rotation).
     let (wall_um, free_um, tip_r_um, link_r_um) = (400.0, 400.0 - 110.0, 2.0, 10.0);
@@ -237,8 +283,6 @@ fn the_tight_stenosis_binds_on_link_2_as_its_header_says() {
     assert!((analytic.min_margin_um - link2_gap_um).abs() < 1e-6, "analytic {} µm vs capsule {link2_gap_um} µm", analytic.min_margin_um);
     assert!((analytic.du_um + 10.0).abs() < 1e-9, "the gap is smallest at full pull: {}", analytic.du_um);
 
-    let mut samples = Vec::new();
-    let s = cutting::simulate(&scene, &mut NoObserver, &mut samples).unwrap();
     println!("dynamic: {} {:.3} µm at Δu {:.3} µm", s.clearance.location, s.clearance.min_margin_um, s.clearance.du_um);
     assert_eq!(s.clearance.location, "link 2 (M0-M)", "the binding part of the stroke is link 2, not the tip at the plaque: {:?}", s.clearance);
     assert!((s.clearance.min_margin_um - link2_gap_um).abs() < 1.0, "dynamic margin {} µm vs the closed form's {link2_gap_um} µm", s.clearance.min_margin_um);
