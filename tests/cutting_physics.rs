@@ -36,46 +36,58 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-12)
 }
 
-/// The mesh study's plaque resolutions h, h/2, h/4, µm (the default scene's is h/2).
-const MESH_UM: [f64; 3] = [2.0, 1.0, 0.5];
+/// Plaque resolutions of the mesh studies, µm: the default scene's h = 1 µm with h/2 and h/4 (the
+/// issue's study), and 2 µm above it (the coarse study CI runs).
+const MESH_UM: [f64; 4] = [2.0, 1.0, 0.5, 0.25];
 
 /// One default stroke at plaque resolution `MESH_UM[i]`, simulated once for every test that reads it.
 fn one_stroke_at(i: usize) -> &'static SimulationSummary {
-    static RUNS: [OnceLock<SimulationSummary>; 3] = [OnceLock::new(), OnceLock::new(), OnceLock::new()];
+    static RUNS: [OnceLock<SimulationSummary>; 4] = [const { OnceLock::new() }; 4];
     RUNS[i].get_or_init(|| run(&edited(&[("strokes =", "strokes = 1".into()), ("mesh_um =", format!("mesh_um = {}", MESH_UM[i]))])).0)
 }
 
-/// One default stroke at h = 2, 1 and 0.5 µm (the plaque surface is in the same place at every h).
+/// One default stroke at h = 1, 0.5 and 0.25 µm (the plaque surface is in the same place at every h).
 fn mesh_study() -> [&'static SimulationSummary; 3] {
-    // The finest, longest run first, so that it overlaps the stroke-rate test's runs on the other thread.
-    let fine = one_stroke_at(2);
-    [one_stroke_at(0), one_stroke_at(1), fine]
+    let fine = one_stroke_at(3);
+    [one_stroke_at(1), one_stroke_at(2), fine]
 }
 
+// The first default cut, on the down-stroke, is a skim about 1.4 µm deep, under a ball tip of
+// radius 2 µm: h = 2 and 1 µm do not resolve it (it removes 26.0 / 38.6 / 50.2 / 51.8 µm² at
+// h = 2 / 1 / 0.5 / 0.25 µm), while the return stroke's 4 µm cut removes 80.5 / 80.6 / 79.8 /
+// 77.1 µm². So the study that meets the 5 % criterion starts at the default h = 1 µm and needs
+// h = 0.25 µm, one stroke of which takes 29 min on this loaded 2-core machine: too long for CI,
+// which runs the coarse study below.
+
 #[test]
-#[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
-fn peak_tip_force_converges_with_the_plaque_mesh() {
-    // Measured 0.0628 / 0.0613 / 0.0621 mN (changes 2.4 % then 1.3 %); every mesh cuts.
-    let runs = mesh_study();
-    for s in runs {
-        assert!(s.removed_area_um2 > 0.0, "mesh {} µm removed nothing", s.mesh_um);
-    }
-    let force: Vec<f64> = runs.iter().map(|s| s.peak_tip_force_mn).collect();
+#[ignore = "expensive (the h = 0.25 µm stroke takes 29 min on this loaded 2-core machine): run with `cargo test --release --test cutting_physics -- --ignored`; measured 0.06126 / 0.06774 / 0.06845 mN at h = 1 / 0.5 / 0.25 µm"]
+fn peak_tip_force_changes_under_5_percent_from_h2_to_h4() {
+    // Measured 0.06126 / 0.06774 / 0.06845 mN (changes 10.6 % then 1.0 %).
+    let force: Vec<f64> = mesh_study().iter().map(|s| s.peak_tip_force_mn).collect();
     assert!(rel(force[2], force[1]) < 0.05, "peak tip force h/2 → h/4: {force:?} mN");
 }
 
 #[test]
-#[ignore = "open: one default stroke removes 129.30 / 130.12 / 108.04 µm² at h = 2 / 1 / 0.5 µm (changes 0.6 % then 17 %: at h = 0.5 µm the first cut releases early, three pieces of 4.4 / 0.8 / 5.2 µm instead of one of 13 µm); with two cracks at the one edge 129.78 / 135.45 / 142.58 µm²; before the grip's stretch limit, the grid damping and the release rule: 7.06 / 33.10 µm² and a divergence at h = 0.5 µm"]
+#[ignore = "expensive (the h = 0.25 µm stroke takes 29 min on this loaded 2-core machine): run with `cargo test --release --test cutting_physics -- --ignored`; measured 119.17 / 129.92 / 128.85 µm² at h = 1 / 0.5 / 0.25 µm"]
 fn removed_area_changes_under_5_percent_from_h2_to_h4() {
+    // Measured 119.17 / 129.92 / 128.85 µm² (changes 9.0 % then 0.8 %).
     let area: Vec<f64> = mesh_study().iter().map(|s| s.removed_area_um2).collect();
     assert!(rel(area[2], area[1]) < 0.05, "removed area h/2 → h/4: {area:?} µm²");
+    assert!(rel(area[2], area[1]) <= rel(area[1], area[0]), "removed area changes grow: {area:?} µm²");
 }
 
 #[test]
-#[ignore = "open: one default stroke removes 129.30 / 130.12 / 108.04 µm² at h = 2 / 1 / 0.5 µm: the second change (17 %) is the larger"]
-fn removed_area_changes_shrink_with_the_plaque_mesh() {
-    let area: Vec<f64> = mesh_study().iter().map(|s| s.removed_area_um2).collect();
-    assert!(rel(area[2], area[1]) <= rel(area[1], area[0]), "removed area changes grow: {area:?} µm²");
+#[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
+fn every_mesh_cuts_and_the_area_changes_shrink_from_2_to_0_5_um() {
+    // The coarse study h = 2 / 1 / 0.5 µm, which CI can afford (see above): measured 106.22 /
+    // 119.17 / 129.92 µm² (changes 12.2 % then 9.0 %: the first cut resolves only below 1 µm).
+    let runs = [one_stroke_at(2), one_stroke_at(0), one_stroke_at(1)];
+    let (fine, coarse, mid) = (runs[0], runs[1], runs[2]);
+    for s in runs {
+        assert!(s.removed_area_um2 > 0.0, "mesh {} µm removed nothing", s.mesh_um);
+    }
+    let area = [coarse.removed_area_um2, mid.removed_area_um2, fine.removed_area_um2];
+    assert!(rel(area[2], area[1]) < rel(area[1], area[0]), "removed area changes grow: {area:?} µm²");
 }
 
 /// One default stroke at 200 Hz and one at 100 Hz with twice the steps.

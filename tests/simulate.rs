@@ -110,7 +110,7 @@ fn a_slow_stroke_cuts_lipid_and_stays_in_loaded_equilibrium() {
 #[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
 fn every_strokes_energy_audit_closes_to_2_percent() {
     // Actuator and feed work against hinges, tissue, fracture, friction, damping and kinetic energy.
-    // Measured 1.49 % and 1.42 % of the gross actuator work (41-42 nJ); with the tip and the blade
+    // Measured 1.29 % and 0.99 % of the gross actuator work (1.49 % and 1.42 % before the physical end-of-cut length); with the tip and the blade
     // each running a crack at the one edge, the first stroke left 2.8 % (fracture charged twice).
     let (_, s, _) = two_default_strokes();
     for st in &s.per_stroke {
@@ -119,6 +119,7 @@ fn every_strokes_energy_audit_closes_to_2_percent() {
 }
 
 #[test]
+#[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
 fn the_fibrous_cap_is_not_cut_and_the_verdict_says_where_it_flips() {
     let (scene, s) = bundled_stroke("fibrous-cap.toml");
     // The cable cannot push G_c·t (8.7 mN) along the tip's path: where the edge stretches the cap to
@@ -263,6 +264,7 @@ fn clearance_json_reports_the_binding_run_consistently() {
 /// The tight-concentric-stenosis scene's header claims, each derived here from the closed form and the file's numbers, and the binding part
 /// of its dynamic stroke against the analytic one.
 #[test]
+#[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
 fn the_tight_stenosis_binds_on_link_2_as_its_header_says() {
     let (scene, s) = bundled_stroke("tight-concentric-stenosis.toml");
     let linkage = &scene.device.linkage;

@@ -498,8 +498,11 @@ impl PlaqueSolid {
             (self.cuts[c].dir, self.cuts[c].dir_sn) = moving;
         }
         let Some((t, w, target)) = self.material_point_at(e1, self.cuts[c].tri / 2) else {
-            // E outside the material: the cut ends once E is clearly above the surface.
-            return self.distance_to_surface(e1) < 0.25 * self.mesh.h;
+            // E outside the material: the cut ends once E is further from the surface than the
+            // material there springs back (`lag_limit`), a length of the material and the tool. It
+            // was h/4: the first default cut, a skim about 1.4 µm deep, then ended wherever the
+            // edge rose h/4 out of its groove, a little earlier at every refinement.
+            return self.distance_to_surface(e1) < self.lag_limit(c, tool);
         };
         let dx = sub(target, self.cuts[c].tip);
         let step = len(dx);
@@ -543,7 +546,8 @@ impl PlaqueSolid {
     }
 
     /// True when the cutting point `e1` is further behind cut `c`'s deformed crack tip, along the
-    /// cut, than the material springs back after the edge: the edge no longer loads the crack.
+    /// cut, than the material springs back after the edge: the edge no longer loads the crack (the
+    /// same length ends a cut whose edge has risen out of the material, see `advance_tip`).
     ///
     /// The material at the tip was pushed ahead by the cutting force G_c t over a contact of the
     /// edge's size, so it recovers by about G_c/E* as the edge retreats, following it; an edge that

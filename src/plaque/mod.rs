@@ -112,7 +112,7 @@
 //!    through the tip) ahead of the last removal are not enforced (the chip).
 //! 6. **Release**: when the edge has backed away from the crack tip, along the cut, by more than the
 //!    material's spring-back G_c/E* (capped by the tool's size, at least h/4; a ringing edge that
-//!    reverses for a few steps by less still loads the crack, so one cut is not split into many), when E leaves the material, when the tip
+//!    reverses for a few steps by less still loads the crack, so one cut is not split into many), when E has left the material by more than that length, when the tip
 //!    is back at the uncut surface moving out, or at [`PlaqueSolid::finish_cut`]; each cut is one
 //!    [`DebrisPiece`] (an upper bound on debris size: a real chip may segment). A cut reaching the
 //!    minimum plaque thickness t_min is stopped and flagged `cut_into_media`.
