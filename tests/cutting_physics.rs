@@ -102,16 +102,18 @@ fn fast_and_slow_strokes() -> (&'static SimulationSummary, &'static SimulationSu
 #[test]
 #[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
 fn halving_the_stroke_rate_does_not_change_the_removed_area() {
-    // Measured before the one-crack rule: 135.61 µm² at 100 Hz against 135.40 µm² at 200 Hz (h = 1 µm; was 0.19 vs 41.24 µm²
-    // while one step of reversed edge motion ended a cut).
+    // Measured 119.56 µm² at 100 Hz against 119.17 µm² at 200 Hz (0.3 %, h = 1 µm); 135.61 against 135.40 µm² before the
+    // one-crack rule, and 0.19 against 41.24 µm² while one step of reversed edge motion ended a cut.
     let (fast, slow) = fast_and_slow_strokes();
     assert!(fast.removed_area_um2 > 0.0);
     assert!(rel(slow.removed_area_um2, fast.removed_area_um2) < 0.02, "{} vs {} µm²", slow.removed_area_um2, fast.removed_area_um2);
 }
 
 #[test]
-#[ignore = "open: the peak tip force of one default stroke is 0.0736 mN at 100 Hz against 0.0617 mN at 200 Hz (h = 1 µm, +19 %), while the removed area agrees to 0.15 %"]
+#[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
 fn halving_the_stroke_rate_does_not_change_the_peak_tip_force() {
+    // Measured 0.06247 mN at 100 Hz against 0.06126 mN at 200 Hz (+1.98 %, h = 1 µm); it was 0.0736
+    // against 0.0617 mN (+19 %) before the one-crack rule and the material's end-of-cut length.
     let (fast, slow) = fast_and_slow_strokes();
     assert!(rel(slow.peak_tip_force_mn, fast.peak_tip_force_mn) < 0.02, "{} vs {} mN", slow.peak_tip_force_mn, fast.peak_tip_force_mn);
 }
