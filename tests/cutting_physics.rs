@@ -60,7 +60,7 @@ fn mesh_study() -> [&'static SimulationSummary; 3] {
 // which runs the coarse study below.
 
 #[test]
-#[ignore = "expensive (the h = 0.25 µm stroke takes 29 min on this loaded 2-core machine): run with `cargo test --release --test cutting_physics -- --ignored`; measured 0.06126 / 0.06774 / 0.06845 mN at h = 1 / 0.5 / 0.25 µm"]
+#[ignore = "expensive (the h = 0.25 µm stroke takes 29 min on this loaded 2-core machine): run with `cargo test --release --test cutting_physics -- --ignored under_5_percent`; measured 0.06126 / 0.06774 / 0.06845 mN at h = 1 / 0.5 / 0.25 µm"]
 fn peak_tip_force_changes_under_5_percent_from_h2_to_h4() {
     // Measured 0.06126 / 0.06774 / 0.06845 mN (changes 10.6 % then 1.0 %).
     let force: Vec<f64> = mesh_study().iter().map(|s| s.peak_tip_force_mn).collect();
@@ -68,7 +68,7 @@ fn peak_tip_force_changes_under_5_percent_from_h2_to_h4() {
 }
 
 #[test]
-#[ignore = "expensive (the h = 0.25 µm stroke takes 29 min on this loaded 2-core machine): run with `cargo test --release --test cutting_physics -- --ignored`; measured 119.17 / 129.92 / 128.85 µm² at h = 1 / 0.5 / 0.25 µm"]
+#[ignore = "expensive (the h = 0.25 µm stroke takes 29 min on this loaded 2-core machine): run with `cargo test --release --test cutting_physics -- --ignored under_5_percent`; measured 119.17 / 129.92 / 128.85 µm² at h = 1 / 0.5 / 0.25 µm"]
 fn removed_area_changes_under_5_percent_from_h2_to_h4() {
     // Measured 119.17 / 129.92 / 128.85 µm² (changes 9.0 % then 0.8 %).
     let area: Vec<f64> = mesh_study().iter().map(|s| s.removed_area_um2).collect();
