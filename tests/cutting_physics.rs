@@ -95,7 +95,9 @@ fn fast_and_slow_strokes() -> (&'static SimulationSummary, &'static SimulationSu
     // Quasi-static: the mechanism's first mode is at 30 kHz and the scaled tissue waves cross the
     // window in microseconds, so 100 strokes/s with twice the steps must cut the same.
     static SLOW: OnceLock<SimulationSummary> = OnceLock::new();
-    let slow = SLOW.get_or_init(|| run(&edited(&[("strokes =", "strokes = 1".into()), ("frequency_Hz =", "frequency_Hz = 100.0".into()), ("steps_per_stroke =", "steps_per_stroke = 4000".into())])).0);
+    let slow = SLOW.get_or_init(|| {
+        run(&edited(&[("strokes =", "strokes = 1".into()), ("frequency_Hz =", "frequency_Hz = 100.0".into()), ("steps_per_stroke =", "steps_per_stroke = 4000".into())])).0
+    });
     (one_stroke_at(1), slow)
 }
 
