@@ -263,7 +263,6 @@ fn the_simulation_time_series_reads_back_as_its_csv() {
     let scene = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml"))
         .expect("default scene")
         .replace("strokes = 5", "strokes = 1")
-        .replace("steps_per_stroke = 2000", "steps_per_stroke = 2000")
         .lines()
         .filter(|l| !(l.starts_with("recording =") || l.starts_with("summary =")))
         .collect::<Vec<_>>()
@@ -271,7 +270,8 @@ fn the_simulation_time_series_reads_back_as_its_csv() {
     let path = dir.join("short.toml");
     std::fs::write(&path, scene).expect("write scene");
     let (csv, parquet) = (dir.join("steps.csv"), dir.join("steps.parquet"));
-    let out = bin().arg("simulate").arg(&path).args(["--no-record", "--csv"]).arg(&csv).arg("--parquet").arg(&parquet).output().expect("runs");
+    // The columns do not depend on the resolution: 2 µm costs a fifth of the default's 1 µm.
+    let out = bin().arg("simulate").arg(&path).args(["--mesh-um", "2", "--no-record", "--csv"]).arg(&csv).arg("--parquet").arg(&parquet).output().expect("runs");
     assert!(out.status.code() == Some(0) || out.status.code() == Some(1), "{}", String::from_utf8_lossy(&out.stderr));
     let batch = read(std::fs::read(&parquet).expect("parquet written"));
     let text = std::fs::read_to_string(&csv).expect("csv written");

@@ -44,6 +44,9 @@ fn a_simulated_scene_round_trips_through_the_decoder() {
                 "strokes = 2".to_string()
             } else if l.starts_with("steps_per_stroke =") {
                 "steps_per_stroke = 1000".to_string()
+            } else if l.starts_with("mesh_um =") {
+                // What reaches the recording does not depend on the resolution; 2 µm costs a fifth of the default's 1 µm.
+                "mesh_um = 2.0".to_string()
             } else if l.starts_with("frequency_Hz =") {
                 // Half the stroke period, so the step stays at the scenes' 2.5 µs (inside the range the lancet was verified in).
                 "frequency_Hz = 400.0".to_string()
@@ -54,6 +57,7 @@ fn a_simulated_scene_round_trips_through_the_decoder() {
         .collect::<Vec<_>>()
         .join("\n");
     let scene = Scene::from_toml_str(&text, Path::new("short.toml")).unwrap();
+    assert_eq!(scene.cutting.mesh_um, 2.0, "the default scene's `mesh_um` line moved");
     let path = std::env::temp_dir().join(format!("microlancet-recsim-{}", std::process::id())).join("short.rrd");
     let mut rec = Recorder::open(&RecordTarget::File(path.clone()), &scene.name).unwrap();
     let mut samples = Vec::new();

@@ -26,9 +26,10 @@ fn temp_dir(name: &str) -> PathBuf {
 /// Steps of the short scene's one stroke.
 const SHORT_STEPS: usize = 400;
 
-/// The default scene cut to one stroke of 400 steps at its 2.5 µs step (1000 Hz), written to
-/// `dir/short.toml`: these tests check what reaches the viewer, not the cut, and the binary they run
-/// is the unoptimised one `cargo test` builds (a 2000-step stroke takes it about 2 min).
+/// The default scene cut to one stroke of 400 steps at its 2.5 µs step (1000 Hz), its plaque meshed
+/// at 2 µm, written to `dir/short.toml`: these tests check what reaches the viewer, not the cut. (A
+/// shorter stroke alone saves little: the faster tool needs proportionally more plaque substeps;
+/// the coarser mesh costs a fifth of the default's 1 µm.)
 fn short_scene(dir: &Path) -> PathBuf {
     let text: String = DEFAULT_SCENE_TOML
         .lines()
@@ -37,6 +38,7 @@ fn short_scene(dir: &Path) -> PathBuf {
             l if l.starts_with("steps_per_stroke =") => format!("steps_per_stroke = {SHORT_STEPS}"),
             l if l.starts_with("frequency_Hz =") => "frequency_Hz = 1000.0".to_string(),
             l if l.starts_with("name =") => "name = \"short\"".to_string(),
+            l if l.starts_with("mesh_um =") => "mesh_um = 2.0".to_string(),
             l => l.to_string(),
         })
         .collect::<Vec<_>>()

@@ -35,6 +35,14 @@ fn short_default(strokes: u32, steps: u32) -> String {
     out
 }
 
+/// `text` with its plaque meshed at 2 µm instead of the default's 1 µm: for the tests of the
+/// plumbing (the CLI's keys, determinism), whose checks hold at any resolution, at a fifth of the cost.
+fn coarse(text: String) -> String {
+    let out = text.replacen("mesh_um = 1.0\n", "mesh_um = 2.0\n", 1);
+    assert_ne!(out, text, "the default scene's `mesh_um = 1.0` line moved");
+    out
+}
+
 fn scene_from(text: &str) -> Scene {
     Scene::from_toml_str(text, Path::new("test-scene.toml")).unwrap()
 }
@@ -136,7 +144,7 @@ fn the_fibrous_cap_is_not_cut_and_the_verdict_says_where_it_flips() {
 
 #[test]
 fn the_same_scene_gives_the_same_result() {
-    let scene = scene_from(&short_default(1, 600));
+    let scene = scene_from(&coarse(short_default(1, 600)));
     let run = || {
         let mut samples = Vec::new();
         let s = cutting::simulate(&scene, &mut NoObserver, &mut samples).unwrap();
@@ -175,7 +183,7 @@ fn cli_json_has_the_documented_keys() {
     let dir = std::env::temp_dir().join(format!("microlancet-simjson-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("short.toml");
-    std::fs::write(&path, short_default(1, 400)).unwrap();
+    std::fs::write(&path, coarse(short_default(1, 400))).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_microlancet")).args(["simulate", "--no-record", "--format", "json"]).arg(&path).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
@@ -218,7 +226,7 @@ fn every_bundled_scene_steps_headless() {
         }
         assert!(BUNDLED.contains(&file.as_str()), "a new bundled scene {file}: add it to BUNDLED");
         if file == "calcified-nodule.toml" {
-            // Its own test below, which runs beside this one.
+            // Its own test, which runs beside this one.
             n += 1;
             continue;
         }
@@ -230,9 +238,11 @@ fn every_bundled_scene_steps_headless() {
     assert_eq!(n, BUNDLED.len(), "expected the bundled scenes {BUNDLED:?}");
 }
 
+// Named to sort first: the test harness starts tests in name order, and this one, the longest
+// (about 2 min), then runs beside all the others instead of after the default strokes.
 #[test]
 #[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
-fn the_calcified_nodule_is_pressed_and_slid_on_without_a_cut() {
+fn a_calcified_nodule_is_pressed_and_slid_on_without_a_cut() {
     // Its header: the cable cannot push G_c·t of calcified plaque (100 J/m²) through the linkage, so
     // the tip presses and slides on the nodule; at 8000 steps per stroke its stiff contact is stable
     // (at 2000 it diverged at 325 µs, see the scene's header).
@@ -248,7 +258,7 @@ fn clearance_json_reports_the_binding_run_consistently() {
     let dir = std::env::temp_dir().join(format!("microlancet-clrjson-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("short.toml");
-    std::fs::write(&path, short_default(1, 400)).unwrap();
+    std::fs::write(&path, coarse(short_default(1, 400))).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_microlancet")).args(["clearance", "--dynamic", "--format", "json"]).arg(&path).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();

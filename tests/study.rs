@@ -22,7 +22,11 @@ fn scratch(name: &str) -> PathBuf {
 
 /// A study file over the default scene with `body` after its `[study]` table.
 fn write_study(dir: &Path, file: &str, body: &str) -> PathBuf {
-    let scene = scenes_dir().join("default.toml");
+    write_study_over(dir, file, &scenes_dir().join("default.toml"), body)
+}
+
+/// A study file over the scene at `scene` with `body` after its `[study]` table.
+fn write_study_over(dir: &Path, file: &str, scene: &Path, body: &str) -> PathBuf {
     let text = format!("[study]\nname = \"t\"\nscene = \"{}\"\nseed = 3\nclearance_samples = 51\n{body}", scene.display());
     let path = dir.join(file);
     std::fs::write(&path, text).expect("write study");
@@ -274,14 +278,20 @@ fn synthesis_judges_variants_by_their_worst_scenario_and_the_front_drops_dominat
 #[test]
 fn a_simulated_case_equals_the_simulation_of_its_scene_edited_by_hand() {
     let dir = scratch("simulate");
-    let file = write_study(&dir, "s.toml", "[parameters]\nstrokes = [1]\npreload_mN = [0.1]\n");
+    // The default scene with its plaque meshed at 2 µm: the study must reproduce the simulation at
+    // any resolution, and 2 µm costs a fifth of the default's 1 µm.
+    let coarse = microlancet::scene::DEFAULT_SCENE_TOML.replacen("mesh_um = 1.0\n", "mesh_um = 2.0\n", 1);
+    assert_ne!(coarse, microlancet::scene::DEFAULT_SCENE_TOML, "the default scene's `mesh_um = 1.0` line moved");
+    let scene_path = dir.join("coarse.toml");
+    std::fs::write(&scene_path, &coarse).unwrap();
+    let file = write_study_over(&dir, "s.toml", &scene_path, "[parameters]\nstrokes = [1]\npreload_mN = [0.1]\n");
     let text = std::fs::read_to_string(&file).unwrap().replace("clearance_samples = 51\n", "clearance_samples = 51\nsimulate = true\n");
     std::fs::write(&file, text).unwrap();
     let s = Study::from_path(&file).expect("study");
     let t = run(&s, &[0], 1);
     assert!(matches!(t.column("ok"), Some(Values::Bool(v)) if v[0]), "{:?}", t.column("error"));
     // The same scene written by hand: the default scene with one stroke.
-    let scene = microlancet::scene::Scene::from_toml_str(&microlancet::scene::DEFAULT_SCENE_TOML.replace("strokes = 5", "strokes = 1"), Path::new("hand.toml")).expect("scene");
+    let scene = microlancet::scene::Scene::from_toml_str(&coarse.replace("strokes = 5", "strokes = 1"), Path::new("hand.toml")).expect("scene");
     let summary = microlancet::cutting::simulate(&scene, &mut microlancet::cutting::NoObserver, &mut Vec::new()).expect("simulate");
     assert_eq!(f64s(&t, "removed_volume_per_stroke_um3")[0], Some(summary.removed_volume_um3));
     assert_eq!(f64s(&t, "depth_of_cut_um")[0], Some(summary.depth_of_cut_um));
