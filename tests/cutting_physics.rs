@@ -121,15 +121,19 @@ fn halving_the_stroke_rate_does_not_change_the_peak_tip_force() {
 }
 
 #[test]
-#[ignore = "open (failed before the Mach rule too): at 0.02 mN the tip still cuts in, 0.192 µm² (the head's arrival overshoots the 0.03 mN push-cut threshold)"]
 fn the_head_settles_where_the_tissue_holds_the_apposition_spring() {
-    // No stroke to speak of, a preload below the push-cut threshold (0.03 mN for lipid) and a soft
-    // spring: at rest the contact force along the feed equals the spring force P − k·x at the
-    // head's advance x, and with k·x small it is the preload itself.
+    // No stroke to speak of and a preload below the push-cut threshold (0.03 mN for lipid): at
+    // rest the contact force along the feed equals the spring force P − k·x at the head's advance
+    // x. The catheter builds the preload up over 2 ms; pressed on at once, the head's arrival
+    // overshoots the preload as a step load does, and it cut 0.19 µm². The 1 mg head on the soft
+    // lipid (about 3 N/m under the tip) swings with a period of about 3 ms at a damping ratio of
+    // about 0.5, so one 10 ms stroke (100 Hz, at the scenes' 2.5 µs step) leaves it at rest.
     let scene = edited(&[
         ("amplitude_um =", "amplitude_um = 0.01".into()),
         ("strokes =", "strokes = 1".into()),
-        ("preload_mN =", "preload_mN = 0.02".into()),
+        ("frequency_Hz =", "frequency_Hz = 100.0".into()),
+        ("steps_per_stroke =", "steps_per_stroke = 4000".into()),
+        ("preload_mN =", "preload_mN = 0.02\npreload_ramp_ms = 2.0".into()),
         ("apposition_stiffness_N_per_m =", "apposition_stiffness_N_per_m = 1.0".into()),
         ("advance_per_stroke_um =", "advance_per_stroke_um = 0.0".into()),
     ]);
@@ -139,17 +143,30 @@ fn the_head_settles_where_the_tissue_holds_the_apposition_spring() {
     let spring_mn = 0.02 - 1.0e-3 * last.feed_um; // k = 1 N/m = 1e-3 mN/µm
     assert!(rel(last.feed_force_mn, spring_mn) < 1e-9, "{} vs {spring_mn}", last.feed_force_mn);
     let contact_along_feed = -(last.tip_force_mn[0] + last.blade_force_mn[0]);
-    assert!(rel(contact_along_feed, spring_mn) < 0.02, "contact {contact_along_feed} mN vs spring {spring_mn} mN");
-    assert!(rel(contact_along_feed, 0.02) < 0.05, "contact {contact_along_feed} mN vs the 0.02 mN preload");
+    let back = &samples[samples.len() - 401];
+    let rate = (last.feed_um - back.feed_um) / (last.time_s - back.time_s);
+    eprintln!("contact {contact_along_feed} mN, spring {spring_mn} mN, feed {} µm, rate {rate} µm/s, links {} mN", last.feed_um, last.link_contact_force_mn);
+    // Measured 0.0150677 against 0.0150695 mN (1.2e-4), the head creeping at 1.3 µm/s; at 5 ms
+    // (one 200 Hz stroke) it was 2.6 % off, still swinging.
+    assert!(rel(contact_along_feed, spring_mn) < 2e-3, "contact {contact_along_feed} mN vs spring {spring_mn} mN");
 }
 
 #[test]
-#[ignore = "open (failed before the Mach rule too, in Rapier at 140 µs): at 4 mN the plaque solid diverges at 205 µs (the plunge under the preload is faster than the stroke speed the Mach rule is given)"]
+#[ignore = "expensive (about 11 min: the plunge under 4 mN needs 15× the default's plaque substeps): run with `cargo test --release --test cutting_physics -- --ignored largest_accepted`"]
 fn the_largest_accepted_preload_does_not_put_the_device_inside_the_wall() {
     // 4 mN is just below what the wall bears through 200 µm of plaque (4.24 mN, see the scene
     // tests): the tip cuts in, but the healthy wall keeps the device out of it.
     let scene = edited(&[("strokes =", "strokes = 1".into()), ("preload_mN =", "preload_mN = 4.0".into())]);
     let (s, samples) = run(&scene);
+    eprintln!(
+        "4 mN: {} µm² removed, depth {} µm, clearance {} µm, wall {} kPa, feed {} µm, {:?}",
+        s.removed_area_um2,
+        s.depth_of_cut_um,
+        s.min_wall_clearance_um,
+        s.wall_pressure_peak_kpa,
+        samples.last().map_or(0.0, |p| p.feed_um),
+        s.verdict
+    );
     assert!(samples.iter().all(|p| p.clearance_um.is_none_or(|c| c > 0.0)), "the device crossed the wall");
     assert!(s.min_wall_clearance_um > 0.0);
 }

@@ -151,6 +151,17 @@ fn tip_speed_um_per_us(scene: &Scene) -> f64 {
     (gain * rate_um_per_s * 1e-6).max(1e-6)
 }
 
+/// The speed the plaque solid's Mach rule is given, µm/µs: the faster of the tip's closed-form
+/// stroke speed and the head's terminal rate under the preload. A large preload drives the head
+/// into the plaque far faster than the stroke moves the tip (4 mN: 0.45 against 0.03 µm/µs), and
+/// a solid planned for the stroke alone diverged in that plunge. The larger, not the sum: the
+/// head runs at its terminal rate only in a free approach, and the rule's Mach number already
+/// leaves room for the tip outrunning its estimate (see [`MAX_TOOL_MACH`]).
+fn tool_speed_um_per_us(scene: &Scene) -> f64 {
+    let head = crate::cutting::feed::ApposedHead::new(&scene.feed);
+    tip_speed_um_per_us(scene).max(head.terminal_rate_um_per_us(scene.feed.shaft_advance_um(scene.stroke.strokes)))
+}
+
 /// A deposit layer's extent along the centreline: where its thickness is positive.
 fn layer_extent(profile_um: &[[f64; 2]]) -> Option<(f64, f64)> {
     let first = profile_um.windows(2).find(|w| w[0][1] > 0.0 || w[1][1] > 0.0).map(|w| if w[0][1] > 0.0 { w[0][0] } else { w[0][0] })?;
@@ -248,7 +259,7 @@ impl DeformableTissue {
                     max_mach: MAX_TOOL_MACH,
                     mass_scale: None,
                     damping_ratio: WINDOW_DAMPING_RATIO,
-                    ..TimeSpec::new(units::s_to_us(scene.sim.dt_s), tip_speed_um_per_us(scene))
+                    ..TimeSpec::new(units::s_to_us(scene.sim.dt_s), tool_speed_um_per_us(scene))
                 };
                 let solid = PlaqueSolid::new(&window, &mesh, &time, units::DEVICE_THICKNESS_UM)
                     .map_err(|e| SimError::InvalidConfig { field: "cutting.mesh_um", problem: format!("deposit {deposit} ({} wall): {e}", layer.side.name()) })?;

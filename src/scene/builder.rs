@@ -201,6 +201,7 @@ impl SceneBuilder {
             advance_per_stroke_um: Some(advance_per_stroke_um),
             catheter_mass_mg: None,
             damping_ratio: None,
+            preload_ramp_ms: None,
         });
         self
     }

@@ -90,6 +90,7 @@ impl Ctx<'_> {
                 advance_per_stroke_um: 0.0,
                 catheter_mass_mg: DEFAULT_CATHETER_MASS_MG,
                 damping_ratio: 1.0,
+                preload_ramp_ms: 0.0,
             });
         };
         let c = self.at(Table::plain("feed"));
@@ -115,6 +116,7 @@ impl Ctx<'_> {
             advance_per_stroke_um: c.within("advance_per_stroke_um", f.advance_per_stroke_um.unwrap_or(0.0), &ranges::ADVANCE_PER_STROKE_UM)?,
             catheter_mass_mg: mass,
             damping_ratio: damping,
+            preload_ramp_ms: c.within("preload_ramp_ms", f.preload_ramp_ms.unwrap_or(0.0), &ranges::PRELOAD_RAMP_MS)?,
         })
     }
 

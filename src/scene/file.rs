@@ -245,6 +245,9 @@ pub struct FeedFile {
     /// Damping ratio of the head on its spring (default 1, critical).
     #[serde(default)]
     pub damping_ratio: Option<f64>,
+    /// Time over which the preload builds up from zero, ms (default 0: pressed on at once).
+    #[serde(default, rename = "preload_ramp_ms")]
+    pub preload_ramp_ms: Option<f64>,
 }
 
 /// `[friction]`: Coulomb coefficients of the device (silicon) against the tissues.

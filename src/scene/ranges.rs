@@ -37,6 +37,8 @@ pub const MIN_MARGIN_UM: Plausible = Plausible::new(0.0, 5000.0, "µm", "a margi
 
 /// Apposition preload, mN (the cable and the wall limits are checked beside it).
 pub const PRELOAD_MN: Plausible = Plausible::new(0.0, 100.0, "mN", "a catheter pressing a 0.5 mm device");
+/// Time over which the catheter builds the preload up, ms.
+pub const PRELOAD_RAMP_MS: Plausible = Plausible::new(0.0, 1000.0, "ms", "a clinician pressing the catheter on over at most a second");
 /// Shaft advance per stroke, µm.
 pub const ADVANCE_PER_STROKE_UM: Plausible = Plausible::new(0.0, 1000.0, "µm", "a catheter advanced at most 1 mm per stroke");
 

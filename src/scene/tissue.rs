@@ -110,12 +110,28 @@ pub struct FeedProgram {
     pub catheter_mass_mg: f64,
     /// Damping ratio of the head on its spring.
     pub damping_ratio: f64,
+    /// Time over which the spring's preload builds up from zero (smoothly, zero rate at both
+    /// ends), ms; 0 presses the head on at once.
+    #[serde(rename = "preload_ramp_ms")]
+    pub preload_ramp_ms: f64,
 }
 
 impl FeedProgram {
     /// Advance of the catheter shaft during stroke `stroke` (0-based), µm.
     pub fn shaft_advance_um(&self, stroke: u32) -> f64 {
         f64::from(stroke) * self.advance_per_stroke_um
+    }
+
+    /// Fraction of the preload the catheter applies at time `t_us` from the start, in [0, 1]:
+    /// 3τ² − 2τ³ with τ = t/ramp, so neither the force nor its rate jumps (a force applied at once
+    /// is a drop of the head onto the tissue, which overshoots the preload).
+    pub fn preload_fraction(&self, t_us: f64) -> f64 {
+        let ramp_us = self.preload_ramp_ms * 1e3;
+        if ramp_us <= 0.0 || t_us >= ramp_us {
+            return 1.0;
+        }
+        let tau = (t_us / ramp_us).max(0.0);
+        tau * tau * (3.0 - 2.0 * tau)
     }
 
     /// Natural frequency of the head on its spring, Hz.
