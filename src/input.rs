@@ -239,8 +239,10 @@ impl Plausible {
         if value.is_finite() && value >= self.min && value <= self.max {
             return Ok(value);
         }
-        let (lo, hi, unit) = (show_number(self.min), show_number(self.max), self.unit);
-        Err((format!("{} {unit} is outside the plausible {lo}–{hi} {unit} ({})", show_number(value), self.why), format!("give {key} between {lo} and {hi} {unit}")))
+        let (lo, hi) = (show_number(self.min), show_number(self.max));
+        // A dimensionless quantity has no unit to print.
+        let unit = if self.unit.is_empty() { String::new() } else { format!(" {}", self.unit) };
+        Err((format!("{}{unit} is outside the plausible {lo}–{hi}{unit} ({})", show_number(value), self.why), format!("give {key} between {lo} and {hi}{unit}")))
     }
 }
 

@@ -10,20 +10,12 @@ use std::sync::OnceLock;
 use microlancet::cutting::{self, NoObserver, SimulationSummary, StepSample};
 use microlancet::scene::{Scene, DEFAULT_SCENE_TOML};
 
+mod scene_support;
+use scene_support::edit_scene;
+
 /// The default scene with lines replaced (`key =` prefix → whole new line) and no outputs.
 fn edited(replacements: &[(&str, String)]) -> Scene {
-    let mut out = String::new();
-    for line in DEFAULT_SCENE_TOML.lines() {
-        let l = line.trim_start();
-        if let Some((_, new)) = replacements.iter().find(|(key, _)| l.starts_with(key)) {
-            out.push_str(new);
-            out.push('\n');
-        } else if !(l.starts_with("recording =") || l.starts_with("summary =") || l.starts_with("csv =")) {
-            out.push_str(line);
-            out.push('\n');
-        }
-    }
-    Scene::from_toml_str(&out, Path::new("physics.toml")).unwrap_or_else(|e| panic!("{e}"))
+    Scene::from_toml_str(&edit_scene(DEFAULT_SCENE_TOML, replacements), Path::new("physics.toml")).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn run(scene: &Scene) -> (SimulationSummary, Vec<StepSample>) {
@@ -118,6 +110,19 @@ fn halving_the_stroke_rate_does_not_change_the_peak_tip_force() {
     // against 0.0617 mN (+19 %) before the one-crack rule and the material's end-of-cut length.
     let (fast, slow) = fast_and_slow_strokes();
     assert!(rel(slow.peak_tip_force_mn, fast.peak_tip_force_mn) < 0.02, "{} vs {} mN", slow.peak_tip_force_mn, fast.peak_tip_force_mn);
+}
+
+#[test]
+#[ignore = "expensive (the Mach 0.025 stroke takes about 2 min): run with `cargo test --release --test cutting_physics -- --ignored mach`; measured 120.39 µm² and 0.06158 mN against 119.17 µm² and 0.06126 mN"]
+fn halving_the_mach_setting_does_not_change_the_cut() {
+    // The plaque solid's substeps and mass scaling follow from the tool's Mach number against the
+    // scaled shear wave speed; at the default 0.05 the inertia it lends the tissue must be
+    // negligible: halving it (51 substeps instead of 26) moves the removed area by 1.0 % and the
+    // peak tip force by 0.5 % (doubling it moves them by 3.8 % and 11 %).
+    let default = one_stroke_at(1);
+    let halved = run(&edited(&[("strokes =", "strokes = 1".into()), ("cut_law =", "cut_law = \"fracture-energy\"\nmax_tool_mach = 0.025".into())])).0;
+    assert!(rel(halved.removed_area_um2, default.removed_area_um2) < 0.02, "{} vs {} µm²", halved.removed_area_um2, default.removed_area_um2);
+    assert!(rel(halved.peak_tip_force_mn, default.peak_tip_force_mn) < 0.02, "{} vs {} mN", halved.peak_tip_force_mn, default.peak_tip_force_mn);
 }
 
 #[test]

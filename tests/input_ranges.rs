@@ -26,6 +26,7 @@ fn scene_quantities_outside_their_plausible_ranges_are_refused_by_key() {
     let cases = [
         ("advance_per_stroke_um = 1.0", "advance_per_stroke_um = 1e308", "feed.advance_per_stroke_um", "0–1000 µm"),
         ("advance_per_stroke_um = 1.0", "advance_per_stroke_um = 1.0\npreload_ramp_ms = -2.0", "feed.preload_ramp_ms", "0–1000 ms"),
+        ("cut_law = \"fracture-energy\"", "cut_law = \"fracture-energy\"\nmax_tool_mach = 0.5", "cutting.max_tool_mach", "0.005–0.2 ("),
         ("advance_per_stroke_um = 1.0", "advance_per_stroke_um = 1.0\npreload_ramp_ms = 1e308", "feed.preload_ramp_ms", "0–1000 ms"),
         ("offset_y_um = 0.0", "offset_y_um = 1e308", "device.offset_y_um", "µm"),
         ("rotation_deg = 0.0", "rotation_deg = 1e308", "device.rotation_deg", "-360–360 deg"),

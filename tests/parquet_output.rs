@@ -6,8 +6,11 @@ use std::process::Command;
 use arrow_array::{Array, BooleanArray, Float64Array, Int64Array, RecordBatch, StringArray};
 use microlancet::clearance::{self, SweepSpec};
 use microlancet::columns::{write_parquet, Column, ColumnsError, Values};
-use microlancet::scene::Scene;
+use microlancet::scene::{Scene, DEFAULT_SCENE_TOML};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+
+mod scene_support;
+use scene_support::edit_scene;
 
 fn temp_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("microlancet-parquet-{}-{name}", std::process::id()));
@@ -260,13 +263,7 @@ fn the_simulation_time_series_reads_back_as_its_csv() {
     // Parquet column is the CSV's column of the same name, value for value (the CSV prints f64
     // with Rust's shortest round-trip form, so the text parses back to the same bits).
     let dir = temp_dir("simulate");
-    let scene = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml"))
-        .expect("default scene")
-        .replace("strokes = 5", "strokes = 1")
-        .lines()
-        .filter(|l| !(l.starts_with("recording =") || l.starts_with("summary =")))
-        .collect::<Vec<_>>()
-        .join("\n");
+    let scene = edit_scene(DEFAULT_SCENE_TOML, &[("strokes =", "strokes = 1".into())]);
     let path = dir.join("short.toml");
     std::fs::write(&path, scene).expect("write scene");
     let (csv, parquet) = (dir.join("steps.csv"), dir.join("steps.parquet"));

@@ -10,6 +10,9 @@ use microlancet::cutting;
 use microlancet::record::{entity_row_counts, paths, scalar_values, RecordTarget, Recorder, RecordingObserver, DEFAULT_EVERY_N_STEPS};
 use microlancet::scene::{Scene, DEFAULT_SCENE_TOML};
 
+mod scene_support;
+use scene_support::{coarse_mesh, edit_scene, shortened};
+
 fn rows(c: &BTreeMap<String, usize>, entity: &str) -> usize {
     c.get(&format!("/{entity}")).copied().unwrap_or(0)
 }
@@ -37,25 +40,11 @@ fn removal_shows_in_the_recording(path: &Path, summary: &cutting::SimulationSumm
 
 #[test]
 fn a_simulated_scene_round_trips_through_the_decoder() {
-    let text: String = DEFAULT_SCENE_TOML
-        .lines()
-        .map(|l| {
-            if l.starts_with("strokes =") {
-                "strokes = 2".to_string()
-            } else if l.starts_with("steps_per_stroke =") {
-                "steps_per_stroke = 1000".to_string()
-            } else if l.starts_with("mesh_um =") {
-                // What reaches the recording does not depend on the resolution; 2 µm costs a fifth of the default's 1 µm.
-                "mesh_um = 2.0".to_string()
-            } else if l.starts_with("frequency_Hz =") {
-                // Half the stroke period, so the step stays at the scenes' 2.5 µs (inside the range the lancet was verified in).
-                "frequency_Hz = 400.0".to_string()
-            } else {
-                l.to_string()
-            }
-        })
-        .collect::<Vec<_>>()
-        .join("\n");
+    // Two strokes of 1000 steps (400 Hz, the step stays at the scenes' 2.5 µs), the plaque at
+    // 2 µm: what reaches the recording does not depend on the resolution.
+    let mut edits = shortened(2, 1000);
+    edits.push(coarse_mesh());
+    let text = edit_scene(DEFAULT_SCENE_TOML, &edits);
     let scene = Scene::from_toml_str(&text, Path::new("short.toml")).unwrap();
     assert_eq!(scene.cutting.mesh_um, 2.0, "the default scene's `mesh_um` line moved");
     let path = std::env::temp_dir().join(format!("microlancet-recsim-{}", std::process::id())).join("short.rrd");

@@ -12,6 +12,9 @@ use microlancet::cutting::COLUMNS;
 use microlancet::record::{entity_row_counts, material_color, paths, scalar_values};
 use microlancet::scene::DEFAULT_SCENE_TOML;
 
+mod scene_support;
+use scene_support::{coarse_mesh, edit_scene, shortened};
+
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_microlancet"))
 }
@@ -27,24 +30,12 @@ fn temp_dir(name: &str) -> PathBuf {
 const SHORT_STEPS: usize = 400;
 
 /// The default scene cut to one stroke of 400 steps at its 2.5 µs step (1000 Hz), its plaque meshed
-/// at 2 µm, written to `dir/short.toml`: these tests check what reaches the viewer, not the cut. (A
-/// shorter stroke alone saves little: the faster tool needs proportionally more plaque substeps;
-/// the coarser mesh costs a fifth of the default's 1 µm.)
+/// at 2 µm, written to `dir/short.toml`: these tests check what reaches the viewer, not the cut.
 fn short_scene(dir: &Path) -> PathBuf {
-    let text: String = DEFAULT_SCENE_TOML
-        .lines()
-        .map(|l| match l {
-            l if l.starts_with("strokes =") => "strokes = 1".to_string(),
-            l if l.starts_with("steps_per_stroke =") => format!("steps_per_stroke = {SHORT_STEPS}"),
-            l if l.starts_with("frequency_Hz =") => "frequency_Hz = 1000.0".to_string(),
-            l if l.starts_with("name =") => "name = \"short\"".to_string(),
-            l if l.starts_with("mesh_um =") => "mesh_um = 2.0".to_string(),
-            l => l.to_string(),
-        })
-        .collect::<Vec<_>>()
-        .join("\n");
+    let mut edits = shortened(1, SHORT_STEPS as u32);
+    edits.extend([coarse_mesh(), ("name =", "name = \"short\"".to_string())]);
     let path = dir.join("short.toml");
-    std::fs::write(&path, text).expect("scene");
+    std::fs::write(&path, edit_scene(DEFAULT_SCENE_TOML, &edits)).expect("scene");
     path
 }
 

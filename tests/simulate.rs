@@ -11,36 +11,15 @@ use std::sync::OnceLock;
 use microlancet::cutting::{self, NoObserver, SimulationSummary, StepSample};
 use microlancet::scene::{Scene, DEFAULT_SCENE_TOML};
 
-/// The bundled scenes' step, s: fewer steps per stroke mean a shorter stroke, not a coarser step
-/// (which the lancet refuses outside its verified range).
-const SCENE_DT_S: f64 = 2.5e-6;
+mod scene_support;
+use scene_support::{coarse_mesh, edit_scene, shortened};
 
-/// The default scene shortened to `strokes` strokes of `steps` steps of [`SCENE_DT_S`] (2000 steps
-/// keep the default 200 Hz).
-fn short_default(strokes: u32, steps: u32) -> String {
-    let mut out = String::new();
-    for line in DEFAULT_SCENE_TOML.lines() {
-        let l = line.trim_start();
-        if l.starts_with("strokes =") {
-            out.push_str(&format!("strokes = {strokes}\n"));
-        } else if l.starts_with("steps_per_stroke =") {
-            out.push_str(&format!("steps_per_stroke = {steps}\n"));
-        } else if l.starts_with("frequency_Hz =") {
-            out.push_str(&format!("frequency_Hz = {}\n", 1.0 / (f64::from(steps) * SCENE_DT_S)));
-        } else if !(l.starts_with("recording =") || l.starts_with("summary =") || l.starts_with("csv =")) {
-            out.push_str(line);
-            out.push('\n');
-        }
-    }
-    out
-}
-
-/// `text` with its plaque meshed at 2 µm instead of the default's 1 µm: for the tests of the
-/// plumbing (the CLI's keys, determinism), whose checks hold at any resolution, at a fifth of the cost.
-fn coarse(text: String) -> String {
-    let out = text.replacen("mesh_um = 1.0\n", "mesh_um = 2.0\n", 1);
-    assert_ne!(out, text, "the default scene's `mesh_um = 1.0` line moved");
-    out
+/// The default scene shortened to `strokes` strokes of `steps` steps of the scenes' 2.5 µs (2000
+/// steps keep the default 200 Hz), with `more` replacements.
+fn short_default(strokes: u32, steps: u32, more: &[(&'static str, String)]) -> String {
+    let mut edits = shortened(strokes, steps);
+    edits.extend_from_slice(more);
+    edit_scene(DEFAULT_SCENE_TOML, &edits)
 }
 
 fn scene_from(text: &str) -> Scene {
@@ -53,17 +32,7 @@ const BUNDLED: [&str; 5] = ["default.toml", "fibrous-cap.toml", "calcified-nodul
 /// The bundled scene at `path` cut to one stroke, without its output keys.
 fn one_stroke_of(path: &Path) -> Scene {
     let text = std::fs::read_to_string(path).unwrap();
-    let mut short = String::new();
-    for line in text.lines() {
-        let l = line.trim_start();
-        if l.starts_with("strokes =") {
-            short.push_str("strokes = 1\n");
-        } else if !(l.starts_with("recording =") || l.starts_with("summary =") || l.starts_with("csv =")) {
-            short.push_str(line);
-            short.push('\n');
-        }
-    }
-    Scene::from_toml_str(&short, path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+    Scene::from_toml_str(&edit_scene(&text, &[("strokes =", "strokes = 1".into())]), path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
 /// The first stroke of bundled scene `file` (one of [`BUNDLED`]), simulated once for every test that
@@ -84,7 +53,7 @@ fn bundled_stroke(file: &str) -> &'static (Scene, SimulationSummary) {
 fn two_default_strokes() -> &'static (Scene, SimulationSummary, Vec<StepSample>) {
     static RUN: OnceLock<(Scene, SimulationSummary, Vec<StepSample>)> = OnceLock::new();
     RUN.get_or_init(|| {
-        let scene = scene_from(&short_default(2, 2000));
+        let scene = scene_from(&short_default(2, 2000, &[]));
         let mut samples = Vec::new();
         let s = cutting::simulate(&scene, &mut NoObserver, &mut samples).unwrap();
         (scene, s, samples)
@@ -144,7 +113,7 @@ fn the_fibrous_cap_is_not_cut_and_the_verdict_says_where_it_flips() {
 
 #[test]
 fn the_same_scene_gives_the_same_result() {
-    let scene = scene_from(&coarse(short_default(1, 600)));
+    let scene = scene_from(&short_default(1, 600, &[coarse_mesh()]));
     let run = || {
         let mut samples = Vec::new();
         let s = cutting::simulate(&scene, &mut NoObserver, &mut samples).unwrap();
@@ -160,7 +129,7 @@ fn a_device_inside_the_plaque_is_refused_and_nothing_is_written() {
     std::fs::create_dir_all(&dir).unwrap();
     let rec = dir.join("bad.rrd");
     let csv = dir.join("bad.csv");
-    let text = short_default(1, 100).replace(&format!("offset_x_um = {}", offset_of_default()), "offset_x_um = 470.0");
+    let text = short_default(1, 100, &[("offset_x_um =", "offset_x_um = 470.0".into())]);
     let path = dir.join("bad.toml");
     std::fs::write(&path, text).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_microlancet")).args(["simulate"]).arg(&path).arg("--record").arg(&rec).arg("--csv").arg(&csv).output().unwrap();
@@ -172,18 +141,13 @@ fn a_device_inside_the_plaque_is_refused_and_nothing_is_written() {
     assert!(!rec.exists() && !rec.with_extension("rrd.tmp").exists() && !csv.exists());
 }
 
-#[cfg(feature = "cli")]
-fn offset_of_default() -> String {
-    DEFAULT_SCENE_TOML.lines().find_map(|l| l.trim().strip_prefix("offset_x_um = ")).unwrap().trim().to_string()
-}
-
 #[test]
 #[cfg(feature = "cli")] // runs the binary
 fn cli_json_has_the_documented_keys() {
     let dir = std::env::temp_dir().join(format!("microlancet-simjson-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("short.toml");
-    std::fs::write(&path, coarse(short_default(1, 400))).unwrap();
+    std::fs::write(&path, short_default(1, 400, &[coarse_mesh()])).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_microlancet")).args(["simulate", "--no-record", "--format", "json"]).arg(&path).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
@@ -258,7 +222,7 @@ fn clearance_json_reports_the_binding_run_consistently() {
     let dir = std::env::temp_dir().join(format!("microlancet-clrjson-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("short.toml");
-    std::fs::write(&path, coarse(short_default(1, 400))).unwrap();
+    std::fs::write(&path, short_default(1, 400, &[coarse_mesh()])).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_microlancet")).args(["clearance", "--dynamic", "--format", "json"]).arg(&path).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();

@@ -8,6 +8,9 @@ use std::process::Command;
 use microlancet::columns::Values;
 use microlancet::study::{self, resume, run_cases, RunOptions, Shard, Study, Table};
 
+mod scene_support;
+use scene_support::{coarse_mesh, edit_scene};
+
 fn scenes_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes")
 }
@@ -280,8 +283,7 @@ fn a_simulated_case_equals_the_simulation_of_its_scene_edited_by_hand() {
     let dir = scratch("simulate");
     // The default scene with its plaque meshed at 2 µm: the study must reproduce the simulation at
     // any resolution, and 2 µm costs a fifth of the default's 1 µm.
-    let coarse = microlancet::scene::DEFAULT_SCENE_TOML.replacen("mesh_um = 1.0\n", "mesh_um = 2.0\n", 1);
-    assert_ne!(coarse, microlancet::scene::DEFAULT_SCENE_TOML, "the default scene's `mesh_um = 1.0` line moved");
+    let coarse = edit_scene(microlancet::scene::DEFAULT_SCENE_TOML, &[coarse_mesh()]);
     let scene_path = dir.join("coarse.toml");
     std::fs::write(&scene_path, &coarse).unwrap();
     let file = write_study_over(&dir, "s.toml", &scene_path, "[parameters]\nstrokes = [1]\npreload_mN = [0.1]\n");
@@ -291,7 +293,7 @@ fn a_simulated_case_equals_the_simulation_of_its_scene_edited_by_hand() {
     let t = run(&s, &[0], 1);
     assert!(matches!(t.column("ok"), Some(Values::Bool(v)) if v[0]), "{:?}", t.column("error"));
     // The same scene written by hand: the default scene with one stroke.
-    let scene = microlancet::scene::Scene::from_toml_str(&coarse.replace("strokes = 5", "strokes = 1"), Path::new("hand.toml")).expect("scene");
+    let scene = microlancet::scene::Scene::from_toml_str(&edit_scene(&coarse, &[("strokes =", "strokes = 1".into())]), Path::new("hand.toml")).expect("scene");
     let summary = microlancet::cutting::simulate(&scene, &mut microlancet::cutting::NoObserver, &mut Vec::new()).expect("simulate");
     assert_eq!(f64s(&t, "removed_volume_per_stroke_um3")[0], Some(summary.removed_volume_um3));
     assert_eq!(f64s(&t, "depth_of_cut_um")[0], Some(summary.depth_of_cut_um));

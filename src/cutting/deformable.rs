@@ -22,16 +22,6 @@ use crate::units;
 const COARSE_WINDOW_FACTOR: f64 = 4.0;
 /// Growth of the element size away from the fine zone, per element.
 const MESH_GROWTH: f64 = 1.3;
-/// Mach number of the tip's closed-form peak speed against the slowest mass-scaled shear wave speed
-/// of the cells it can reach (the plaque solid's own rule picks the substeps from it).
-///
-/// Why 0.05: the inertial part of the tissue's response to a tool at Mach M is of order M² of the
-/// elastic part (kinetic over strain energy of a field carried at speed v is ρv²/μ = M²), and
-/// the real tip moves up to 3× faster than the closed-form estimate when the cut breaks free
-/// (measured peak Mach 0.16 at this setting). On the default scene at h = 1 µm the first stroke
-/// removes 133.8 / 135.4 / 133.6 µm² at 0.1 / 0.05 / 0.025 (13 / 26 / 51 substeps); the peak tip
-/// force is 0.0669 / 0.0617 / 0.0642 mN.
-const MAX_TOOL_MACH: f64 = 0.05;
 /// Damping ratio of a window's lowest mode.
 const WINDOW_DAMPING_RATIO: f64 = 0.3;
 /// Margin of the fine zone beyond the tip's reach, µm.
@@ -156,7 +146,8 @@ fn tip_speed_um_per_us(scene: &Scene) -> f64 {
 /// into the plaque far faster than the stroke moves the tip (4 mN: 0.45 against 0.03 µm/µs), and
 /// a solid planned for the stroke alone diverged in that plunge. The larger, not the sum: the
 /// head runs at its terminal rate only in a free approach, and the rule's Mach number already
-/// leaves room for the tip outrunning its estimate (see [`MAX_TOOL_MACH`]).
+/// leaves room for the tip outrunning its estimate (see
+/// [`DEFAULT_MAX_TOOL_MACH`](crate::scene::check_tissue::DEFAULT_MAX_TOOL_MACH)).
 fn tool_speed_um_per_us(scene: &Scene) -> f64 {
     let head = crate::cutting::feed::ApposedHead::new(&scene.feed);
     tip_speed_um_per_us(scene).max(head.terminal_rate_um_per_us(scene.feed.shaft_advance_um(scene.stroke.strokes)))
@@ -256,7 +247,7 @@ impl DeformableTissue {
                 let mesh = MeshSpec { growth: MESH_GROWTH, ..MeshSpec::new(h) };
                 let time = TimeSpec {
                     substeps: None,
-                    max_mach: MAX_TOOL_MACH,
+                    max_mach: scene.cutting.max_tool_mach,
                     mass_scale: None,
                     damping_ratio: WINDOW_DAMPING_RATIO,
                     ..TimeSpec::new(units::s_to_us(scene.sim.dt_s), tool_speed_um_per_us(scene))

@@ -16,6 +16,17 @@ use crate::units;
 
 /// Default element size of the plaque mesh where the device reaches, µm.
 pub const DEFAULT_MESH_UM: f64 = 1.0;
+/// Mach number of the tip's closed-form peak speed against the slowest mass-scaled shear wave speed
+/// of the plaque cells it can reach, when `[cutting] max_tool_mach` gives none (the plaque solid's
+/// own rule picks the substeps from it).
+///
+/// Why 0.05: the inertial part of the tissue's response to a tool at Mach M is of order M² of the
+/// elastic part (kinetic over strain energy of a field carried at speed v is ρv²/μ = M²), and the
+/// real tip moves up to 3× faster than the closed-form estimate when the cut breaks free (peak
+/// Mach 0.12 on the default stroke). On the default scene at h = 1 µm one stroke removes 123.74 /
+/// 119.17 / 120.39 µm² at 0.1 / 0.05 / 0.025 (13 / 26 / 51 substeps), with a peak tip force of
+/// 0.0682 / 0.0613 / 0.0616 mN: halving 0.05 moves them by 1.0 % and 0.5 %.
+pub const DEFAULT_MAX_TOOL_MACH: f64 = 0.05;
 /// Smallest plaque element the loader accepts, µm (below it one stroke would take hours).
 pub const MIN_MESH_UM: f64 = 0.1;
 /// Largest plaque element, µm: coarser cannot resolve a tip of a few µm at all.
@@ -46,7 +57,8 @@ impl Ctx<'_> {
         }
         let name = f.and_then(|f| f.cut_law.as_deref()).unwrap_or(CutLawKind::FractureEnergy.name());
         let cut_law = CutLawKind::parse(name).ok_or_else(|| c.invalid("cut_law", format!("unknown cut law `{name}`"), format!("use {}", CutLawKind::names_for_hint())))?;
-        Ok(Cutting { mesh_um, cut_law })
+        let max_tool_mach = c.within("max_tool_mach", f.and_then(|f| f.max_tool_mach).unwrap_or(DEFAULT_MAX_TOOL_MACH), &ranges::MAX_TOOL_MACH)?;
+        Ok(Cutting { mesh_um, cut_law, max_tool_mach })
     }
 
     pub(super) fn plaque_material(&self, c: &Checker<'_>, f: &PlaqueFile) -> Result<Material, InputError> {

@@ -96,6 +96,10 @@ pub struct CuttingFile {
     /// How material separates: `fracture-energy` (default) or `none`.
     #[serde(default)]
     pub cut_law: Option<String>,
+    /// Mach number of the tool's expected fastest speed against the plaque's slowest mass-scaled
+    /// shear wave speed, which sets the plaque's substeps (default 0.05; for a sensitivity study).
+    #[serde(default)]
+    pub max_tool_mach: Option<f64>,
 }
 
 /// One `[[plaque]]` deposit.

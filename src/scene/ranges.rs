@@ -37,6 +37,9 @@ pub const MIN_MARGIN_UM: Plausible = Plausible::new(0.0, 5000.0, "µm", "a margi
 
 /// Apposition preload, mN (the cable and the wall limits are checked beside it).
 pub const PRELOAD_MN: Plausible = Plausible::new(0.0, 100.0, "mN", "a catheter pressing a 0.5 mm device");
+/// Mach number of the plaque solid's time plan (the tool's speed over the scaled shear wave speed).
+pub const MAX_TOOL_MACH: Plausible =
+    Plausible::new(0.005, 0.2, "", "the inertial part of the tissue's answer is of order Mach² of the elastic part: 0.05 holds the default stroke to 1 %");
 /// Time over which the catheter builds the preload up, ms.
 pub const PRELOAD_RAMP_MS: Plausible = Plausible::new(0.0, 1000.0, "ms", "a clinician pressing the catheter on over at most a second");
 /// Shaft advance per stroke, µm.

@@ -58,6 +58,9 @@ pub struct Cutting {
     pub mesh_um: f64,
     /// How material separates.
     pub cut_law: CutLawKind,
+    /// Mach number of the tool's expected fastest speed against the plaque's slowest mass-scaled
+    /// shear wave speed: the plaque solid's substeps follow from it.
+    pub max_tool_mach: f64,
 }
 
 impl Cutting {
