@@ -157,7 +157,7 @@ fn the_head_settles_where_the_tissue_holds_the_apposition_spring() {
 }
 
 #[test]
-#[ignore = "expensive (about 11 min: the plunge under 4 mN needs 15× the default's plaque substeps): run with `cargo test --release --test cutting_physics -- --ignored largest_accepted`"]
+#[ignore = "expensive (about 11 min: the plunge under 4 mN needs 14× the default's plaque substeps): run with `cargo test --release --test cutting_physics -- --ignored largest_accepted`"]
 fn the_largest_accepted_preload_does_not_put_the_device_inside_the_wall() {
     // 4 mN is just below what the wall bears through 200 µm of plaque (4.24 mN, see the scene
     // tests): the tip cuts in, but the healthy wall keeps the device out of it.
