@@ -126,6 +126,7 @@ fn halving_the_mach_setting_does_not_change_the_cut() {
 }
 
 #[test]
+#[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
 fn the_head_settles_where_the_tissue_holds_the_apposition_spring() {
     // No stroke to speak of and a preload below the push-cut threshold (0.03 mN for lipid): at
     // rest the contact force along the feed equals the spring force P − k·x at the head's advance
