@@ -96,6 +96,10 @@ pub struct CuttingFile {
     /// How material separates: `fracture-energy` (default) or `none`.
     #[serde(default)]
     pub cut_law: Option<String>,
+    /// Mach number of the tool's expected fastest speed against the plaque's slowest mass-scaled
+    /// shear wave speed, which sets the plaque's substeps (default 0.05; for a sensitivity study).
+    #[serde(default)]
+    pub max_tool_mach: Option<f64>,
 }
 
 /// One `[[plaque]]` deposit.
@@ -245,6 +249,9 @@ pub struct FeedFile {
     /// Damping ratio of the head on its spring (default 1, critical).
     #[serde(default)]
     pub damping_ratio: Option<f64>,
+    /// Time over which the preload builds up from zero, ms (default 0: pressed on at once).
+    #[serde(default, rename = "preload_ramp_ms")]
+    pub preload_ramp_ms: Option<f64>,
 }
 
 /// `[friction]`: Coulomb coefficients of the device (silicon) against the tissues.
