@@ -149,9 +149,6 @@ fn the_head_settles_where_the_tissue_holds_the_apposition_spring() {
     let spring_mn = 0.02 - 1.0e-3 * last.feed_um; // k = 1 N/m = 1e-3 mN/µm
     assert!(rel(last.feed_force_mn, spring_mn) < 1e-9, "{} vs {spring_mn}", last.feed_force_mn);
     let contact_along_feed = -(last.tip_force_mn[0] + last.blade_force_mn[0]);
-    let back = &samples[samples.len() - 401];
-    let rate = (last.feed_um - back.feed_um) / (last.time_s - back.time_s);
-    eprintln!("contact {contact_along_feed} mN, spring {spring_mn} mN, feed {} µm, rate {rate} µm/s, links {} mN", last.feed_um, last.link_contact_force_mn);
     // Measured 0.0150677 against 0.0150695 mN (1.2e-4), the head creeping at 1.3 µm/s; at 5 ms
     // (one 200 Hz stroke) it was 2.6 % off, still swinging.
     assert!(rel(contact_along_feed, spring_mn) < 2e-3, "contact {contact_along_feed} mN vs spring {spring_mn} mN");

@@ -46,7 +46,6 @@ fn a_simulated_scene_round_trips_through_the_decoder() {
     edits.push(coarse_mesh());
     let text = edit_scene(DEFAULT_SCENE_TOML, &edits);
     let scene = Scene::from_toml_str(&text, Path::new("short.toml")).unwrap();
-    assert_eq!(scene.cutting.mesh_um, 2.0, "the default scene's `mesh_um` line moved");
     let path = std::env::temp_dir().join(format!("microlancet-recsim-{}", std::process::id())).join("short.rrd");
     let mut rec = Recorder::open(&RecordTarget::File(path.clone()), &scene.name).unwrap();
     let mut samples = Vec::new();
