@@ -69,6 +69,16 @@ fn removed_area_changes_under_5_percent_from_h2_to_h4() {
 }
 
 #[test]
+#[ignore = "expensive (the h = 0.25 µm stroke takes 15-29 min on this 2-core machine): run with `cargo test --release --test cutting_physics -- --ignored under_5_percent`; measured 1.291 / 0.961 / 0.994 kPa at h = 1 / 0.5 / 0.25 µm"]
+fn wall_pressure_changes_under_5_percent_from_h2_to_h4() {
+    // The quasi-static wall pressure follows the normal load on the plaque, which converges with
+    // the skim cut: measured 1.291 / 0.961 / 0.994 kPa (changes 25.6 % then 3.5 %).
+    let wall: Vec<f64> = mesh_study().iter().map(|s| s.wall_pressure_peak_kpa).collect();
+    assert!(rel(wall[2], wall[1]) < 0.05, "wall pressure h/2 → h/4: {wall:?} kPa");
+    assert!(rel(wall[2], wall[1]) <= rel(wall[1], wall[0]), "wall pressure changes grow: {wall:?} kPa");
+}
+
+#[test]
 #[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
 fn every_mesh_cuts_and_the_area_changes_shrink_from_2_to_0_5_um() {
     // The coarse study h = 2 / 1 / 0.5 µm, which CI can afford (see above): measured 106.22 /

@@ -67,7 +67,7 @@ pub struct TissueStep {
     pub cutting: bool,
     /// Materials cut this step.
     pub materials_cut: Vec<String>,
-    /// Largest pressure on the healthy wall, kPa.
+    /// Largest pressure on the healthy wall (the plaque solids' quasi-static reading), kPa.
     pub wall_pressure_kpa: f64,
     /// Whether a cut reached the healthy wall layer.
     pub cut_into_media: bool,

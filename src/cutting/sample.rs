@@ -41,7 +41,8 @@ pub struct StepSample {
     pub removed_volume_um3: f64,
     /// Depth of the current cut below the original plaque surface, µm (0 when not cutting).
     pub depth_of_cut_um: f64,
-    /// Largest pressure on the healthy wall this step, kPa.
+    /// Largest pressure on the healthy wall of the last closed quasi-static window (the real
+    /// tissue's first-mode period, held until the next closes), kPa.
     pub wall_pressure_kpa: f64,
     /// Wall clearance of the device, µm (`None` if no wall is in reach).
     pub clearance_um: Option<f64>,

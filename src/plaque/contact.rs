@@ -105,6 +105,15 @@ impl PlaqueSolid {
     pub(super) fn settle_impulses(&mut self) {
         let mean = |s: &Self, k: usize| scale(add(s.v_prev[k], s.v[k]), 0.5);
         let mut l = self.ledger;
+        let n_nodes = self.x.len();
+        for c in &self.scratch.contact_log {
+            self.scratch.statics.add_impulse(n_nodes, c.node, add(c.jn, c.jt));
+        }
+        for t in &self.scratch.tie_log {
+            for (k, w) in t.nodes.iter().zip(t.w) {
+                self.scratch.statics.add_impulse(n_nodes, *k, scale(t.j, w));
+            }
+        }
         for c in &self.scratch.contact_log {
             let vb = mean(self, c.node);
             let rel = sub(c.v_tool, vb);

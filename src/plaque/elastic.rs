@@ -167,37 +167,45 @@ pub(crate) fn quad_energy(mesh: &Mesh, el: &Elements, params: &[SnhParams; 2], x
     w0 * p.shear_energy_density(f0) + w1 * p.shear_energy_density(f1) + (w0 + w1) * p.volumetric_energy_density(j_bar)
 }
 
-/// First Piola stress and F of triangle `t` of quad `q` (with the quad's mean dilatation).
-pub(crate) fn triangle_stress(mesh: &Mesh, el: &Elements, params: &[SnhParams; 2], x: &[V2], q: usize, t: usize) -> ([f64; 4], [f64; 4]) {
-    let p = &params[el.mat[q] as usize];
-    let (t0, t1) = (2 * q, 2 * q + 1);
-    let f0 = deformation_gradient(mesh.tri[t0], el.dm_inv[t0], x);
-    let f1 = deformation_gradient(mesh.tri[t1], el.dm_inv[t1], x);
-    let (w0, w1) = (el.w[t0], el.w[t1]);
-    let j_bar = if w0 + w1 > 0.0 { (w0 * det(f0) + w1 * det(f1)) / (w0 + w1) } else { 1.0 };
-    let ft = if t == t0 { f0 } else { f1 };
-    (p.stress(ft, j_bar), ft)
-}
-
 /// Adds the Kelvin-Voigt viscous forces −τ K₀ v to `f` (K₀ the small-strain plane-strain stiffness,
 /// τ = `tau_us` the retardation time, µs): the rate stress τ (μ (L + Lᵀ) + λ tr L̄ I) with L = V D_m⁻¹
 /// the velocity gradient and tr L̄ the quad pair's mean (as the elastic mean dilatation). Its
 /// dissipation τ ∫ L:C:L is never negative.
 pub(crate) fn add_viscous_forces(tri: &[[u32; 3]], el: &Elements, lame: &[(f64, f64); 2], tau_us: f64, v: &[V2], f: &mut [V2]) {
     for q in 0..el.mat.len() {
-        let (mu, lambda) = lame[el.mat[q] as usize];
-        let (t0, t1) = (2 * q, 2 * q + 1);
-        let (w0, w1) = (el.w[t0], el.w[t1]);
-        if w0 + w1 <= 0.0 {
-            continue;
-        }
-        let l0 = deformation_gradient(tri[t0], el.dm_inv[t0], v);
-        let l1 = deformation_gradient(tri[t1], el.dm_inv[t1], v);
-        let tr = (w0 * (l0[0] + l0[3]) + w1 * (l1[0] + l1[3])) / (w0 + w1);
-        for (t, l, w) in [(t0, l0, w0), (t1, l1, w1)] {
-            let shear = l[1] + l[2];
-            let p = [tau_us * (2.0 * mu * l[0] + lambda * tr), tau_us * mu * shear, tau_us * mu * shear, tau_us * (2.0 * mu * l[3] + lambda * tr)];
-            scatter(tri[t], el.dm_inv[t], w, p, f);
-        }
+        add_quad_rate_forces(tri, el, lame, tau_us, v, q, f);
+    }
+}
+
+/// −K₀ u of the small-strain plane-strain stiffness (with the quads' mean dilatation) at
+/// displacements `u`, added to `f`, µN: the Kelvin-Voigt operator with τ = 1.
+pub(crate) fn add_linear_forces(tri: &[[u32; 3]], el: &Elements, lame: &[(f64, f64); 2], u: &[V2], f: &mut [V2]) {
+    add_viscous_forces(tri, el, lame, 1.0, u, f);
+}
+
+/// −K₀ u of the quads `quads` only, added to `f`, µN.
+pub(crate) fn add_linear_forces_of(tri: &[[u32; 3]], el: &Elements, lame: &[(f64, f64); 2], u: &[V2], quads: impl Iterator<Item = usize>, f: &mut [V2]) {
+    for q in quads {
+        add_quad_rate_forces(tri, el, lame, 1.0, u, q, f);
+    }
+}
+
+/// The rate-stress forces of quad `q` (see [`add_viscous_forces`]). Always inlined: the
+/// Kelvin-Voigt pass over every quad is a third of a stroke.
+#[inline(always)]
+fn add_quad_rate_forces(tri: &[[u32; 3]], el: &Elements, lame: &[(f64, f64); 2], tau_us: f64, v: &[V2], q: usize, f: &mut [V2]) {
+    let (mu, lambda) = lame[el.mat[q] as usize];
+    let (t0, t1) = (2 * q, 2 * q + 1);
+    let (w0, w1) = (el.w[t0], el.w[t1]);
+    if w0 + w1 <= 0.0 {
+        return;
+    }
+    let l0 = deformation_gradient(tri[t0], el.dm_inv[t0], v);
+    let l1 = deformation_gradient(tri[t1], el.dm_inv[t1], v);
+    let tr = (w0 * (l0[0] + l0[3]) + w1 * (l1[0] + l1[3])) / (w0 + w1);
+    for (t, l, w) in [(t0, l0, w0), (t1, l1, w1)] {
+        let shear = l[1] + l[2];
+        let p = [tau_us * (2.0 * mu * l[0] + lambda * tr), tau_us * mu * shear, tau_us * mu * shear, tau_us * (2.0 * mu * l[3] + lambda * tr)];
+        scatter(tri[t], el.dm_inv[t], w, p, f);
     }
 }

@@ -126,7 +126,9 @@ pub struct StepReport {
     pub depth_of_cut_um: f64,
     /// True once a cut reached the media (the remaining plaque fell to the minimum thickness).
     pub cut_into_media: bool,
-    /// Peak interface pressure on the media, `None` without a media layer.
+    /// Peak pressure on the media of the quasi-static tissue under the tools' loads of the last
+    /// closed averaging window (the real tissue's first-mode period; `quasi_static` in the module
+    /// docs), held until the next window closes; `None` without a media layer.
     pub wall_pressure: Option<WallPressure>,
     /// Energies at the start of the step's last substep (where the strain energy is evaluated for free).
     pub energies: SolidEnergies,
@@ -205,33 +207,4 @@ pub struct MeshView<'a> {
     pub grooves_um: Vec<Vec<[f64; 2]>>,
     /// Outlines of every removed piece so far (reference configuration), vessel frame, µm.
     pub removed_um: &'a [Vec<[f64; 2]>],
-}
-
-impl super::PlaqueSolid {
-    /// The largest compressive normal traction the plaque exerts on the media across the interface,
-    /// from the Cauchy stress of the media triangle under each interface edge.
-    pub(super) fn wall_pressure(&self) -> Option<WallPressure> {
-        use super::elastic::triangle_stress;
-        use super::material::cauchy;
-        use super::vec2::{dot, lerp, norm, perp, sub};
-        let j = self.mesh.interface_row().checked_sub(1)?;
-        let mut best: Option<WallPressure> = None;
-        for i in 0..self.mesh.cols - 1 {
-            let q = self.mesh.quad(i, j);
-            let (p, f) = triangle_stress(&self.mesh, &self.el, &self.params, &self.x, q, 2 * q + 1);
-            let sigma = cauchy(p, f);
-            let (a, b) = (self.x[self.mesh.node(i, j + 1)], self.x[self.mesh.node(i + 1, j + 1)]);
-            let mut n = norm(perp(sub(b, a)));
-            if dot(n, self.mesh.normal[i]) < 0.0 {
-                n = [-n[0], -n[1]];
-            }
-            let tn = [sigma[0] * n[0] + sigma[1] * n[1], sigma[2] * n[0] + sigma[3] * n[1]];
-            let pressure = -dot(tn, n);
-            if best.is_none_or(|b| pressure > b.peak_kpa) {
-                let s = 0.5 * (self.mesh.s[i] + self.mesh.s[i + 1]);
-                best = Some(WallPressure { peak_kpa: pressure, s_um: s, point_um: lerp(a, b, 0.5) });
-            }
-        }
-        best.map(|b| WallPressure { peak_kpa: crate::units::un_per_um2_to_kpa(b.peak_kpa.max(0.0)), ..b })
-    }
 }

@@ -117,6 +117,20 @@
 //!    [`DebrisPiece`] (an upper bound on debris size: a real chip may segment). A cut reaching the
 //!    minimum plaque thickness t_min is stopped and flagged `cut_into_media`.
 //!
+//! # Wall pressure
+//! What the healthy wall feels is taken from the tissue's quasi-static response, not from the
+//! explicit solution's interface stress: the mass scaling makes the whole column stack under the
+//! fine zone heavy (cells of width h down to the bottom), so its first mode falls to the order of
+//! the stroke rate and the dynamic interface stress rings with a period the solver sets. On one
+//! default stroke at h = 1 µm its peak was 4.20 / 3.71 kPa at Mach 0.05 / 0.025, against
+//! 1.29 / 1.19 kPa quasi-static (at h = 2 µm, 3.74 / 3.24 / 5.01 kPa at 0.1 / 0.05 / 0.025). The loads are averaged over windows of the real
+//! tissue's first-mode period (a faster load is filtered by the tissue's own inertia) and the
+//! linear-elastic window is solved directly under them (`src/plaque/quasi_static.rs`); the
+//! pressure is the consistent traction of the plaque's bottom row of cells on the interface nodes
+//! (exactly the load it passes down; Flamant's half-plane stress within 0.5 % in the unit tests),
+//! read everywhere but within one plaque thickness of the window's pinned ends, unless a load acts
+//! there.
+//!
 //! # Energy
 //! tool work = Δelastic + Δkinetic + fracture + friction + damping + contact + unspent chip energy.
 //! Every term is booked where it happens; the kinetic energy is the leapfrog form ½ m v₋·v₊ (which
@@ -130,6 +144,7 @@ mod error;
 mod material;
 mod measure;
 mod mesh;
+mod quasi_static;
 mod remap;
 mod solid;
 mod surface;
@@ -213,15 +228,28 @@ pub struct MeshSpec {
     pub growth: f64,
     /// Largest column spacing outside the fine zone, µm.
     pub max_spacing_um: f64,
-    /// Budget: most quadrilateral cells (two triangles each); [`MeshSpec::BYTES_PER_CELL`] each.
+    /// Budget: most quadrilateral cells (two triangles each); [`MeshSpec::estimated_bytes`] says
+    /// what they cost.
     pub max_cells: usize,
 }
 
 impl MeshSpec {
     /// Memory per cell (one quad, its two triangles and its share of the nodes), bytes (an upper estimate).
     pub const BYTES_PER_CELL: usize = 320;
-    /// Default budget: 1 000 000 cells ≈ 320 MB.
+    /// Default budget: 1 000 000 cells, about 1.8 GB with 45 nodes per column (the default scene's).
     pub const DEFAULT_MAX_CELLS: usize = 1_000_000;
+
+    /// Memory of the quasi-static wall-pressure solve per node of a mesh with `rows` nodes per
+    /// column: K₀'s band and factor, 2 unknowns × (2 rows + 4) entries of 8 bytes, bytes.
+    pub const fn static_solve_bytes_per_node(rows: usize) -> usize {
+        16 * (2 * rows + 4)
+    }
+
+    /// Estimated memory of a mesh of `cells` cells with `rows` nodes per column (about one node per
+    /// cell), bytes.
+    pub const fn estimated_bytes(cells: usize, rows: usize) -> usize {
+        cells * (Self::BYTES_PER_CELL + Self::static_solve_bytes_per_node(rows))
+    }
 
     /// Resolution `h_um` with growth 1.3, spacing capped at 40 h (at most 50 µm), the default budget.
     pub fn new(h_um: f64) -> Self {

@@ -52,6 +52,9 @@ pub(crate) struct TimePlan {
     pub design_mach: f64,
     /// Real (unscaled) densities of plaque and media, ng/µm³.
     pub rho_real: [f64; 2],
+    /// Steps over which the quasi-static wall pressure averages the loads: the period of the
+    /// window's lowest mode at the real densities.
+    pub static_window_steps: usize,
 }
 
 impl TimePlan {
@@ -145,6 +148,8 @@ pub(crate) struct Scratch {
     pub poses: Vec<(Pose, Pose)>,
     /// Viscous forces of the current substep, µN.
     pub viscous: Vec<V2>,
+    /// The quasi-static wall pressure's window of loads.
+    pub statics: super::quasi_static::StaticState,
 }
 
 /// The deformable plaque and media of one wall window.
@@ -272,9 +277,10 @@ impl PlaqueSolid {
         kinks.extend_from_slice(wall.vertex_s());
         let cols = mesh::column_positions(win, fine, mesh_spec.h_um, mesh_spec.growth, mesh_spec.max_spacing_um, &kinks).len();
         let media_rows_guess = if window.media_thickness_um > 0.0 { mesh::graded_rows_needed(mesh_spec.h_um, window.media_thickness_um, mesh_spec.growth, 0) } else { 0 };
-        let cells = estimate_cells(cols, rc.n_plaque() + 1 + media_rows_guess);
+        let rows = rc.n_plaque() + 1 + media_rows_guess;
+        let cells = estimate_cells(cols, rows);
         if cells > mesh_spec.max_cells {
-            let mb = |c: usize| (c * MeshSpec::BYTES_PER_CELL) as f64 / 1e6;
+            let mb = |c: usize| MeshSpec::estimated_bytes(c, rows) as f64 / 1e6;
             return Err(PlaqueError::MeshTooLarge { cells, memory_mb: mb(cells), budget_cells: mesh_spec.max_cells, budget_mb: mb(mesh_spec.max_cells), h_um: mesh_spec.h_um });
         }
         let mesh = mesh::build(&spec, rc, t_min);
@@ -638,7 +644,7 @@ impl PlaqueSolid {
             debris: std::mem::take(&mut self.closed),
             depth_of_cut_um: self.depth_of_cut,
             cut_into_media: self.cut_into_media,
-            wall_pressure: self.wall_pressure(),
+            wall_pressure: self.quasi_static_wall_pressure(),
             energies: self.snapshot,
             substeps: n,
             sleeping: self.sleeping,
@@ -716,7 +722,7 @@ impl PlaqueSolid {
         let nodes = self.x.len() * (2 * 2 + 2 + 2 + 2) * f + self.x.len() * (f + 1);
         let tris = self.mesh.tri.len() * (12 + 4 * f + 2 * f + 1);
         let quads = self.el.mat.len();
-        nodes + tris + quads + self.surface.len() * 2 * f
+        nodes + tris + quads + self.surface.len() * 2 * f + self.x.len() * MeshSpec::static_solve_bytes_per_node(self.mesh.nr)
     }
 
     /// Simulated time, µs.
@@ -794,7 +800,19 @@ fn time_plan(t: &TimeSpec, mats: &[SolidMaterial; 2], el: &Elements, mesh: &Mesh
         (Some(s), None) => n_for(s),
         (None, None) => substeps_for_mach(t, mats, el, mesh, rho_real, fine),
     };
-    let mut plan = TimePlan { dt: t.dt_us, n_sub, max_scale: 1.0, alpha: 0.0, tau_us: 0.0, omega1: 0.0, c_s_min: f64::INFINITY, c_p_max: 0.0, design_mach: 0.0, rho_real };
+    let mut plan = TimePlan {
+        dt: t.dt_us,
+        n_sub,
+        max_scale: 1.0,
+        alpha: 0.0,
+        tau_us: 0.0,
+        omega1: 0.0,
+        c_s_min: f64::INFINITY,
+        c_p_max: 0.0,
+        design_mach: 0.0,
+        rho_real,
+        static_window_steps: 1,
+    };
     let allowed = plan.omega2_allowed();
     let mut c_p_max: f64 = 0.0;
     for q in 0..el.mat.len() {
@@ -812,7 +830,9 @@ fn time_plan(t: &TimeSpec, mats: &[SolidMaterial; 2], el: &Elements, mesh: &Mesh
     }
     plan.c_p_max = c_p_max;
     plan.design_mach = t.tool_speed_um_per_us / plan.c_s_min;
-    plan.omega1 = lowest_mode(mats, mesh, el, w, &plan);
+    plan.omega1 = lowest_mode(mats, mesh, el, w, &plan, true);
+    let real_period_us = 2.0 * std::f64::consts::PI / lowest_mode(mats, mesh, el, w, &plan, false);
+    plan.static_window_steps = ((real_period_us / t.dt_us).floor() as usize).max(1);
     plan.alpha = 2.0 * t.damping_ratio * plan.omega1;
     plan.tau_us = GRID_DAMPING_RATIO * plan.dt_sub() / STABILITY_SAFETY;
     Ok(plan)
@@ -820,8 +840,9 @@ fn time_plan(t: &TimeSpec, mats: &[SolidMaterial; 2], el: &Elements, mesh: &Mesh
 
 /// The window's lowest mode, rad/µs: the quarter-wave mode of a fine-zone column,
 /// ω₁ = (π/2) √(k_eff/(T M)) √(1 + 4T²/L²) with k_eff the series shear (rollers: P-wave) modulus,
-/// T the column height, M its scaled mass per unit area and L the window length (pinned ends).
-fn lowest_mode(mats: &[SolidMaterial; 2], mesh: &Mesh, el: &Elements, w: &LayerWindow, plan: &TimePlan) -> f64 {
+/// T the column height, M its mass per unit area (`scaled`: after the mass scaling, else real) and L
+/// the window length (pinned ends).
+fn lowest_mode(mats: &[SolidMaterial; 2], mesh: &Mesh, el: &Elements, w: &LayerWindow, plan: &TimePlan, scaled: bool) -> f64 {
     let allowed = plan.omega2_allowed();
     let modulus = |m: &SolidMaterial| {
         let (mu, lambda) = m.lame_un_per_um2();
@@ -839,7 +860,7 @@ fn lowest_mode(mats: &[SolidMaterial; 2], mesh: &Mesh, el: &Elements, w: &LayerW
             let q = mesh.quad(i, j);
             let dn = mesh.n_ref[mesh.node(i, j + 1)] - mesh.n_ref[mesh.node(i, j)];
             let mat = el.mat[q] as usize;
-            let rho = plan.rho_real[mat].max(el.rho_omega2[2 * q].max(el.rho_omega2[2 * q + 1]) / allowed);
+            let rho = if scaled { plan.rho_real[mat].max(el.rho_omega2[2 * q].max(el.rho_omega2[2 * q + 1]) / allowed) } else { plan.rho_real[mat] };
             height += dn;
             compliance += dn / modulus(&mats[mat]);
             mass += rho * dn;

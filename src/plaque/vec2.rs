@@ -41,11 +41,6 @@ pub(crate) fn norm(a: V2) -> V2 {
         a
     }
 }
-/// `a` turned by +90°.
-#[inline]
-pub(crate) fn perp(a: V2) -> V2 {
-    [-a[1], a[0]]
-}
 /// 2×2 matrix [m₁₁, m₁₂, m₂₁, m₂₂] times a vector.
 #[inline]
 pub(crate) fn mat_vec(m: [f64; 4], a: V2) -> V2 {
