@@ -17,7 +17,8 @@
 //!
 //! The solve is direct: the structured mesh numbers its nodes column by column, so K₀ is banded
 //! (half-bandwidth 2 nr + 3 unknowns), assembled by probing the stiffness operator with nine
-//! colours of nodes and factored by banded Cholesky once per window.
+//! colours of nodes and factored by banded Cholesky, again only when an ALE remap has changed the
+//! reference mesh since the last window.
 
 use super::elastic::{add_linear_forces, add_linear_forces_of};
 use super::measure::WallPressure;
