@@ -103,28 +103,25 @@ impl PlaqueSolid {
     /// (after the drift): tool work J·v_tool, friction J_t·(v_tool − v̄), inelastic normal loss
     /// J_n·(v_tool − v̄).
     pub(super) fn settle_impulses(&mut self) {
-        let mean = |s: &Self, k: usize| scale(add(s.v_prev[k], s.v[k]), 0.5);
+        let (v_prev, v) = (&self.v_prev, &self.v);
+        let mean = |k: usize| scale(add(v_prev[k], v[k]), 0.5);
+        let scratch = &mut self.scratch;
         let mut l = self.ledger;
         let n_nodes = self.x.len();
-        for c in &self.scratch.contact_log {
-            self.scratch.statics.add_impulse(n_nodes, c.node, add(c.jn, c.jt));
-        }
-        for t in &self.scratch.tie_log {
-            for (k, w) in t.nodes.iter().zip(t.w) {
-                self.scratch.statics.add_impulse(n_nodes, *k, scale(t.j, w));
-            }
-        }
-        for c in &self.scratch.contact_log {
-            let vb = mean(self, c.node);
-            let rel = sub(c.v_tool, vb);
+        for c in &scratch.contact_log {
+            let rel = sub(c.v_tool, mean(c.node));
             l.tool_work += dot(add(c.jn, c.jt), c.v_tool);
             l.contact += dot(c.jn, rel);
             l.friction += dot(c.jt, rel);
+            scratch.statics.add_impulse(n_nodes, c.node, add(c.jn, c.jt));
         }
-        for t in &self.scratch.tie_log {
-            let vb = t.nodes.iter().zip(t.w).fold([0.0; 2], |p, (k, w)| add(p, scale(mean(self, *k), w)));
+        for t in &scratch.tie_log {
+            let vb = t.nodes.iter().zip(t.w).fold([0.0; 2], |p, (k, w)| add(p, scale(mean(*k), w)));
             l.tool_work += dot(t.j, t.v_e);
             l.contact += dot(t.j, sub(t.v_e, vb));
+            for (k, w) in t.nodes.iter().zip(t.w) {
+                scratch.statics.add_impulse(n_nodes, *k, scale(t.j, w));
+            }
         }
         self.ledger = l;
         self.scratch.contact_log.clear();

@@ -178,31 +178,27 @@ impl PlaqueSolid {
         let mut e = vec![[0.0; 2]; nodes];
         let mut y = vec![[0.0; 2]; nodes];
         for colour in 0..9 {
-            let owner = |k: usize| (k / nr) % 3 * 3 + (k % nr) % 3 == colour;
+            let (column_mod, row_mod) = (colour / 3, colour % 3);
+            // The one node index of this colour among x − 1, x, x + 1, if any.
+            let near = |x: usize, m: usize| (x.saturating_sub(1)..=x + 1).find(|c| c % 3 == m);
             for d in 0..2 {
                 for (k, v) in e.iter_mut().enumerate() {
                     *v = [0.0; 2];
-                    if owner(k) {
+                    if (k / nr) % 3 == column_mod && (k % nr) % 3 == row_mod {
                         v[d] = 1.0;
                     }
                 }
                 y.iter_mut().for_each(|v| *v = [0.0; 2]);
                 add_linear_forces(&self.mesh.tri, &self.el, &self.lame, &e, &mut y);
                 for (row, yv) in y.iter().enumerate() {
-                    let (ri, rj) = (row / nr, row % nr);
-                    for di in 0..3usize {
-                        for dj in 0..3usize {
-                            let (ci, cj) = ((ri + di).checked_sub(1), (rj + dj).checked_sub(1));
-                            let (Some(ci), Some(cj)) = (ci, cj) else { continue };
-                            if cj >= nr || ci * nr + cj >= nodes || !owner(ci * nr + cj) {
-                                continue;
-                            }
-                            let col = 2 * (ci * nr + cj) + d;
-                            for (dr, value) in yv.iter().enumerate() {
-                                // add_linear_forces gives −K₀ e.
-                                band.set(2 * row + dr, col, -value);
-                            }
-                        }
+                    let (Some(ci), Some(cj)) = (near(row / nr, column_mod), near(row % nr, row_mod)) else { continue };
+                    if cj >= nr || ci * nr + cj >= nodes {
+                        continue;
+                    }
+                    let col = 2 * (ci * nr + cj) + d;
+                    for (dr, value) in yv.iter().enumerate() {
+                        // add_linear_forces gives −K₀ e.
+                        band.set(2 * row + dr, col, -value);
                     }
                 }
             }
