@@ -1,6 +1,6 @@
 //! PRBM limit of the compliant mechanism: shrinking every beam at fixed eq. (1) stiffness k = E I/L (w ∝ L^(1/3)), the CM's tip path and input force converge to the PRBM's closed form (`kinematics`, `statics`), the error falling at least as fast as L^(2/3).
 
-mod cm_support;
+use crate::cm_support;
 
 use microlancet::cm::chain::CmModel;
 use microlancet::cm::statics::{solve, tip_um, Loads};

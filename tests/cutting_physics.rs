@@ -10,7 +10,7 @@ use std::sync::OnceLock;
 use microlancet::cutting::{self, NoObserver, SimulationSummary, StepSample};
 use microlancet::scene::{Scene, DEFAULT_SCENE_TOML};
 
-mod scene_support;
+use crate::scene_support;
 use scene_support::edit_scene;
 
 /// The default scene with lines replaced (`key =` prefix → whole new line) and no outputs.

@@ -9,7 +9,7 @@ use microlancet::columns::{write_parquet, Column, ColumnsError, Values};
 use microlancet::scene::{Scene, DEFAULT_SCENE_TOML};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 
-mod scene_support;
+use crate::scene_support;
 use scene_support::edit_scene;
 
 fn temp_dir(name: &str) -> PathBuf {

@@ -3,7 +3,7 @@
 //! removes (nearly) the area between the surface and its path; friction is μN; the solid's energy
 //! account closes to 1e-3 (the wedge: no leak while cutting steadily).
 
-mod plaque_support;
+use crate::plaque_support;
 
 use microlancet::plaque::{BottomSupport, EndSupport, MeshSpec, PlaqueSolid, StepReport, TimeSpec, ToolShape};
 use plaque_support::{material, ramp, tool, wedge, Layer};

@@ -2,7 +2,7 @@
 //! rollers gives F = E/(1 − ν²) w t δ/H within 1 %; a rigid cylinder pressed into a thick block gives
 //! the 2-D Hertz half-width a = √(4 P' R/(π E*)) and peak pressure p₀ = 2 P'/(π a) within 5 %.
 
-mod plaque_support;
+use crate::plaque_support;
 
 use microlancet::plaque::{BottomSupport, EndSupport, MeshSpec, TimeSpec, ToolShape};
 use plaque_support::{drive, material, ramp, rectangle, tool, Layer};

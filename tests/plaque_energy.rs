@@ -4,7 +4,7 @@
 //! correction and the ALE remap), none decreases by more than the integrator's own error, and the
 //! account closes to 1e-3.
 
-mod plaque_support;
+use crate::plaque_support;
 
 use microlancet::plaque::{BottomSupport, EndSupport, MeshSpec, SolidEnergies, TimeSpec, ToolShape};
 use plaque_support::{material, tool, Layer};

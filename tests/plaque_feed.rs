@@ -5,7 +5,7 @@
 //! force by less than 3 % — tighter than the 30 % the old bridge rule moved the default scene; and
 //! the stroke should converge with the mesh (h = 2, 1, 0.5 µm; open by a hair, see the test).
 
-mod plaque_support;
+use crate::plaque_support;
 
 use microlancet::plaque::{BottomSupport, EndSupport, MeshSpec, SolidMaterial, TimeSpec, ToolShape};
 use plaque_support::{tool, Layer};

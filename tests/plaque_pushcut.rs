@@ -1,7 +1,7 @@
 //! Push-cut threshold: a wedge pressed into the surface with 0.9 G_c t only indents (no crack, no
 //! removal); with 1.2 G_c t it cuts in (the groove deepens below the surface).
 
-mod plaque_support;
+use crate::plaque_support;
 
 use microlancet::plaque::{BottomSupport, EndSupport, MeshSpec, TimeSpec, Tool};
 use plaque_support::{material, tool, wedge, Layer};

@@ -3,7 +3,7 @@
 //! force shrink from h to h/2 to h/4 and the last is under 5 %; halving the mass scaling or the tool
 //! speed changes both by less than 2 %; the solid's energy account closes to 1e-3.
 
-mod plaque_support;
+use crate::plaque_support;
 
 use microlancet::plaque::{BottomSupport, EndSupport, MeshSpec, SolidEnergies, TimeSpec, ToolShape};
 use plaque_support::{material, tool, Layer};

@@ -1,7 +1,7 @@
 //! Bad input gives one-line errors naming the field and the admissible range: materials (ν, E,
 //! G_c), the mesh budget, a window without plaque, a time plan over-specified, a degenerate tool.
 
-mod plaque_support;
+use crate::plaque_support;
 
 use microlancet::plaque::{BottomSupport, EndSupport, MeshSpec, PlaqueError, PlaqueSolid, TimeSpec, ToolShape};
 use plaque_support::{material, tool, Layer};

@@ -10,7 +10,7 @@ use microlancet::cutting;
 use microlancet::record::{entity_row_counts, paths, scalar_values, RecordTarget, Recorder, RecordingObserver, DEFAULT_EVERY_N_STEPS};
 use microlancet::scene::{Scene, DEFAULT_SCENE_TOML};
 
-mod scene_support;
+use crate::scene_support;
 use scene_support::{coarse_mesh, edit_scene, shortened};
 
 fn rows(c: &BTreeMap<String, usize>, entity: &str) -> usize {

@@ -12,7 +12,7 @@ use microlancet::cutting::COLUMNS;
 use microlancet::record::{entity_row_counts, material_color, paths, scalar_values};
 use microlancet::scene::DEFAULT_SCENE_TOML;
 
-mod scene_support;
+use crate::scene_support;
 use scene_support::{coarse_mesh, edit_scene, shortened};
 
 fn bin() -> Command {

@@ -4,7 +4,7 @@
 //! the file has the key; the first accepted mutants of each scene build a Rapier world and step
 //! it without a panic, a non-finite state or a divergence.
 
-mod fuzz_support;
+use crate::fuzz_support;
 
 /// Mutants per bundled file.
 const PER_FILE: usize = 1000;

@@ -11,7 +11,7 @@ use std::sync::OnceLock;
 use microlancet::cutting::{self, NoObserver, SimulationSummary, StepSample};
 use microlancet::scene::{Scene, DEFAULT_SCENE_TOML};
 
-mod scene_support;
+use crate::scene_support;
 use scene_support::{coarse_mesh, edit_scene, shortened};
 
 /// The default scene shortened to `strokes` strokes of `steps` steps of the scenes' 2.5 µs (2000

@@ -3,7 +3,7 @@
 //! tip load as its static compliance says, makes the dynamic clearance differ from the analytic
 //! one, and a bad `model` is one line naming file:line:key (exit 2).
 
-mod cm_support;
+use crate::cm_support;
 
 use std::path::Path;
 

@@ -8,7 +8,7 @@ use std::process::Command;
 use microlancet::columns::Values;
 use microlancet::study::{self, resume, run_cases, RunOptions, Shard, Study, Table};
 
-mod scene_support;
+use crate::scene_support;
 use scene_support::{coarse_mesh, edit_scene};
 
 fn scenes_dir() -> PathBuf {
