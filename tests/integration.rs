@@ -9,6 +9,7 @@ mod cm_support;
 mod fuzz_support;
 mod plaque_support;
 mod scene_support;
+mod tool_support;
 
 mod clearance_geometry;
 mod clearance_sweep;

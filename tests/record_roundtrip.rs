@@ -5,6 +5,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use crate::tool_support;
 use microlancet::analysis::{analyze, AnalyzeOptions};
 use microlancet::kinematics::Linkage;
 use microlancet::record::{self, entity_row_counts, mechanism_geometry, paths, scalar_values, AnalysisFigures, RecordTarget, Recorder, PATH_SAMPLE, TIP_SEGMENT_POINTS};
@@ -27,12 +28,9 @@ fn rows(counts: &BTreeMap<String, usize>, entity: &str) -> usize {
     counts.get(&format!("/{entity}")).copied().unwrap_or(0)
 }
 
-/// `rerun rrd verify` with the CLI named by `MICROLANCET_RERUN_CLI` (CI installs rerun-sdk==0.36.3); skipped when unset.
+/// `rerun rrd verify` with the pinned CLI (see `tool_support`: required on CI).
 fn verify_with_cli(path: &Path) {
-    let Ok(cli) = std::env::var("MICROLANCET_RERUN_CLI") else {
-        eprintln!("MICROLANCET_RERUN_CLI not set: skipping `rerun rrd verify {}`", path.display());
-        return;
-    };
+    let Some(cli) = tool_support::rerun_cli("`rerun rrd verify`") else { return };
     let out = std::process::Command::new(&cli).args(["rrd", "verify"]).arg(path).output().expect("run the rerun CLI");
     assert!(out.status.success(), "`{cli} rrd verify {}` failed: {}\n{}", path.display(), String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
 }

@@ -6,6 +6,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
+use crate::tool_support;
 use microlancet::cutting;
 use microlancet::record::{entity_row_counts, paths, scalar_values, RecordTarget, Recorder, RecordingObserver, DEFAULT_EVERY_N_STEPS};
 use microlancet::scene::{Scene, DEFAULT_SCENE_TOML};
@@ -69,7 +70,7 @@ fn a_simulated_scene_round_trips_through_the_decoder() {
     let tissue = rows(&c, &format!("{}/d0", paths::TISSUE));
     assert!(tissue > 0, "the deforming tissue is recorded: {c:?}");
     removal_shows_in_the_recording(&path, &summary, scene.stroke.period_s());
-    if let Ok(cli) = std::env::var("MICROLANCET_RERUN_CLI") {
+    if let Some(cli) = tool_support::rerun_cli("`rerun rrd verify` of a simulated recording") {
         let out = std::process::Command::new(&cli).args(["rrd", "verify"]).arg(&path).output().unwrap();
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     }

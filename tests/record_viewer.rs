@@ -13,6 +13,7 @@ use microlancet::record::{entity_row_counts, material_color, paths, scalar_value
 use microlancet::scene::DEFAULT_SCENE_TOML;
 
 use crate::scene_support;
+use crate::tool_support::{rerun_cli, screenshot_possible};
 use scene_support::{coarse_mesh, edit_scene, shortened};
 
 fn bin() -> Command {
@@ -37,17 +38,6 @@ fn short_scene(dir: &Path) -> PathBuf {
     let path = dir.join("short.toml");
     std::fs::write(&path, edit_scene(DEFAULT_SCENE_TOML, &edits)).expect("scene");
     path
-}
-
-/// The pinned CLI, or `None` with a note (CI installs rerun-sdk==0.36.3 and sets the variable).
-fn rerun_cli(test: &str) -> Option<String> {
-    match std::env::var("MICROLANCET_RERUN_CLI") {
-        Ok(cli) => Some(cli),
-        Err(_) => {
-            eprintln!("note: MICROLANCET_RERUN_CLI not set: skipping {test} (it needs the rerun 0.36.3 CLI; .ci/run installs it)");
-            None
-        }
-    }
 }
 
 fn free_loopback_port() -> u16 {
@@ -189,10 +179,6 @@ fn a_stream_to_a_real_viewer_saves_what_the_file_holds() {
     }
 }
 
-fn tool_on_path(tool: &str) -> bool {
-    std::env::var_os("PATH").is_some_and(|p| std::env::split_paths(&p).any(|d| d.join(tool).is_file()))
-}
-
 /// Pixels within `tol` of `rgb` in an 8-bit RGB(A) PNG.
 fn pixels_near(png_path: &Path, rgb: [u8; 3], tol: i32) -> (usize, u32, u32) {
     let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(png_path).expect("png")));
@@ -208,8 +194,7 @@ fn pixels_near(png_path: &Path, rgb: [u8; 3], tol: i32) -> (usize, u32, u32) {
 #[test]
 fn the_default_recording_renders_in_the_real_viewer() {
     let Some(cli) = rerun_cli("the screenshot test") else { return };
-    if std::env::var_os("MICROLANCET_SCREENSHOT").is_none() || !tool_on_path("xvfb-run") {
-        eprintln!("note: skipping the screenshot test: it needs xvfb-run and Mesa's Vulkan (lavapipe) and MICROLANCET_SCREENSHOT=1 (.ci/run sets it when it can install them)");
+    if !screenshot_possible("the screenshot test") {
         return;
     }
     let dir = temp_dir("shot");

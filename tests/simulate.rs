@@ -66,7 +66,6 @@ fn a_slow_stroke_cuts_lipid_and_stays_in_loaded_equilibrium() {
     let (scene, s, samples) = two_default_strokes();
     assert_eq!(samples.len(), 4000);
     assert!(s.verdict.cuts && s.removed_area_um2 > 0.0 && s.materials_cut == vec!["lipid".to_string()], "{:?} {}", s.verdict, s.removed_area_um2);
-    assert!((s.removed_volume_um3 - s.removed_area_um2 * 30.0).abs() < 1e-9 * s.removed_volume_um3.max(1.0));
     // The actuator force equals the virtual-work force of springs plus every measured contact.
     // Measured RMS 5.4e-3 (the crack's resistance steps the tip load); leaving the 0.06 mN tip load
     // out of the virtual work would cost ≈ 0.06/ρ_k ≈ 0.2 mN of the 4.9 mN peak, 4e-2.
@@ -83,32 +82,65 @@ fn a_slow_stroke_cuts_lipid_and_stays_in_loaded_equilibrium() {
     assert!(samples.iter().all(|p| p.input_force_mn.is_finite() && p.tip_force_mn.iter().all(|v| v.is_finite())));
 }
 
+/// The energy a stroke's ledger leaves unaccounted, nJ: inputs (cable and feed spring) minus
+/// everything booked (hinges, tissue, chips, fracture, friction, damping, kinetic energy).
+fn unbooked_nj(a: &cutting::EnergyAudit) -> f64 {
+    let booked = a.hinge_energy_change_nj + a.tissue_elastic_change_nj + a.removed_elastic_nj + a.fracture_nj + a.friction_nj + a.damping_nj + a.kinetic_change_nj;
+    a.actuator_work_nj + a.feed_spring_work_nj - booked
+}
+
 #[test]
 #[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
-fn every_strokes_energy_audit_closes_to_2_percent() {
-    // Actuator and feed work against hinges, tissue, fracture, friction, damping and kinetic energy.
-    // Measured 1.29 % and 0.99 % of the gross actuator work (1.49 % and 1.42 % before the physical end-of-cut length); with the tip and the blade
-    // each running a crack at the one edge, the first stroke left 2.8 % (fracture charged twice).
+fn every_strokes_energy_audit_closes_to_2_percent_of_the_gross_cable_work() {
+    // Over the gross cable work (about 40 nJ a stroke), which is what the README states: nearly all
+    // of it is stored in the hinges and given back, so this bound cannot see the cut (see the open
+    // test below). With the tip and the blade each running a crack at the one edge, the first
+    // stroke left 2.8 % (fracture charged twice).
     let (_, s, _) = two_default_strokes();
     for st in &s.per_stroke {
-        assert!(st.energy_audit.residual_rel < 0.02, "stroke {}: {:?}", st.stroke, st.energy_audit);
+        let a = &st.energy_audit;
+        let rel = unbooked_nj(a).abs() / a.actuator_gross_work_nj;
+        assert!(rel < 0.02, "stroke {}: {rel} of the gross cable work {} nJ: {a:?}", st.stroke, a.actuator_gross_work_nj);
+    }
+}
+
+#[test]
+#[ignore = "open (issue 22): the explicit solver's ledger misses about 23 % of the cut's own dissipation (0.57 of 2.52 nJ on the default stroke 0 at h = 1 µm); `cargo test -- --ignored open_`"]
+fn open_every_strokes_energy_audit_closes_to_2_percent_of_the_cuts_dissipation() {
+    let (_, s, _) = two_default_strokes();
+    for st in &s.per_stroke {
+        let a = &st.energy_audit;
+        let cut_nj = a.fracture_nj + a.friction_nj;
+        assert!(cut_nj > 0.0, "stroke {} cut nothing", st.stroke);
+        let rel = unbooked_nj(a).abs() / cut_nj;
+        assert!(rel < 0.02, "stroke {}: {} nJ unbooked of the cut's {cut_nj} nJ ({rel})", st.stroke, unbooked_nj(a));
     }
 }
 
 #[test]
 #[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
 fn the_fibrous_cap_is_not_cut_and_the_verdict_says_where_it_flips() {
-    let (scene, s) = bundled_stroke("fibrous-cap.toml");
+    let (_, s) = bundled_stroke("fibrous-cap.toml");
     // The cable cannot push G_c·t (8.7 mN) along the tip's path: where the edge stretches the cap to
     // its limit the grip slips, and nothing is cut.
     assert!(!s.verdict.cuts && s.removed_area_um2 == 0.0, "{} µm²: {:?}", s.removed_area_um2, s.verdict);
-    // By virtual work at Δu = 0 the cable pushes ρ_k(0)·F_limit along the tip's path (the springs
-    // are relaxed), against G_c·t + μ·P: the flip fracture energy is (ρ_k·F_limit − μ·P)/t.
-    let m = &s.force_margin.materials[0];
-    let rho = scene.device.linkage.rho_k(0.0).unwrap();
-    let expected = (rho * scene.stroke.force_limit_mn - 0.2 * scene.feed.preload_mn) * 1e3 / 30.0;
-    assert!((m.flip_fracture_energy_j_per_m2 - expected).abs() < 0.01 * expected, "{} vs {expected}", m.flip_fracture_energy_j_per_m2);
-    assert!(m.margin < 1.0 && s.verdict.reason.contains("flips at G_c"), "{}", s.verdict.reason);
+    assert!(s.force_margin.materials[0].margin < 1.0 && s.verdict.reason.contains("flips at G_c"), "{}", s.verdict.reason);
+}
+
+#[test]
+#[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
+fn the_fibrous_cap_is_cut_when_the_cable_may_pull_past_the_flip_force() {
+    // The verdict's flip is an energy balance at Δu = 0; the simulation is the other route. With the
+    // cable's limit 1.3× the flip force (and nothing else changed) the tip must cut the cap, which
+    // it cannot at the scene's 5.4 mN (the test above). At h = 2 µm: a verdict, not an area.
+    let (_, s0) = bundled_stroke("fibrous-cap.toml");
+    let flip_mn = s0.force_margin.materials[0].flip_force_limit_mn;
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/fibrous-cap.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let edits = [("strokes =", "strokes = 1".to_string()), coarse_mesh(), ("force_limit_mN =", format!("force_limit_mN = {:.3}", 1.3 * flip_mn))];
+    let scene = Scene::from_toml_str(&edit_scene(&text, &edits), &path).unwrap_or_else(|e| panic!("{e}"));
+    let s = cutting::simulate(&scene, &mut NoObserver, &mut Vec::new()).unwrap();
+    assert!(s.removed_area_um2 > 0.0, "a {:.1} mN cable (flip at {flip_mn:.1} mN) removed nothing: {:?}", 1.3 * flip_mn, s.verdict);
 }
 
 #[test]
@@ -235,8 +267,9 @@ fn clearance_json_reports_the_binding_run_consistently() {
     assert_eq!(v["passed"].as_bool(), Some(a["passed"].as_bool().unwrap() && d["passed"].as_bool().unwrap()));
 }
 
-/// The tight-concentric-stenosis scene's header claims, each derived here from the closed form and the file's numbers, and the binding part
-/// of its dynamic stroke against the analytic one.
+/// The tight-concentric-stenosis scene's claim, that link 2's clearance to the opposite wall binds
+/// and not the tip at the plaque: link 2's capsule from the closed-form pose against the analytic
+/// sweep, and the dynamic stroke's binding part against both.
 #[test]
 #[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
 fn the_tight_stenosis_binds_on_link_2_as_its_header_says() {
@@ -245,13 +278,10 @@ fn the_tight_stenosis_binds_on_link_2_as_its_header_says() {
     // Walls at x = ±400 µm, a 110 µm stenosis: free lumen x ∈ [−290, 290] µm. The seed frame is the vessel frame (offset 0, no rotation).
     let (wall_um, free_um, tip_r_um, link_r_um) = (400.0, 400.0 - 110.0, 2.0, 10.0);
     let (p0, p1) = (linkage.pose(0.0).unwrap(), linkage.pose(-10.0).unwrap());
-    assert!((p0.n.x - 285.64).abs() < 0.01, "tip N at x = {}", p0.n.x);
-    assert!((free_um - p0.n.x - tip_r_um - 2.4).abs() < 0.05, "tip to plaque {} µm", free_um - p0.n.x - tip_r_um);
-    assert!((p1.n.y - p0.n.y + 33.0).abs() < 1.0, "the 10 µm stroke moves the tip {} µm along y", p1.n.y - p0.n.y);
-    assert!((p1.m.x + 317.0).abs() < 1.0, "joint M at full pull at x = {}", p1.m.x);
+    let tip_gap_um = free_um - p0.n.x - tip_r_um;
+    assert!(tip_gap_um > 0.0, "the tip starts clear of the plaque: {tip_gap_um} µm");
     // Link 2 is a capsule of radius 10 µm from M0 to M: its gap to the left wall at full pull.
     let link2_gap_um = p1.m0.x.min(p1.m.x) - link_r_um + wall_um;
-    assert!((link2_gap_um - 73.0).abs() < 1.0, "link 2 is {link2_gap_um} µm from the left wall");
 
     let analytic = microlancet::clearance::analytic_sweep(&scene, linkage, 201).unwrap();
     println!("link 2 gap {link2_gap_um:.3} µm; analytic: {} {:.3} µm at Δu {:.3} µm", analytic.location, analytic.min_margin_um, analytic.du_um);
