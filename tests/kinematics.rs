@@ -123,17 +123,39 @@ fn accelerations_match_differences_of_the_rates() {
 
 #[test]
 fn printed_eqs_27_28_have_a_sign_typo() {
-    // As printed: β̇ = (u̇ sin α + c δ̇ sin(δ − α + ζ)) / (b sin(α − β)). It disagrees with finite
-    // differences; the corrected sign agrees (checked in `rates_match_central_differences`).
+    // As printed: β̇ = (u̇ sin α + c δ̇ sin(δ − α + ζ)) / (b sin(α − β))                  (27)
+    //             α̇ = −(u̇ sin β + c δ̇ sin(δ − β + ζ)) / (a sin(α − β))                 (28)
+    // Both disagree with central differences of the closed-form angles; with the c δ̇ terms'
+    // sign flipped (χ = δ + ζ + π, eq. 20) both agree. The rates here are written out from the
+    // printed formulas, with the fixture's own δ̇ from central differences too, so neither side
+    // uses `Linkage::rates`.
     let l = Linkage::paper();
-    let (du, h) = (-3.71, 1e-5);
-    let a = l.pose(du).unwrap().angles;
-    let r = l.rates(du, 1.0).unwrap();
-    let (c, b, z) = (l.design.c_um, l.design.b_um, l.design.zeta_rad);
-    let printed_beta = (a.alpha.sin() + c * r.delta * (a.delta - a.alpha + z).sin()) / (b * (a.alpha - a.beta).sin());
-    let fd = wrap(angles_vec(&l, du + h)[1] - angles_vec(&l, du - h)[1]) / (2.0 * h);
-    assert!((printed_beta - fd).abs() > 0.05 * fd.abs(), "printed (27) unexpectedly agrees");
+    let (c, b, a_len, z) = (l.design.c_um, l.design.b_um, l.design.a_um, l.design.zeta_rad);
+    let h = 1e-5;
+    for du in [-18.0, -3.71, 0.0, 10.0] {
+        let a = l.pose(du).unwrap().angles;
+        let fd = |i: usize| wrap(angles_vec(&l, du + h)[i] - angles_vec(&l, du - h)[i]) / (2.0 * h);
+        let (fd_alpha, fd_beta, fd_delta) = (fd(0), fd(1), fd(3));
+        let den = (a.alpha - a.beta).sin();
+        let beta_27 = |sign: f64| (a.alpha.sin() + sign * c * fd_delta * (a.delta - a.alpha + z).sin()) / (b * den);
+        let alpha_28 = |sign: f64| -(a.beta.sin() + sign * c * fd_delta * (a.delta - a.beta + z).sin()) / (a_len * den);
+        println!(
+            "Δu = {du}: β̇ printed {:.6e}, corrected {:.6e}, FD {fd_beta:.6e}; α̇ printed {:.6e}, corrected {:.6e}, FD {fd_alpha:.6e}",
+            beta_27(1.0),
+            beta_27(-1.0),
+            alpha_28(1.0),
+            alpha_28(-1.0)
+        );
+        // Printed: off by tens of percent (measured at Δu = −3.71); corrected: to the differences'
+        // own error (h² ≈ 1e-10 relative, plus rounding ~1e-11/h).
+        assert!((beta_27(1.0) - fd_beta).abs() > 0.05 * fd_beta.abs(), "Δu = {du}: printed (27) unexpectedly agrees");
+        assert!((alpha_28(1.0) - fd_alpha).abs() > 0.05 * fd_alpha.abs(), "Δu = {du}: printed (28) unexpectedly agrees");
+        assert!((beta_27(-1.0) - fd_beta).abs() < 1e-6 * fd_beta.abs(), "Δu = {du}: corrected (27) {} vs FD {fd_beta}", beta_27(-1.0));
+        assert!((alpha_28(-1.0) - fd_alpha).abs() < 1e-6 * fd_alpha.abs(), "Δu = {du}: corrected (28) {} vs FD {fd_alpha}", alpha_28(-1.0));
+    }
     // Eq. (26) as printed is right.
+    let a = l.pose(-3.71).unwrap().angles;
+    let r = l.rates(-3.71, 1.0).unwrap();
     let printed_gamma = -(a.delta.sin()) / ((a.delta - a.gamma).sin() * l.design.g_um);
     assert!((printed_gamma - r.gamma).abs() < 1e-12);
 }
@@ -212,7 +234,9 @@ fn zeta_from_the_sides_closes_the_ternary_plate() {
     assert!((angle - l.design.zeta_rad).abs() < 1e-12);
     // Law of cosines by hand: cos ζ = (c² + d² − e²)/(2cd) = 37701.64 / 70802.68.
     assert!((l.design.zeta_rad.cos() - 37701.64 / 70802.68).abs() < 1e-12);
-    assert!((l.design.zeta_rad.to_degrees() - 57.9).abs() < 0.1);
+    // So ζ = acos(37701.64 / 70802.68) = 57.8262°, not Table 1's 57.9° (0.074° away: the sides
+    // are kept, README); 5e-4° is the hand computation's rounding of the sides to 0.01 µm².
+    assert!((l.design.zeta_rad.to_degrees() - 57.8262).abs() < 5e-4, "ζ = {}°", l.design.zeta_rad.to_degrees());
 }
 
 #[test]
