@@ -1,4 +1,4 @@
-//! The independent static solve of the compliant mechanism (Newton on the constrained strain energy, no Rapier) agrees with Rapier's settled CM to 0.01 µm: held by displacement, and pulled by a cable force with a load on the tip; Rapier's bodies sit exactly where the chain kinematics put them for Rapier's own joint coordinates; the CM's linear first mode is Rapier's ringing frequency.
+//! The independent static solve of the compliant mechanism (Newton on the constrained strain energy, no Rapier) agrees with Rapier's settled CM: to 2e-4 µm held by displacement (measured 7.7e-5 µm), to 1e-5 µm pulled by a cable force with a load on the tip (measured 3.8e-6 µm); Rapier's bodies sit exactly where the chain kinematics put them for Rapier's own joint coordinates; the CM's linear first mode is Rapier's ringing frequency.
 
 use microlancet::cm::modes::cm_modes_hz;
 use microlancet::cm::rapier::{body_poses, chain_coordinates};
@@ -39,9 +39,12 @@ fn settled_displacement_drive_matches_the_static_solve() {
     let state = state.unwrap();
     let sol = solve(&h.model, Loads::displacement(state.lancet.du_um), None).unwrap();
     let (tip, bodies, rot, strain) = state_errors(&world, &h, &state, &sol).unwrap();
-    println!("Δu = {:.6} µm: tip {tip:.3e} µm, bodies {bodies:.3e} µm, rotations {rot:.3e} rad, strains {strain:.3e}", state.lancet.du_um);
-    assert!(tip < 0.01 && bodies < 0.01, "tip {tip} µm, bodies {bodies} µm");
-    assert!((state.lancet.du_um + 10.0).abs() < 0.01);
+    println!("Δu = {:.9} µm: tip {tip:.3e} µm, bodies {bodies:.3e} µm, rotations {rot:.3e} rad, strains {strain:.3e}", state.lancet.du_um);
+    // Measured tip 6.8e-5 µm, bodies 7.7e-5 µm (the settling left after 2000 steps at ζ = 1);
+    // 2e-4 µm guards a static solve off by one Newton step or a missing strain term, which moves
+    // the tip by 1e-2 µm or more at Δu = −10 µm.
+    assert!(tip < 2e-4 && bodies < 2e-4, "tip {tip} µm, bodies {bodies} µm");
+    assert!((state.lancet.du_um + 10.0).abs() < DU_HELD_TOL_UM, "held Δu {}", state.lancet.du_um);
     // The cable force is the static multiplier.
     let f_err = (state.lancet.actuator_force_mn / sol.input_force_mn - 1.0).abs();
     assert!(f_err < 1e-3, "force {} vs {} mN", state.lancet.actuator_force_mn, sol.input_force_mn);
@@ -66,9 +69,23 @@ fn settled_force_drive_with_a_tip_load_matches_the_static_solve() {
     let state = state.unwrap();
     let sol = solve(&h.model, Loads::force(1.2).with_tip_force(tip_force_mn), None).unwrap();
     let (tip, bodies, ..) = state_errors(&world, &h, &state, &sol).unwrap();
-    println!("F_m = 1.2 mN, tip load {tip_force_mn:?} mN: Δu sim {:.6} static {:.6} µm; tip {tip:.3e} µm, bodies {bodies:.3e} µm", state.lancet.du_um, sol.du_um);
-    assert!(tip < 0.01 && bodies < 0.01 && (state.lancet.du_um - sol.du_um).abs() < 0.01);
+    println!(
+        "F_m = 1.2 mN, tip load {tip_force_mn:?} mN: Δu sim {:.9} static {:.9} µm (differ by {:.3e} µm); tip {tip:.3e} µm, bodies {bodies:.3e} µm",
+        state.lancet.du_um,
+        sol.du_um,
+        (state.lancet.du_um - sol.du_um).abs()
+    );
+    // Measured tip 3.8e-6 µm, bodies 3.4e-6 µm; 1e-5 µm is far inside what the tip load does (it
+    // holds the slider at Δu = −0.102 µm where 1.2 mN alone pulls it to −3.679 µm).
+    assert!(tip < 1e-5 && bodies < 1e-5, "tip {tip} µm, bodies {bodies} µm");
+    assert!((state.lancet.du_um - sol.du_um).abs() < DU_FORCE_TOL_UM, "Δu sim {} vs static {}", state.lancet.du_um, sol.du_um);
 }
+
+/// The held Δu against the command: measured 2.0e-7 µm off −10 µm (the drive spring's give under
+/// the hinges' 3.4 mN).
+const DU_HELD_TOL_UM: f64 = 1e-6;
+/// The pulled Δu against the static solve's: measured 1.25e-6 µm.
+const DU_FORCE_TOL_UM: f64 = 5e-6;
 
 #[test]
 fn rapier_bodies_follow_the_chain_kinematics_of_its_own_coordinates() {
