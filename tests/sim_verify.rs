@@ -2,6 +2,8 @@
 
 use microlancet::kinematics::Linkage;
 use microlancet::sim::{verify, VerifyConfig};
+use microlancet::statics::{free_body_input_force, HingeSet};
+use nalgebra::Vector2;
 
 #[test]
 fn verify_meets_the_tolerances_and_is_deterministic() {
@@ -19,7 +21,26 @@ fn verify_meets_the_tolerances_and_is_deterministic() {
     // of a 3.1 µm pull; 1e-3 µm guards the 0.5 % force tolerance's 0.016 µm.
     let fd = &report.force_driven;
     assert!((fd.du_sim_um - fd.du_analytic_um).abs() < 1e-3, "force-driven Δu {} vs analytic {}", fd.du_sim_um, fd.du_analytic_um);
-    assert!((fd.du_error_um - (fd.du_sim_um - fd.du_analytic_um).abs()).abs() < 1e-12);
+    // The free bodies of the links (not the virtual work the bisection used) need the applied
+    // tension at the settled Δu: measured 1.4e-5 relative (1.2000170 mN for 1.2 mN); 1e-4 is
+    // inside the report's 0.5 % force tolerance and the 1e-3 µm Δu bound above (×0.37 mN/µm).
+    let k_mn = linkage.design.hinges.k_mn_um_per_rad;
+    let fb = free_body_input_force(&linkage, fd.du_sim_um, k_mn, Vector2::zeros(), HingeSet::Six).expect("free body").input_force_mn;
+    println!("force-driven: F = {} mN, free-body force at the settled Δu {fb:.7} mN ({:.2e})", fd.force_mn, (fb / fd.force_mn - 1.0).abs());
+    assert!((fb / fd.force_mn - 1.0).abs() < 1e-4, "free-body force {fb} mN at the settled Δu vs the tension {} mN", fd.force_mn);
+    // Each sample's tip error against the closed form's tip at the sample's Δu, from `Linkage`
+    // rather than the report's own analytic column: measured 8.24e-4 µm at most, the same as the
+    // report's to 1e-9 µm.
+    let worst_tip = report
+        .samples
+        .iter()
+        .map(|s| {
+            let n = linkage.tip(s.du_um).expect("in range");
+            (n.x - s.tip_sim_um[0]).hypot(n.y - s.tip_sim_um[1])
+        })
+        .fold(0.0, f64::max);
+    println!("largest tip error against Linkage::tip {worst_tip:.3e} µm (report {:.3e})", report.max_tip_error_um);
+    assert!(worst_tip <= 0.01 && (worst_tip - report.max_tip_error_um).abs() < 1e-9, "tip {worst_tip} µm vs the report's {}", report.max_tip_error_um);
     assert!(fd.du_analytic_um.abs() > 1.0, "the force-driven run moves the slider: {fd:?}");
     // The stroke really reaches the requested depth.
     let deepest = report.samples.iter().map(|s| s.du_um).fold(0.0, f64::min);
