@@ -7,7 +7,8 @@ use std::path::Path;
 
 use microlancet::clearance::{monte_carlo, stroke_cap, sweep, StrokeLimit, SweepSpec, ToleranceSpec};
 use microlancet::scene::Scene;
-use microlancet::statics::{virtual_work_input_force, HingeSet};
+use microlancet::energy::prbm_energy_at;
+use microlancet::statics::{free_body_input_force, virtual_work_input_force, HingeSet};
 use nalgebra::Vector2;
 
 fn scene(name: &str) -> Scene {
@@ -136,7 +137,16 @@ fn the_stroke_cap_is_where_the_six_hinge_springs_need_the_cable_force_limit() {
     let force = |a: f64| virtual_work_input_force(linkage, -a, k, Vector2::zeros(), HingeSet::Six).expect("force");
     assert!((force(cap.amplitude_um) - 5.4).abs() < 1e-6, "{}", force(cap.amplitude_um));
     assert!(force(cap.amplitude_um - 0.01) < 5.4 && force(cap.amplitude_um + 0.01) > 5.4);
-    assert!((force(15.0) - 4.83).abs() < 0.01, "{}", force(15.0));
+    // The 15 µm force two other ways: the links' free bodies, and a central difference of the
+    // hinge energy U(Δu) (F = −dU/du with no tip load, step 1e-4 µm: truncation ~1e-9 mN).
+    let f15_free_body = free_body_input_force(linkage, -15.0, k, Vector2::zeros(), HingeSet::Six).expect("free body").input_force_mn;
+    let du = 1e-4;
+    let energy = |d: f64| prbm_energy_at(linkage, d, k, HingeSet::Six).expect("energy");
+    let f15_energy = -(energy(-15.0 + du) - energy(-15.0 - du)) / (2.0 * du);
+    println!("F(15 µm): virtual work {:.9} mN, free body {f15_free_body:.9} mN, −dU/du {f15_energy:.9} mN", force(15.0));
+    assert!((force(15.0) - f15_free_body).abs() < FB_TOL_MN && (force(15.0) - f15_energy).abs() < FD_TOL_MN, "{} vs {f15_free_body} / {f15_energy}", force(15.0));
+    // The header of scenes/default.toml prints it as 4.83 mN (rounded to 0.005).
+    assert!((f15_free_body - 4.83).abs() < 0.005, "{f15_free_body}");
     assert!(cap.amplitude_um > 15.0 && cap.amplitude_um < 0.1 * cap.assembling_limit_um, "{cap:?}");
 
     // A stronger cable reaches further; one stronger than any pose in the range needs is
@@ -153,6 +163,11 @@ fn the_stroke_cap_is_where_the_six_hinge_springs_need_the_cable_force_limit() {
     assert!(unbounded.amplitude_um < reach && reach - unbounded.amplitude_um <= 0.011, "{unbounded:?}");
     linkage.pose(-unbounded.amplitude_um).expect("the capped stroke assembles");
 }
+
+/// Measured: virtual work and free body agree to < 1e-9 mN at 4.833756693 mN, the energy's
+/// central difference to 3e-9 mN; 1e-8 mN is far inside a missing hinge (a sixth of the force).
+const FB_TOL_MN: f64 = 1e-8;
+const FD_TOL_MN: f64 = 1e-8;
 
 #[test]
 fn the_default_grid_ends_at_the_cap_and_every_column_is_evaluated() {
