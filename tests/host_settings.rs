@@ -42,30 +42,56 @@ fn dt_range_us() -> (f64, f64) {
     verified_dt_range_us(&Linkage::paper(), &LancetConfig::default()).expect("the paper's device assembles")
 }
 
+/// The first mode's period of the paper's device as Rapier rings it, µs: the zero crossings of
+/// Δu after a small force step (0.05 mN, undamped, the default 0.5 µs step, 10 linear periods:
+/// 660 steps, well under a second), not the linearised K/M the admitted range is computed from.
+fn ringing_period_us() -> f64 {
+    let (linkage, config) = (Linkage::paper(), LancetConfig::default());
+    let step = StepSettings::default();
+    let du = dynamics::step_response_um(&linkage, &config, step, 0.05, 330e-6).expect("rings");
+    dynamics::zero_crossing_period(&du, step.dt_s).expect("oscillates") * 1e6
+}
+
+/// The `min ..= max` of a refusal message, µs.
+fn printed_range_us(message: &str) -> (f64, f64) {
+    let range = message.split("verified in, ").nth(1).and_then(|r| r.split(" µs").next()).unwrap_or_else(|| panic!("no range in {message}"));
+    let (lo, hi) = range.split_once(" ..= ").unwrap_or_else(|| panic!("no range in {message}"));
+    (lo.parse().expect("min"), hi.parse().expect("max"))
+}
+
 #[test]
 fn settings_outside_the_verified_ranges_are_refused_by_name() {
-    let (dt_min, dt_max) = dt_range_us();
-    let cases: [(IntegrationParameters, &str, &str); 8] = [
+    let cases: [(IntegrationParameters, &str, &str); 6] = [
         (params_with(|p| p.length_unit = 1.0), "length_unit = 1 µm", "10 ..= 100 µm"),
         (params_with(|p| p.length_unit = 1000.0), "length_unit = 1000 µm", "10 ..= 100 µm"),
-        (params_with(|p| p.dt = 5.0), "dt = 5 µs", "0.01643 ..= 2.737 µs"),
-        (params_with(|p| p.dt = 0.5e-6), "dt = 0.0000005 µs", "0.01643 ..= 2.737 µs"),
         (params_with(|p| p.num_solver_iterations = 4), "num_solver_iterations = 4 substeps", "8 ..= 32 substeps"),
         (params_with(|p| p.num_solver_iterations = 64), "num_solver_iterations = 64 substeps", "8 ..= 32 substeps"),
         (params_with(|p| p.num_internal_pgs_iterations = 1), "num_internal_pgs_iterations = 1 iterations", "16 ..= 32 iterations"),
         (IntegrationParameters::default(), "length_unit = 1 µm", "10 ..= 100 µm"),
     ];
-    for (params, named, range) in cases {
+    let refusal = |params: IntegrationParameters, named: &str, range: &str| {
         let mut host = Host::new(params);
         let e = host.insert().expect_err("refused");
         assert!(e.starts_with("IntegrationParameters::") && e.contains(named) && e.contains(range) && !e.contains('\n'), "{e}");
         assert!(host.bodies.is_empty() && host.colliders.is_empty() && host.impulse_joints.is_empty(), "nothing is inserted: {e}");
+        e
+    };
+    for (params, named, range) in cases {
+        refusal(params, named, range);
     }
-    // The printed range is admitted: 30.44 kHz first mode, 32.85 µs period, 12 and 2000 steps.
-    assert!((dt_max - 32.85 / 12.0).abs() < 0.01 && (dt_min - 32.85 / 2000.0).abs() < 1e-4, "{dt_min} {dt_max}");
+    // The step's range: 12 to 2000 steps per first-mode period (the module docs), here of the
+    // period Rapier rings at, against the printed ends (4 significant digits, rounded inward).
+    let period_us = ringing_period_us();
+    let (lo, hi) = printed_range_us(&refusal(params_with(|p| p.dt = 5.0), "dt = 5 µs", " µs"));
+    assert_eq!(printed_range_us(&refusal(params_with(|p| p.dt = 0.5e-6), "dt = 0.0000005 µs", " µs")), (lo, hi));
+    println!("ringing period {period_us:.4} µs: /2000 = {:.6} µs, /12 = {:.5} µs; printed {lo} ..= {hi} µs", period_us / 2000.0, period_us / 12.0);
+    assert!((lo / (period_us / 2000.0) - 1.0).abs() < RING_TOL && (hi / (period_us / 12.0) - 1.0).abs() < RING_TOL, "printed {lo} ..= {hi} µs, ringing period {period_us} µs");
+    let (dt_min, dt_max) = dt_range_us();
+    assert!(lo >= dt_min && lo - dt_min < 1e-3 * dt_min && hi <= dt_max && dt_max - hi < 1e-3 * dt_max, "printed {lo} ..= {hi} vs {dt_min} ..= {dt_max}");
+    // The printed range is admitted.
     for (p, what) in [
-        (params_with(|p| p.dt = 2.737), "dt at the printed maximum"),
-        (params_with(|p| p.dt = 0.01643), "dt at the printed minimum"),
+        (params_with(|p| p.dt = hi), "dt at the printed maximum"),
+        (params_with(|p| p.dt = lo), "dt at the printed minimum"),
         (params_with(|p| p.length_unit = *VERIFIED_LENGTH_UNIT_UM.start()), "length unit 10"),
         (params_with(|p| p.num_solver_iterations = *VERIFIED_SUBSTEPS.end()), "32 substeps"),
         (params_with(|p| p.num_internal_pgs_iterations = *VERIFIED_PGS_ITERATIONS.end()), "32 PGS iterations"),
@@ -73,6 +99,12 @@ fn settings_outside_the_verified_ranges_are_refused_by_name() {
         assert!(Host::new(p).insert().is_ok(), "{what} is admitted");
     }
 }
+
+/// Rapier rings at 32.921 µs against the linearised 32.85 µs: the printed ends are 0.18 % (min)
+/// and 0.23 % (max) inside the ringing period's /2000 and /12. 0.5 % guards the mass or stiffness
+/// the range is computed from (a link's mass left out moves the period by several %) and the
+/// steps-per-period ends (10 instead of 12 steps is 20 %).
+const RING_TOL: f64 = 5e-3;
 
 #[test]
 fn the_step_range_scales_as_one_over_root_k() {
