@@ -12,9 +12,12 @@ fn scenes_dir() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes")
 }
 
+/// The scenes that ship in scenes/, by file stem and scene name (a new scene file is added here).
+const BUNDLED_SCENES: [&str; 5] = ["calcified-nodule", "clear-vessel", "default", "fibrous-cap", "tight-concentric-stenosis"];
+
 #[test]
 fn every_scene_file_loads() {
-    let mut loaded = 0;
+    let mut loaded = Vec::new();
     for entry in std::fs::read_dir(scenes_dir()).expect("scenes/ exists") {
         let path = entry.expect("dir entry").path();
         let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
@@ -23,12 +26,14 @@ fn every_scene_file_loads() {
             continue;
         }
         let scene = Scene::from_path(&path).unwrap_or_else(|e| panic!("{} does not load: {e}", path.display()));
-        assert!(!scene.name.is_empty());
+        let stem = path.file_stem().and_then(|n| n.to_str()).unwrap_or("");
+        assert_eq!(scene.name, stem, "{}: the scene's name is its file's", path.display());
         let text = std::fs::read_to_string(&path).expect("readable");
         assert!(text.starts_with('#'), "{} must open with a comment block", path.display());
-        loaded += 1;
+        loaded.push(stem.to_string());
     }
-    assert!(loaded >= 4, "expected at least the four shipped scenes, found {loaded}");
+    loaded.sort();
+    assert_eq!(loaded, BUNDLED_SCENES, "the scene files in scenes/ are not the bundled five");
 }
 
 #[test]
