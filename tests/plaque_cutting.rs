@@ -1,7 +1,8 @@
 //! Steady cutting in the sharp-blade regime: an edge moved at constant depth through a uniform layer
-//! needs F/t = G_c + μN/t along its motion (within 10 %), the same at h and h/2 (within 5 %); it
-//! removes (nearly) the area between the surface and its path; friction is μN; the solid's energy
-//! account closes to 1e-3 (the wedge: no leak while cutting steadily).
+//! needs F/t = G_c along its motion (within 2e-3 at h and h/2) and F/t = G_c + μN/t when the tool
+//! also bears on the groove floor; it removes (nearly) the area between the surface and its path; a
+//! pressed sliding ball feels μN; the solid's energy account closes (to 2e-5 of the work while
+//! cutting; the wedge, open: no leak while cutting steadily).
 
 use crate::plaque_support;
 
@@ -84,22 +85,29 @@ fn a_ball_tip_cuts_at_g_c_per_unit_thickness_at_h_and_h_over_2() {
             debris.iter().map(|d| d.area_um2).collect::<Vec<_>>(),
             e.residual_rel
         );
-        assert!((-f[0] / THICKNESS / gc - 1.0).abs() < 0.10, "h = {h}: F/t = {} vs G_c = {gc}", -f[0] / THICKNESS);
+        // Measured F/t = 0.9993 (h = 1) and 0.9992 J/m² (h = 0.5): 8e-4 off G_c. 2e-3 sits just
+        // outside that and inside any resistance the sharp-blade law must not add: the floor's
+        // bearing adds 0.16 % even frictionless (the descending cut below), a crack booked twice
+        // 100 %, the wedge's plowing (open) tens of %.
+        assert!((-f[0] / THICKNESS / gc - 1.0).abs() < 2e-3, "h = {h}: F/t = {} vs G_c = {gc}", -f[0] / THICKNESS);
         // The groove is the material point under the edge: shallower than the edge's path by the elastic
         // compression the edge's bearing leaves (a few % here), never deeper.
         let path = path_area(depth, x_end);
         assert!(removed <= path * 1.005 && removed > 0.9 * path, "h = {h}: removed {removed} vs path area {path}");
         // The debris piece holds the area reported step by step plus the last groove flushed at finish_cut (< h/20 long).
         assert!(removed >= reported && removed - reported < 0.05 * h * depth + 1e-9, "debris {removed} vs reported {reported}");
-        assert!(e.residual_rel < 1e-3, "h = {h}: energy residual {}", e.residual_rel);
+        // Measured 9.0e-6 (h = 1) and 1.2e-6 (h = 0.5) of the work; 2e-5 guards a leak of the
+        // fracture energy booked (a missed crack segment of one cell is 1/56 of the work here).
+        assert!(e.residual_rel < 2e-5, "h = {h}: energy residual {}", e.residual_rel);
         forces.push(-f[0]);
     }
-    assert!((forces[1] / forces[0] - 1.0).abs() < 0.05, "F(h) = {}, F(h/2) = {}", forces[0], forces[1]);
+    // Measured 1e-4 apart; 2e-3 is the tolerance on each against G_c.
+    assert!((forces[1] / forces[0] - 1.0).abs() < 2e-3, "F(h) = {}, F(h/2) = {}", forces[0], forces[1]);
 }
 
 #[test]
-#[ignore = "open: with the sticky-edge grip the sharp wedge (few surface nodes on its flanks) plows at 20-30 µN and never reaches G_c t = 60 µN; the point-tie grip of commit 0545655 cut it at F/t = 2.00 J/m² but inverts cells when G_c/(E h) > 1"]
-fn a_wedge_blade_cuts_at_the_same_force() {
+#[ignore = "open: with the sticky-edge grip the sharp wedge (few surface nodes on its flanks) plows and never reaches G_c t = 60 µN: measured at 98c1baa F/t = 0.276 J/m² (8.3 µN) against G_c = 2, energy residual 9.2e-4; the point-tie grip of commit 0545655 cut it at F/t = 2.00 J/m² but inverts cells when G_c/(E h) > 1"]
+fn open_a_wedge_blade_cuts_at_the_same_force() {
     let (gc, depth) = (2.0, 1.5);
     let blade = wedge(15.0, 8.0);
     let run = cut(&blade, 0.0, 1.0, gc, 0.0, depth, 40.0);
@@ -116,18 +124,75 @@ fn a_wedge_blade_cuts_at_the_same_force() {
     assert!(growth < 1e-4 && e.residual_rel < 2e-3, "residual growth {growth}, total {}", e.residual_rel);
 }
 
+/// A ball of radius `r` that dives to 1 µm and then cuts down a straight path of slope `slope`
+/// (depth grows `slope` µm per µm): its rear bears on the groove floor it has just cut, which rises
+/// behind it, by up to r·slope²/2 (a level cut leaves the floor at the ball's lowest point, N ≈ 0).
+/// Returns the run, the mean force on the tool, the mean normal-force magnitude N and the mean
+/// normal part of the contact forces over x ∈ [X1 + 5, X1 + 25], and the motion's direction.
+fn descending_cut(r: f64, slope: f64, mu: f64, h: f64) -> (Run, [f64; 2], f64, [f64; 2], [f64; 2]) {
+    const X1: f64 = X0 + DIVE + 4.0;
+    let ball = ToolShape::Ball { radius_um: r };
+    let time = TimeSpec { max_mach: 0.05, ..TimeSpec::new(1.0, SPEED) };
+    let m = material(1.0, 0.3, 1.0);
+    let deep = Layer { width: 120.0, t_um: T_PLAQUE, media_um: 20.0, plaque: m, media: m, fine_x: [20.0, 100.0], fine_depth: 10.0, bottom: BottomSupport::Pinned, ends: EndSupport::Pinned };
+    let mut solid = deep.solid(&MeshSpec::new(h), &time);
+    let edge = |x: f64| edge_height(x, 1.0) - slope * (x - X1).max(0.0);
+    let length = X1 + 27.0 - X0;
+    let steps = (length / SPEED) as usize;
+    let (mut reports, mut xs) = (Vec::new(), Vec::new());
+    for k in 0..steps {
+        let x = X0 + SPEED * k as f64;
+        reports.push(solid.step(&[tool(1, &ball, [x, edge(x) + r], [x + SPEED, edge(x + SPEED) + r], mu, true)]).expect("step"));
+        xs.push(x + SPEED);
+    }
+    let run = Run { reports, xs, solid };
+    let (a, b) = (X1 + 5.0, X1 + 25.0);
+    let (f, n) = mean_load(&run, a, b);
+    let sel: Vec<&StepReport> = run.reports.iter().zip(&run.xs).filter(|(_, x)| **x >= a && **x <= b).map(|(r, _)| r).collect();
+    let k = sel.len() as f64;
+    let fnorm = sel.iter().fold([0.0, 0.0], |s, r| [s[0] + r.tools[0].normal_force_un[0] / k, s[1] + r.tools[0].normal_force_un[1] / k]);
+    let l = (1.0 + slope * slope).sqrt();
+    (run, f, n, fnorm, [1.0 / l, -slope / l])
+}
+
+/// Two 37 µm passes at h = 1 µm (μ = 0 and 0.3: a 6 µm dive, 4 µm level, 27 µm down a slope of
+/// 0.3), about 3 s of CPU.
 #[test]
 fn friction_adds_mu_n_to_the_cutting_force() {
-    let (gc, mu, depth) = (1.0, 0.3, 2.0);
-    let ball = ToolShape::Ball { radius_um: 2.0 };
-    let run = cut(&ball, 2.0, 1.0, gc, mu, depth, 56.0);
-    let (f, n) = mean_load(&run, 45.0, 85.0);
+    let (gc, mu) = (1.0, 0.3);
+    let (run0, f0, n0, fn0, m) = descending_cut(CUT_R_UM, CUT_SLOPE, 0.0, 1.0);
+    let (run, f, n, fnm, _) = descending_cut(CUT_R_UM, CUT_SLOPE, mu, 1.0);
+    // Along the motion: the cut law's G_c t (Atkins) plus Coulomb's μN on the sliding rear, once
+    // the normal part of the contacts (the floor's push, friction aside) is taken off the total.
+    let resist = |f: [f64; 2], fnm: [f64; 2]| -((f[0] - fnm[0]) * m[0] + (f[1] - fnm[1]) * m[1]) / THICKNESS;
     let want = gc + mu * n / THICKNESS;
-    let e = run.solid.energies();
-    println!("μ = {mu}: F/t = {:.4} J/m², G_c + μN/t = {want:.4} J/m² (N = {n:.3} µN), friction {:.3e} nJ, residual {:.2e}", -f[0] / THICKNESS, e.friction_nj, e.residual_rel);
-    assert!((-f[0] / THICKNESS / want - 1.0).abs() < 0.10, "F/t = {} vs {want}", -f[0] / THICKNESS);
-    assert!(e.residual_rel < 1e-3);
+    let (e0, e) = (run0.solid.energies(), run.solid.energies());
+    println!(
+        "R = {CUT_R_UM} µm, slope {CUT_SLOPE}: μ = 0: (F − F_n)·m/t = {:.5} J/m², N = {n0:.4} µN, residual {:.2e}; μ = {mu}: (F − F_n)·m/t = {:.5} J/m², N = {n:.4} µN, G_c + μN/t = {want:.5} J/m² ({:+.3} %), μN/(G_c t) = {:.4}, friction {:.4e} nJ, residual {:.2e}; F·m: {:.4} / {:.4} µN",
+        resist(f0, fn0),
+        e0.residual_rel,
+        resist(f, fnm),
+        100.0 * (resist(f, fnm) / want - 1.0),
+        mu * n / (gc * THICKNESS),
+        e.friction_nj,
+        e.residual_rel,
+        -(f0[0] * m[0] + f0[1] * m[1]),
+        -(f[0] * m[0] + f[1] * m[1])
+    );
+    assert!((resist(f0, fn0) / gc - 1.0).abs() < FRICTION_TOL, "μ = 0: {} vs G_c", resist(f0, fn0));
+    assert!(mu * n > 0.1 * gc * THICKNESS, "the floor bears too little: N = {n} µN");
+    assert!((resist(f, fnm) / want - 1.0).abs() < FRICTION_TOL, "{} vs {want}", resist(f, fnm));
+    assert!(e.residual_rel < 2e-5 && e0.residual_rel < 2e-5, "residual {} / {}", e.residual_rel, e0.residual_rel);
 }
+
+/// A 5 µm ball down a slope of 0.3 bears N = 15.7 µN on the floor (μN = 0.157 G_c t at μ = 0.3);
+/// 2 µm down 0.3 or 5 µm down 0.2 bear only 6.4 / 6.3 µN.
+const CUT_R_UM: f64 = 5.0;
+const CUT_SLOPE: f64 = 0.3;
+/// Measured: (F − F_n)·m/t = 1.0016 G_c at μ = 0 (+0.16 %) and 1.15287 against G_c + μN/t =
+/// 1.15705 at μ = 0.3 (−0.36 %). With friction off the μ = 0.3 run would read G_c: −13.6 %, and
+/// μN booked along the normal (or twice) ±13.6 %; 1 % sits just outside the measured scatter.
+const FRICTION_TOL: f64 = 0.01;
 
 #[test]
 fn a_pressed_sliding_ball_feels_mu_n() {
@@ -149,5 +214,6 @@ fn a_pressed_sliding_ball_feels_mu_n() {
     let e = solid.energies();
     println!("sliding: friction {ft:.4} µN, μN = {:.4} µN, friction dissipated {:.4e} nJ, residual {:.2e}", mu * n, e.friction_nj, e.residual_rel);
     assert!((ft / (mu * n) - 1.0).abs() < 0.02, "{ft} vs {}", mu * n);
-    assert!(e.residual_rel < 1e-3);
+    assert!(e.residual_rel < 2e-6, "residual {}", e.residual_rel);
 }
+
