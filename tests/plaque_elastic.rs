@@ -1,6 +1,7 @@
 //! Elastic contact matches plane-strain elasticity: a rigid frictionless flat plate on a block on
 //! rollers gives F = E/(1 − ν²) w t δ/H within 1 %; a rigid cylinder pressed into a thick block gives
-//! the 2-D Hertz half-width a = √(4 P' R/(π E*)) and peak pressure p₀ = 2 P'/(π a) within 5 %.
+//! the 2-D Hertz half-width a = √(4 P' R/(π E*)) and peak pressure p₀ = 2 P'/(π a) within 1 % at
+//! ν = 0.3 and 0.45, where plane stress would move them by 4.8 / 4.6 % and 12.0 / 10.7 %.
 
 use crate::plaque_support;
 
@@ -44,9 +45,11 @@ fn hertz(p_line: f64, r: f64, e_star: f64) -> (f64, f64) {
     (a, 2.0 * p_line / (std::f64::consts::PI * a))
 }
 
-#[test]
-fn cylinder_on_a_thick_block_gives_the_hertz_half_width_and_peak_pressure() {
-    let (e, nu, r) = (1.0, 0.3, 100.0);
+/// Measured half-widths (outermost contacts, and 2√(second moment of the contact forces), which for
+/// Hertz's semi-ellipse is a) and peak pressure of a cylinder (R = 100 µm) pressed 0.1 µm into a thick
+/// block of E = 1 MPa, Poisson ratio `nu`, with the plane-strain Hertz values: (a_edge, a_moment, a_H, p_peak, p0_H).
+fn hertz_press(nu: f64) -> (f64, f64, f64, f64, f64) {
+    let (e, r) = (1.0, 100.0);
     let m = material(e, nu, 0.0);
     let (width, depth, h) = (200.0, 100.0, 0.25);
     let layer = Layer { width, t_um: depth, media_um: 0.0, plaque: m, media: m, fine_x: [90.0, 110.0], fine_depth: 2.0, bottom: BottomSupport::Pinned, ends: EndSupport::Pinned };
@@ -63,10 +66,38 @@ fn cylinder_on_a_thick_block_gives_the_hertz_half_width_and_peak_pressure() {
     // Contact half-width: the outermost contact points; pressure: nodal force over its tributary length.
     let mut pts: Vec<(f64, f64)> = last.contacts.iter().map(|c| (c.point_um[0] - 100.0, (c.force_un[0].powi(2) + c.force_un[1].powi(2)).sqrt())).collect();
     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let a_meas = 0.5 * (pts.last().unwrap().0 - pts[0].0) + 0.5 * h;
+    let a_edge = 0.5 * (pts.last().unwrap().0 - pts[0].0) + 0.5 * h;
+    let (sum_f, sum_fx) = pts.iter().fold((0.0, 0.0), |(s, sx), (x, f)| (s + f, sx + f * x));
+    let xc = sum_fx / sum_f;
+    let a_moment = 2.0 * (pts.iter().map(|(x, f)| f * (x - xc).powi(2)).sum::<f64>() / sum_f).sqrt();
     let p_peak = pts.iter().map(|(_, f)| f / (h * THICKNESS)).fold(0.0, f64::max);
     let (a_h, p0_h) = hertz(p_total / THICKNESS, r, e / (1.0 - nu * nu));
-    println!("P = {p_total:.4} µN, a = {a_meas:.3} µm (Hertz {a_h:.3}), p_peak = {p_peak:.5} MPa (Hertz {p0_h:.5}), {} contact nodes", pts.len());
-    assert!((a_meas / a_h - 1.0).abs() < 0.05, "half-width {a_meas} vs Hertz {a_h}");
-    assert!((p_peak / p0_h - 1.0).abs() < 0.05, "peak pressure {p_peak} vs Hertz {p0_h}");
+    println!(
+        "ν = {nu}: P = {p_total:.4} µN, a = {a_edge:.4} µm (edge), {a_moment:.4} µm (moment), Hertz {a_h:.4} ({:+.2} %, {:+.2} %); p_peak = {p_peak:.6} MPa, Hertz {p0_h:.6} ({:+.2} %); {} contact nodes; plane stress would give a {:+.2} %, p₀ {:+.2} %",
+        100.0 * (a_edge / a_h - 1.0),
+        100.0 * (a_moment / a_h - 1.0),
+        100.0 * (p_peak / p0_h - 1.0),
+        pts.len(),
+        100.0 * ((1.0 - nu * nu).powf(-0.5) - 1.0),
+        100.0 * ((1.0 - nu * nu).sqrt() - 1.0)
+    );
+    (a_edge, a_moment, a_h, p_peak, p0_h)
 }
+
+/// Two presses (ν = 0.3, 0.45) of 1200 steps at h = 0.25 µm, about 4 s of CPU.
+#[test]
+fn cylinder_on_a_thick_block_gives_the_hertz_half_width_and_peak_pressure() {
+    for nu in [0.3, 0.45] {
+        let (a_edge, a_moment, a_h, p_peak, p0_h) = hertz_press(nu);
+        // The outermost contact node only resolves a to the mesh: within h/2 (0.125 µm, 5.5 %).
+        assert!((a_edge - a_h).abs() < 0.5 * 0.25 + 0.01, "ν = {nu}: half-width {a_edge} vs Hertz {a_h}");
+        assert!((a_moment / a_h - 1.0).abs() < HERTZ_TOL, "ν = {nu}: moment half-width {a_moment} vs Hertz {a_h}");
+        assert!((p_peak / p0_h - 1.0).abs() < HERTZ_TOL, "ν = {nu}: peak pressure {p_peak} vs Hertz {p0_h}");
+    }
+}
+
+/// Measured (moment half-width, peak pressure): +0.12 %, −0.32 % at ν = 0.3; +0.02 %, −0.00 % at
+/// ν = 0.45. 1 % sits outside that and inside plane stress's shift of a (+4.8 %, +12.0 %) and of
+/// p₀ (−4.6 %, −10.7 %). The outermost contact (edge) estimate is quantized by the mesh
+/// (+0.08 %, +4.80 %) and is held to h/2 only.
+const HERTZ_TOL: f64 = 0.01;
