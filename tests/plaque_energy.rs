@@ -1,8 +1,8 @@
-//! The solid's energy account, step by step, on a curved scraping pass with friction: every
-//! dissipation (fracture, friction, damping, contact) and the unspent chip energy is non-negative
-//! at every step (contact and unspent chip energy to 1e-4 of the work: the projection's position
-//! correction and the ALE remap), none decreases by more than the integrator's own error, and the
-//! account closes to 1e-3.
+//! The solid's energy account, step by step, on a curved scraping pass with friction: fracture,
+//! friction and damping are non-negative at every step and the unspent chip energy is to 1e-5 of
+//! the work (the ALE remap); the contact term (the projection's position correction) stays above
+//! −5e-4 of the work (a known injection, measured −4.1e-4; the open test holds it to −1e-4); none
+//! decreases in one step by more than the integrator's own error, and the account closes to 1e-5.
 
 use crate::plaque_support;
 
@@ -50,18 +50,27 @@ fn terms(e: &SolidEnergies) -> [(&'static str, f64); 5] {
 }
 
 #[test]
-fn every_dissipation_is_non_negative_at_every_step_and_the_account_closes() {
-    check_account(false);
+fn the_dissipations_stay_above_their_floors_at_every_step_and_the_account_closes() {
+    check_account(CONTACT_FLOOR_MEASURED);
 }
 
 #[test]
-#[ignore = "open: since the grip also starts the crack at the stretch limit 1.5, the contact term (the projection's position correction) dips to -6.3e-4 nJ on this pass (-8e-4 of the 0.776 nJ tool work; floor -1e-4) while the account closes to 3e-6; with that initiation off it passes, but the default scene then removes nothing at h = 0.5 µm"]
-fn the_contact_term_stays_above_1e_4_of_the_work() {
-    check_account(true);
+#[ignore = "open: since the grip also starts the crack at the stretch limit 1.5, the contact term (the projection's position correction) dips to -3.19e-4 nJ on this pass at μ = 0 and -3.21e-4 nJ at μ = 0.3 (-4.1e-4 of the 0.776 / 0.779 nJ tool work; floor -1e-4; it was -6.3e-4 nJ, -8e-4, earlier) while the account closes to 3e-6; with that initiation off it passes, but the default scene then removes nothing at h = 0.5 µm"]
+fn open_the_contact_term_stays_above_1e_4_of_the_work() {
+    check_account(CONTACT_FLOOR_CRITERION);
 }
 
-/// The energy checks of one pass at μ = 0 and 0.3; the contact term's floor only with `contact_floor`.
-fn check_account(contact_floor: bool) {
+/// The contact term's lowest value, as a fraction of the tool work, that the fast test admits:
+/// measured −3.19e-4 nJ (μ = 0) and −3.21e-4 nJ (μ = 0.3) of 0.776 / 0.779 nJ, −4.1e-4 of the
+/// work; the projection then put back, unbooked as dissipation, 4e-4 of the work it was paid. The
+/// floor −5e-4 sits just below and catches a return of the −8e-4 of the previous revision.
+const CONTACT_FLOOR_MEASURED: f64 = -5e-4;
+/// The criterion: a position correction that costs under 1e-4 of the work.
+const CONTACT_FLOOR_CRITERION: f64 = -1e-4;
+
+/// The energy checks of one pass at μ = 0 and 0.3, with the contact term's floor `contact_floor`
+/// (a fraction of the tool work).
+fn check_account(contact_floor: f64) {
     for mu in [0.0, 0.3] {
         let account = pass(0.5, mu);
         let last = account.last().expect("steps");
@@ -81,14 +90,24 @@ fn check_account(contact_floor: bool) {
         for (i, (name, _)) in terms(last).iter().enumerate() {
             // Contact: the projection's position correction (a node found inside a tool is put back on
             // its outline) does work on the solid; chip: an ALE remap can raise the energy of the
-            // columns it keeps. Both are bounded here at 1e-4 of the work (measured ≤ 6e-5).
-            let floor = if matches!(*name, "contact" | "chip_unspent") { -1e-4 * scale } else { -1e-9 * scale };
-            assert!(lowest[i] >= floor || (*name == "contact" && !contact_floor), "μ = {mu}: {name} reached {} nJ < 0", lowest[i]);
+            // columns it keeps (measured −3.8e-6 nJ, 4.9e-6 of the work: floor 1e-5).
+            let floor = match *name {
+                "contact" => contact_floor * scale,
+                "chip_unspent" => -1e-5 * scale,
+                _ => -1e-9 * scale,
+            };
+            assert!(lowest[i] >= floor, "μ = {mu}: {name} reached {} nJ < {floor} nJ (tool work {scale} nJ)", lowest[i]);
             // Fracture never decreases; the others are booked with the substep's mean velocity
-            // (leapfrog-consistent), whose one-step wobble is the integrator's error.
-            let allowed = if *name == "fracture" { 0.0 } else { 1e-3 * scale };
+            // (leapfrog-consistent), whose one-step wobble is the integrator's error: measured
+            // 1.16e-4 nJ for contact (1.5e-4 of the work), ≤ 2.1e-6 nJ for the others (2.7e-6).
+            let allowed = match *name {
+                "fracture" => 0.0,
+                "contact" => 2e-4 * scale,
+                _ => 1e-5 * scale,
+            };
             assert!(worst_drop[i] <= allowed, "μ = {mu}: {name} dropped {} nJ in one step (tool work {scale} nJ)", worst_drop[i]);
         }
-        assert!(last.residual_rel < 1e-3, "μ = {mu}: residual {}", last.residual_rel);
+        // Measured 3.3e-6 (μ = 0) and 3.0e-6 (μ = 0.3); 1e-5 guards the contact term's 4e-4.
+        assert!(last.residual_rel < 1e-5, "μ = {mu}: residual {}", last.residual_rel);
     }
 }
