@@ -3,7 +3,8 @@
 //! it in (depth set by the force, as in `simulate`). Halving the Mach number of the mass scaling
 //! (twice the substeps, a quarter of the added mass) changes the removed area and the peak tip
 //! force by less than 3 % — tighter than the 30 % the old bridge rule moved the default scene; and
-//! the stroke should converge with the mesh (h = 2, 1, 0.5 µm; open by a hair, see the test).
+//! the stroke converges with the mesh (h = 2, 1, 0.5 µm: the removed area changes by less than 5 %
+//! and less each time; verification tier).
 
 use crate::plaque_support;
 
@@ -102,13 +103,14 @@ fn halving_the_mach_number_of_the_mass_scaling_changes_neither_area_nor_force() 
     }
     let (base, fine) = (&runs[1].1, &runs[2].1);
     assert!(base.area_um2 > 1.0, "the stroke cut nothing");
-    // Measured: 198.81 / 201.18 / 198.55 µm² and 61.38 / 61.13 / 61.14 µN at Mach 0.1 / 0.05 / 0.025.
+    // Measured at 98c1baa: 205.87 / 202.56 / 199.57 µm² and 58.33 / 58.45 / 58.53 µN at Mach 0.1 /
+    // 0.05 / 0.025 (Mach 0.05 → 0.025: 1.5 % and 0.13 %). Three strokes at h = 1 µm, about 8 s of CPU.
     assert!(rel(fine.area_um2, base.area_um2) < 0.03, "removed area {} vs {} µm²", fine.area_um2, base.area_um2);
     assert!(rel(fine.peak_force_un, base.peak_force_un) < 0.03, "peak force {} vs {} µN", fine.peak_force_un, base.peak_force_un);
 }
 
 #[test]
-#[ignore = "open by a hair: removed area 178.44 / 201.18 / 190.74 µm² at h = 2 / 1 / 0.5 µm (changes 12.7 % then 5.2 %, the criterion is 5 %); peak force 61.23 / 61.13 / 60.98 µN (0.15 % then 0.26 %)"]
+#[ignore = "verification tier: three 50 µm strokes at h = 2, 1, 0.5 µm, 38 s here (18 s of CPU); measured at 98c1baa removed area 190.27 / 202.56 / 196.08 µm² (changes 6.5 % then 3.2 %, criterion 5 %), peak force 59.52 / 58.45 / 57.40 µN (1.80 % then 1.80 %); it was open at 178.44 / 201.18 / 190.74 µm² (5.2 %)"]
 fn the_stroke_converges_with_the_mesh() {
     let runs: Vec<(f64, Stroke)> = [2.0, 1.0, 0.5].iter().map(|h| (*h, stroke(*h, 0.05))).collect();
     for (h, s) in &runs {

@@ -1,7 +1,8 @@
 //! A curved scraping pass (a ball tip on a shallow arc into and out of the surface, like the lancet
 //! tip's path) converges with the mesh: successive changes of the removed area and of the peak tool
 //! force shrink from h to h/2 to h/4 and the last is under 5 %; halving the mass scaling or the tool
-//! speed changes both by less than 2 %; the solid's energy account closes to 1e-3.
+//! speed changes both by less than 2 %; the solid's energy account closes to 1e-3. Both tests are
+//! open (known failures, with their measured numbers in the ignore reasons).
 
 use crate::plaque_support;
 
@@ -70,8 +71,8 @@ fn rel(a: f64, b: f64) -> f64 {
 }
 
 #[test]
-#[ignore = "open: at h = 1/0.5/0.25 µm the removed area is 24.89/24.53/17.27 µm² (changes 1.4 % then 29.6 %: the sticky-edge grip initiates later at h/4); the peak force converges, 60.02/60.06/60.69 µN (0.06 % then 1.1 %, at the 2 G_c t cap of the lagging crack)"]
-fn the_pass_converges_with_the_mesh() {
+#[ignore = "open: measured at 98c1baa (27 s here), at h = 1/0.5/0.25 µm the removed area converges, 24.84/25.23/24.96 µm² (changes 1.6 % then 1.1 %), but the peak force falls at h/4, 60.00/59.93/46.73 µN (0.12 % then 22.0 %, criterion 5 % and shrinking); it was the area that failed before (24.89/24.53/17.27 µm², the grip initiating later at h/4)"]
+fn open_the_pass_converges_with_the_mesh() {
     let runs: Vec<(f64, Pass)> = [1.0, 0.5, 0.25].iter().map(|h| (*h, pass(*h, 0.05, 0.05, None))).collect();
     for (h, p) in &runs {
         println!("h = {h}: removed {:.4} µm² in {} piece(s), peak force {:.4} µN, energy residual {:.2e}", p.area_um2, p.pieces, p.peak_force_un, p.energies.residual_rel);
@@ -89,8 +90,8 @@ fn the_pass_converges_with_the_mesh() {
 }
 
 #[test]
-#[ignore = "open: since the grip also starts the crack at the stretch limit 1.5, half the tool speed moves the peak force 59.94 → 58.40 µN (2.6 %, criterion 2 %); passes with that initiation off"]
-fn halving_the_mass_scaling_or_the_speed_changes_nothing() {
+#[ignore = "open: since the grip also starts the crack at the stretch limit 1.5, half the tool speed moves the peak force 59.93 → 58.39 µN (2.56 %, criterion 2 %; half the mass scaling 59.27 µN, 1.09 %; areas 25.234 / 25.232 / 25.229 µm², measured at 98c1baa); passes with that initiation off"]
+fn open_halving_the_mass_scaling_or_the_speed_changes_nothing() {
     // Measured: 24.531 / 24.514 / 24.603 µm² and 60.057 / 60.047 / 60.052 µN (base, half mass
     // scaling 1848 → 921, half speed); before the crack was paid for, the peak force moved 8.8 % and
     // 17 %. The peak is the 2 G_c t cap of a crack lagging its edge, so it does not guard the
