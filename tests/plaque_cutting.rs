@@ -1,6 +1,8 @@
 //! Steady cutting in the sharp-blade regime: an edge moved at constant depth through a uniform layer
-//! needs F/t = G_c along its motion (within 2e-3 at h and h/2) and F/t = G_c + μN/t when the tool
-//! also bears on the groove floor; it removes (nearly) the area between the surface and its path; a
+//! needs F/t = G_c along its motion (within 2e-3 at h and h/2); a ball cutting down a slope, whose
+//! rear bears on the floor it leaves (N = 15.7 µN), needs G_c t + μN along its motion once the
+//! floor's normal push is taken off (within 1 %), and μN more in total than without friction
+//! (within 5 %); it removes (nearly) the area between the surface and its path; a
 //! pressed sliding ball feels μN; the solid's energy account closes (to 2e-5 of the work while
 //! cutting; the wedge, open: no leak while cutting steadily).
 
@@ -182,6 +184,12 @@ fn friction_adds_mu_n_to_the_cutting_force() {
     assert!((resist(f0, fn0) / gc - 1.0).abs() < FRICTION_TOL, "μ = 0: {} vs G_c", resist(f0, fn0));
     assert!(mu * n > 0.1 * gc * THICKNESS, "the floor bears too little: N = {n} µN");
     assert!((resist(f, fnm) / want - 1.0).abs() < FRICTION_TOL, "{} vs {want}", resist(f, fnm));
+    // The totals alone, no split into normal and tangential parts: friction adds μN along the
+    // motion. Measured 4.530 µN against μN = 4.712 µN (−3.8 %: the floor's push and the cut's
+    // own share move a little with μ); friction off would be −100 %, booked twice +100 %.
+    let added = -((f[0] - f0[0]) * m[0] + (f[1] - f0[1]) * m[1]);
+    assert!((added / (mu * n) - 1.0).abs() < 0.05, "friction added {added} µN along the motion vs μN = {} µN", mu * n);
+    // Measured 1.17e-5 (μ = 0) and 4.6e-6 (μ = 0.3).
     assert!(e.residual_rel < 2e-5 && e0.residual_rel < 2e-5, "residual {} / {}", e.residual_rel, e0.residual_rel);
 }
 
