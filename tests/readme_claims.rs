@@ -1,7 +1,9 @@
 //! The README's closed-form numbers hold when derived a second way: p = 469.28 µm from a wall-parallel tip velocity by finite differences, the
 //! assembly limits −204.66 / +23.29 µm as dead points of the M0-M-F dyad, the ISA k from virtual work, the 1.27 GPa hinge stress and the 17.20 µm
-//! cable limit from beam bending and free-body statics, eq. (30) from its parts, and the default scene's 10° tip turn and
-//! its binding part, link 6 at its pivot A0.
+//! cable limit from beam bending and free-body statics, eq. (30) from its parts, eqs. (27)-(28) printed and corrected against finite
+//! differences, the "+/+" assembly mode against the other three, the default scene's 9.96° tip turn and its binding part (link 6 at its
+//! pivot A0, 190.5 / 186.5 µm), the fibrous cap's cut budget and its verdict at h = 4 and 2 µm, what a host collider meets (which
+//! groups touch the lancet, friction 0.5 `Average`), the plausible ranges of the lumen, the stroke rate and the cable force, and the step box of `simulate`.
 
 use microlancet::analysis::{analyze, AnalyzeOptions};
 use microlancet::kinematics::Linkage;
@@ -140,18 +142,24 @@ fn default_scene_tip_turn_and_binding_part() {
     let largest = turns.iter().fold(0.0_f64, |m, a| m.max(a.abs()));
     println!("tip velocity from the wall: {:.4}° at u0, {:.4}° at −15 µm, largest {largest:.4}°", turns[0], turns[150]);
     assert!(turns[0].abs() < 1e-4, "parallel at u0: {}", turns[0]);
-    assert!((largest - 10.0).abs() < 0.05, "largest turn {largest}°");
+    // The README's "at most 9.96°".
+    assert!((largest - 9.96).abs() < 0.005, "largest turn {largest}°");
     // Away from the wall: the plaque is on the +x wall, so the pulling tip (velocity −dN/du, along −y) turns toward −x.
     let v15 = -tip_velocity_fd(linkage, -15.0);
     assert!(v15.y < 0.0 && v15.x < 0.0, "pulling velocity at −15 µm {v15:?}");
 
     // Link 6's pivot A0 is fixed in the frame, which the shaft advances 1 µm per stroke toward the plaque's wall (+x, no rotation): its
     // capsule end (radius 10 µm, half the 20 µm link width) against the nearer of the walls at x = ±950 µm, at the last stroke's feed.
-    // README: "188.5 µm from the wall"; the closed form gives 190.5 µm before any feed and 186.5 µm at the fifth stroke's 4 µm (reported).
+    // README: 190.5 µm from the wall before any feed and 186.5 µm at the fifth stroke, after 4 µm of shaft advance.
     let last = scene.stroke.strokes - 1;
-    let placement = scene.device.placement.fed(scene.feed.shaft_advance_um(last));
-    let a0_x = placement.offset_x_um + linkage.pose(0.0).unwrap().a0.x;
-    let gap = (950.0 - a0_x).min(a0_x + 950.0) - 0.5 * 20.0;
+    let gap_at = |stroke: u32| {
+        let placement = scene.device.placement.fed(scene.feed.shaft_advance_um(stroke));
+        let a0_x = placement.offset_x_um + linkage.pose(0.0).unwrap().a0.x;
+        (a0_x, (950.0 - a0_x).min(a0_x + 950.0) - 0.5 * 20.0)
+    };
+    let (a0_x, gap) = gap_at(last);
+    assert!((scene.feed.shaft_advance_um(last) - 4.0).abs() < 1e-12, "the fifth stroke's feed");
+    assert!((gap_at(0).1 - 190.5).abs() < 0.05 && (gap - 186.5).abs() < 0.05, "A0 gaps {} / {gap} µm", gap_at(0).1);
     let sweep = microlancet::clearance::analytic_sweep(&scene, linkage, 201).unwrap();
     println!(
         "A0 at x = {a0_x:.3} µm at stroke {last}, gap {gap:.3} µm; sweep: {} {:.3} µm at Δu {} stroke {} feed {} µm",
@@ -186,4 +194,215 @@ fn prbm_column_of_the_seed_table_from_free_bodies_and_the_closed_form() {
     let d = &linkage.design;
     let fa = (d.c_um.powi(2) + d.d_um.powi(2) - 2.0 * d.c_um * d.d_um * 57.9_f64.to_radians().cos()).sqrt();
     assert!((fa - 247.5).abs() < 0.05 && (d.zeta_rad.to_degrees() - 57.83).abs() < 0.005, "FA {fa}, ζ {}", d.zeta_rad.to_degrees());
+}
+
+/// Angles α, β, δ at Δu (rad).
+fn alpha_beta_delta(linkage: &Linkage, du_um: f64) -> [f64; 3] {
+    let a = linkage.pose(du_um).unwrap().angles;
+    [a.alpha, a.beta, a.delta]
+}
+
+/// The difference of two angles wrapped to (−π, π].
+fn wrapped(d: f64) -> f64 {
+    (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+}
+
+#[test]
+fn printed_eqs_27_and_28_have_a_sign_typo_and_the_corrected_sign_matches_finite_differences() {
+    // Every rate here is a central difference of the closed-form angles (u̇ = 1), not the code's rates: eq. (27) gives β̇, eq. (28) α̇,
+    // printed with "+ c δ̇ sin(δ − α + ζ)" and "+ c δ̇ sin(δ − β + ζ)"; with χ = δ + ζ + π the README's corrected terms are
+    // "− c δ̇ sin(δ + ζ − α)" and "− c δ̇ sin(δ + ζ − β)".
+    let l = Linkage::paper();
+    let (a_um, b_um, c_um, z) = (l.design.a_um, l.design.b_um, l.design.c_um, l.design.zeta_rad);
+    let h = 1e-5;
+    for du in [-20.0, -10.0, -3.71, 5.0] {
+        let [al, be, de] = alpha_beta_delta(&l, du);
+        let (p, m) = (alpha_beta_delta(&l, du + h), alpha_beta_delta(&l, du - h));
+        let fd = |i: usize| wrapped(p[i] - m[i]) / (2.0 * h);
+        let (alpha_dot, beta_dot, delta_dot) = (fd(0), fd(1), fd(2));
+        let s_ab = (al - be).sin();
+        let beta_27 = |sign: f64| (al.sin() + sign * c_um * delta_dot * (de + z - al).sin()) / (b_um * s_ab);
+        let alpha_28 = |sign: f64| -(be.sin() + sign * c_um * delta_dot * (de + z - be).sin()) / (a_um * s_ab);
+        let off = |got: f64, want: f64| (got - want).abs() / want.abs();
+        println!(
+            "Δu {du}: α̇ fd {alpha_dot:.6e}, printed (28) off {:.3}, corrected off {:.2e}; β̇ fd {beta_dot:.6e}, printed (27) off {:.3}, corrected off {:.2e}",
+            off(alpha_28(1.0), alpha_dot),
+            off(alpha_28(-1.0), alpha_dot),
+            off(beta_27(1.0), beta_dot),
+            off(beta_27(-1.0), beta_dot)
+        );
+        // Central differences at h = 1e-5 µm are good to about 1e-9 relative here; the typo moves the rates by tens of percent.
+        assert!(off(alpha_28(-1.0), alpha_dot) < 1e-6 && off(beta_27(-1.0), beta_dot) < 1e-6, "corrected (27)/(28) at Δu {du}");
+        assert!(off(alpha_28(1.0), alpha_dot) > 0.1 && off(beta_27(1.0), beta_dot) > 0.1, "printed (27)/(28) at Δu {du}");
+    }
+}
+
+#[test]
+fn the_plus_plus_mode_is_the_one_above_the_anchors_with_p_positive_and_rho_k_nearest_the_fea() {
+    use microlancet::design::{Design, RootSign};
+    // The four root combinations of (18) and (21) at u0, each with its own synthesised p (wall-parallel tip) and ρ_k(u0) = 1/|v_N| by
+    // finite differences. "Above the anchors": every moving joint (M, F, A) and the tip at y > 0, the anchors M0 and A0 being at y = 0.
+    let mut modes = Vec::new();
+    for (si, sii) in [(RootSign::Plus, RootSign::Plus), (RootSign::Plus, RootSign::Minus), (RootSign::Minus, RootSign::Plus), (RootSign::Minus, RootSign::Minus)] {
+        let mut d = Design::paper();
+        d.assembly_loop_i = si;
+        d.assembly_loop_ii = sii;
+        d.p_um = None;
+        let Ok(l) = Linkage::new(d) else {
+            println!("{si:?}/{sii:?}: does not assemble");
+            continue;
+        };
+        let pose = l.pose(0.0).unwrap();
+        let above = [pose.m, pose.f, pose.a, pose.n].iter().all(|q| q.y > 0.0);
+        let rho_k = 1.0 / tip_velocity_fd(&l, 0.0).norm();
+        println!("{si:?}/{sii:?}: p = {:.3} µm, joints above the anchors {above}, ρ_k(u0) = {rho_k:.4}", l.p_um);
+        modes.push((si, sii, l.p_um > 0.0 && above, rho_k));
+    }
+    let admissible: Vec<_> = modes.iter().filter(|m| m.2).collect();
+    assert_eq!(admissible.len(), 1, "exactly one mode has every link above the anchors and p > 0: {modes:?}");
+    assert_eq!((admissible[0].0, admissible[0].1), (RootSign::Plus, RootSign::Plus), "{modes:?}");
+    assert!((admissible[0].3 - 0.30).abs() < 0.005, "ρ_k of +/+ {}", admissible[0].3);
+    let nearest = modes.iter().min_by(|x, y| (x.3 - 0.34).abs().total_cmp(&(y.3 - 0.34).abs())).unwrap();
+    assert_eq!((nearest.0, nearest.1), (RootSign::Plus, RootSign::Plus), "ρ_k nearest the FEA's 0.34: {modes:?}");
+}
+
+#[test]
+fn what_a_host_collider_meets_groups_and_friction_0_5_average() {
+    use microlancet::sim::{self, LancetConfig, LancetWorld, StepSettings, SCENE_INTERACTION};
+    use rapier2d_f64::prelude::*;
+    let linkage = Linkage::paper();
+    let mut world = LancetWorld::new(StepSettings::default()).unwrap();
+    let h = sim::insert_lancet(&mut world, &linkage, &LancetConfig::default(), Pose::identity()).unwrap();
+    let n = linkage.pose(0.0).unwrap().n;
+    // Host balls of radius 1 µm centred on the tip ball (radius 2 µm), friction 0.1 with Rapier's default rule. Rapier has two
+    // "default" groups: `InteractionGroups::default()` (membership GROUP_1 only, filter all), which must not touch the lancet (its
+    // filter is GROUP_2), and `ColliderBuilder`'s own default, `InteractionGroups::all()`, whose membership includes GROUP_2 and which
+    // therefore does touch it, as SCENE_INTERACTION does. Averaged with the lancet's 0.5 a contact's friction is (0.5 + 0.1)/2 = 0.3;
+    // had the lancet the host's coefficient or the `Max` rule it would read 0.1 or 0.5.
+    let mut host_ball = |groups: Option<InteractionGroups>| {
+        let body = world.bodies.insert(RigidBodyBuilder::fixed().translation(Vector::new(n.x, n.y)));
+        let mut c = ColliderBuilder::ball(1.0).friction(0.1);
+        if let Some(g) = groups {
+            c = c.collision_groups(g);
+        }
+        world.colliders.insert_with_parent(c, body, &mut world.bodies)
+    };
+    let group_1 = host_ball(Some(InteractionGroups::default()));
+    let builder_default = host_ball(None);
+    let scene_groups = host_ball(Some(SCENE_INTERACTION));
+    sim::step_lancet(&mut world, &h).unwrap();
+    let touches = |c| world.narrow_phase.contact_pair(h.tip_collider, c).is_some_and(|p| p.has_any_active_contact());
+    assert!(!touches(group_1), "a collider in InteractionGroups::default() (GROUP_1) touched the tip");
+    assert!(touches(builder_default), "ColliderBuilder's default groups (all) include GROUP_2: they touch the tip");
+    assert!(touches(scene_groups), "a SCENE_INTERACTION collider overlapping the tip must touch it");
+    for c in [builder_default, scene_groups] {
+        let pair = world.narrow_phase.contact_pair(h.tip_collider, c).unwrap();
+        let friction: Vec<f64> = pair.manifolds().iter().filter(|m| !m.points.is_empty()).map(|m| m.data.friction).collect();
+        println!("effective friction of the tip against a μ = 0.1 host collider: {friction:?}");
+        assert!(!friction.is_empty() && friction.iter().all(|f| (f - 0.3).abs() < 1e-12), "{friction:?}");
+    }
+    // Every lancet collider: Rapier's default 0.5 and `Average`.
+    for c in [h.tip_collider, h.blade_collider].into_iter().chain(h.link_colliders) {
+        let c = &world.colliders[c];
+        assert!(c.friction() == 0.5 && c.friction_combine_rule() == CoefficientCombineRule::Average, "{} {:?}", c.friction(), c.friction_combine_rule());
+    }
+}
+
+#[test]
+fn the_plausible_ranges_of_the_lumen_the_stroke_rate_and_the_cable_force() {
+    // README: "lumen 100–30 000 µm, stroke frequency 0.01 Hz–100 kHz, cable force 0.001–100 mN", checked at load with file, line and key.
+    let default = microlancet::scene::DEFAULT_SCENE_TOML;
+    let load = |from: &str, to: &str| {
+        let text = default.replacen(from, to, 1);
+        assert_ne!(text, default, "`{from}` is in the default scene");
+        Scene::from_toml_str(&text, std::path::Path::new("ranges.toml")).map(|_| ()).map_err(|e| e.to_string())
+    };
+    let refused = [
+        ("diameter_um = 1900.0", "diameter_um = 99.0", "lumen.diameter_um", "ranges.toml:"),
+        ("diameter_um = 1900.0", "diameter_um = 30001.0", "lumen.diameter_um", "ranges.toml:"),
+        ("frequency_Hz = 200.0", "frequency_Hz = 0.0099", "stroke.frequency_Hz", "ranges.toml:"),
+        ("frequency_Hz = 200.0", "frequency_Hz = 100001.0", "stroke.frequency_Hz", "ranges.toml:"),
+        ("force_limit_mN = 5.4", "force_limit_mN = 0.00099", "stroke.force_limit_mN", "0.001–100 mN"),
+        ("force_limit_mN = 5.4", "force_limit_mN = 100.1", "stroke.force_limit_mN", "0.001–100 mN"),
+    ];
+    for (from, to, key, also) in refused {
+        let msg = load(from, to).expect_err(to);
+        assert!(msg.contains(key) && msg.contains(also) && msg.lines().count() == 1, "{to}: {msg}");
+    }
+    assert!(load("diameter_um = 1900.0", "diameter_um = 99.0").unwrap_err().contains("100–30000 µm"));
+    assert!(load("frequency_Hz = 200.0", "frequency_Hz = 0.0099").unwrap_err().contains("0.01–100000 Hz"));
+    // The cable force's edges themselves are accepted (nothing else in the default scene binds there).
+    for ok in ["force_limit_mN = 0.001", "force_limit_mN = 100.0"] {
+        load("force_limit_mN = 5.4", ok).unwrap_or_else(|e| panic!("{ok}: {e}"));
+    }
+}
+
+/// The fibrous-cap scene at one stroke, with `mesh_um` replaced.
+fn fibrous_cap_at(mesh_um: f64) -> Scene {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/fibrous-cap.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let text = crate::scene_support::edit_scene(&text, &[("strokes =", "strokes = 1".into()), ("mesh_um =", format!("mesh_um = {mesh_um}"))]);
+    Scene::from_toml_str(&text, &path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn the_fibrous_caps_cut_budget_by_virtual_work() {
+    // README: the cut needs 8.7 mN, the cable has 1.6 mN at Δu = 0, and the verdict flips at G_c ≈ 53 J/m² or a 29 mN cable limit. By
+    // virtual work at Δu = 0 (springs relaxed) the cable pushes ρ_k(0)·F_limit along the tip's path, ρ_k by finite differences; the cut
+    // takes G_c·t (290 J/m² × 30 µm) plus μ·P at the edge (μ = 0.2 on silicon, P the preload).
+    let scene = fibrous_cap_at(1.0);
+    let rho_k = 1.0 / tip_velocity_fd(&scene.device.linkage, 0.0).norm();
+    let (gc_j_per_m2, t_um, mu) = (290.0, 30.0, 0.2);
+    let (f_limit_mn, preload_mn) = (scene.stroke.force_limit_mn, scene.feed.preload_mn);
+    let needs_mn = gc_j_per_m2 * t_um * 1e-3;
+    let has_mn = rho_k * f_limit_mn;
+    let flip_gc = (has_mn - mu * preload_mn) / (t_um * 1e-3);
+    let flip_cable_mn = (needs_mn + mu * preload_mn) / rho_k;
+    println!("needs {needs_mn:.4} mN + {:.4} friction, has {has_mn:.4} mN; flips at G_c {flip_gc:.2} J/m² or {flip_cable_mn:.2} mN", mu * preload_mn);
+    assert!((needs_mn - 8.7).abs() < 1e-9 && (has_mn - 1.6).abs() < 0.005 && (flip_gc - 53.0).abs() < 0.5 && (flip_cable_mn - 29.0).abs() < 0.5);
+    let m = &microlancet::cutting::force_margin(&scene).unwrap().materials[0];
+    let close = |got: f64, want: f64| (got - want).abs() < 1e-3 * want;
+    assert!(close(m.cutting_force_mn.unwrap(), needs_mn) && close(m.friction_force_mn, mu * preload_mn) && close(m.available_tip_force_mn, has_mn), "{m:?}");
+    assert!(close(m.flip_fracture_energy_j_per_m2, flip_gc) && close(m.flip_force_limit_mn, flip_cable_mn), "{m:?}");
+}
+
+/// One stroke of the fibrous cap at `mesh_um`: the cable cannot push G_c·t (above), so the grip must slip at the stretch limit and
+/// nothing may be removed; started regardless, the cap was "cut" by 244 µm² at h = 4 µm.
+fn assert_the_fibrous_cap_removes_nothing_at(mesh_um: f64) {
+    let scene = fibrous_cap_at(mesh_um);
+    let s = microlancet::cutting::simulate(&scene, &mut microlancet::cutting::NoObserver, &mut Vec::new()).unwrap_or_else(|e| panic!("h = {mesh_um}: {e}"));
+    assert!(s.mesh_um == mesh_um && s.removed_area_um2 == 0.0 && !s.verdict.cuts, "h = {mesh_um}: {} µm², {:?}", s.removed_area_um2, s.verdict);
+}
+
+// README: "exactly nothing at h = 4, 2 and 1 µm"; h = 1 µm is `simulate::the_fibrous_cap_is_not_cut_and_the_verdict_says_where_it_flips`.
+#[test]
+#[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
+fn the_fibrous_cap_removes_nothing_at_h_4_um() {
+    assert_the_fibrous_cap_removes_nothing_at(4.0);
+}
+
+#[test]
+#[ignore = "verification tier: one fibrous-cap stroke at h = 2 µm, about 9 s here under load; measured 0 µm² removed, verdict: no cut"]
+fn the_fibrous_cap_removes_nothing_at_h_2_um() {
+    assert_the_fibrous_cap_removes_nothing_at(2.0);
+}
+
+#[test]
+#[cfg(feature = "cli")] // runs the binary
+fn a_scene_whose_step_is_above_the_verified_box_exits_2_writing_nothing() {
+    // The box's coarse end is 12 steps per first-mode period: 1/(12 × 30.44 kHz) = 2.7376 µs. The default 5 ms stroke then needs at least
+    // 5000 / 2.7376 = 1826.4, i.e. 1827 steps; 1826 steps (2.738 µs) must be refused before anything runs.
+    let dt_max_us: f64 = 1e6 / (12.0 * 30.44e3);
+    assert!((5000.0 / dt_max_us).ceil() == 1827.0);
+    let dir = std::env::temp_dir().join(format!("microlancet-stepbox-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("coarse-step.toml");
+    std::fs::write(&path, crate::scene_support::edit_scene(microlancet::scene::DEFAULT_SCENE_TOML, &[("steps_per_stroke =", "steps_per_stroke = 1826".into())])).unwrap();
+    let rec = dir.join("coarse-step.rrd");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_microlancet")).arg("simulate").arg(&path).arg("--record").arg(&rec).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(out.stdout.is_empty() && err.trim_end().lines().count() == 1 && err.contains("steps_per_stroke"), "{err}");
+    assert!(!rec.exists() && !rec.with_extension("rrd.tmp").exists(), "a refused scene wrote its recording");
+    std::fs::remove_dir_all(&dir).ok();
 }
