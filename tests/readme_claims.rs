@@ -3,7 +3,8 @@
 //! cable limit from beam bending and free-body statics, eq. (30) from its parts, eqs. (27)-(28) printed and corrected against finite
 //! differences, the "+/+" assembly mode against the other three, the default scene's 9.96° tip turn and its binding part (link 6 at its
 //! pivot A0, 190.5 / 186.5 µm), the fibrous cap's cut budget and its verdict at h = 4 and 2 µm, what a host collider meets (which
-//! groups touch the lancet, friction 0.5 `Average`), the plausible ranges of the lumen, the stroke rate and the cable force, and the step box of `simulate`.
+//! groups touch the lancet, friction 0.5 `Average`) and what a scene's device colliders carry (0, `Max`), the plausible ranges of the lumen,
+//! the stroke rate and the cable force, the PRBM's hinge keys refused with `model = "cm"`, and the step box of `simulate` (exit 2).
 
 use microlancet::analysis::{analyze, AnalyzeOptions};
 use microlancet::kinematics::Linkage;
@@ -405,4 +406,41 @@ fn a_scene_whose_step_is_above_the_verified_box_exits_2_writing_nothing() {
     assert!(out.stdout.is_empty() && err.trim_end().lines().count() == 1 && err.contains("steps_per_stroke"), "{err}");
     assert!(!rec.exists() && !rec.with_extension("rrd.tmp").exists(), "a refused scene wrote its recording");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn model_cm_refuses_the_prbms_hinge_keys() {
+    // README: `device.hinge_k_Nm_per_rad`, `hinge_width_um` and `hinge_length_um` are refused with `model = "cm"` (its hinges are the
+    // design's [flexures]); the same keys are accepted with the PRBM.
+    let default = microlancet::scene::DEFAULT_SCENE_TOML;
+    for key in ["hinge_k_Nm_per_rad = 5.65e-7", "hinge_width_um = 5.0\nhinge_length_um = 91.65"] {
+        let prbm = default.replacen("[device]\n", &format!("[device]\n{key}\n"), 1);
+        assert_ne!(prbm, default);
+        Scene::from_toml_str(&prbm, std::path::Path::new("prbm.toml")).unwrap_or_else(|e| panic!("{key} with the PRBM: {e}"));
+        let cm = default.replacen("[device]\n", &format!("[device]\nmodel = \"cm\"\n{key}\n"), 1);
+        let msg = Scene::from_toml_str(&cm, std::path::Path::new("cm.toml")).expect_err(key).to_string();
+        let named = key.split(" =").next().unwrap();
+        assert!(msg.contains(&format!("device.{named}")) && msg.contains("cm.toml:") && msg.lines().count() == 1, "{key}: {msg}");
+    }
+}
+
+#[test]
+fn the_scenes_device_colliders_carry_friction_0_and_the_max_rule() {
+    use rapier2d_f64::prelude::{CoefficientCombineRule, Pose};
+    // README: friction is set per pair, "with the device's own colliders at 0 and the `Max` rule, so the scene's coefficient is the one
+    // used": max(0, μ) = μ for every wall collider of coefficient μ. The clear vessel has no deposit, so every wall is rigid.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/clear-vessel.toml");
+    let scene = Scene::from_path(&path).unwrap();
+    let sw = microlancet::cutting::world::build_world(&scene, &[], Pose::identity()).unwrap();
+    assert_eq!(sw.device_colliders.len(), 7, "five link outlines, the blade and the tip");
+    for d in &sw.device_colliders {
+        let c = &sw.world.colliders[d.handle];
+        assert!(c.friction() == 0.0 && c.friction_combine_rule() == CoefficientCombineRule::Max, "{:?}: {} {:?}", d.part, c.friction(), c.friction_combine_rule());
+    }
+    assert!(!sw.scene_colliders.is_empty());
+    for s in &sw.scene_colliders {
+        let c = &sw.world.colliders[s.handle];
+        assert!(c.friction() == scene.friction.device_wall && c.friction_combine_rule() == CoefficientCombineRule::Max, "{} {:?}", c.friction(), c.friction_combine_rule());
+    }
+    println!("clear vessel: device-wall μ = {}", scene.friction.device_wall);
 }
