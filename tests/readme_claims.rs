@@ -4,7 +4,9 @@
 //! differences, the "+/+" assembly mode against the other three, the default scene's 9.96° tip turn and its binding part (link 6 at its
 //! pivot A0, 190.5 / 186.5 µm), the fibrous cap's cut budget and its verdict at h = 4 and 2 µm, what a host collider meets (which
 //! groups touch the lancet, friction 0.5 `Average`) and what a scene's device colliders carry (0, `Max`), the plausible ranges of the lumen,
-//! the stroke rate and the cable force, the PRBM's hinge keys refused with `model = "cm"`, and the step box of `simulate` (exit 2).
+//! the stroke rate and the cable force, the 10⁷ steps per stroke, the PRBM's hinge keys refused with `model = "cm"`, the step box of
+//! `simulate` (exit 2), the bundled study's 1000 cases, the default arc's |AB| by quadrature, the CM column of the seed table (Δu,
+//! u_OUT, ρ at 1.2 mN; the tip at −20 µm) from Rapier's settled CM, and the CM's drift energy by three routes.
 
 use microlancet::analysis::{analyze, AnalyzeOptions};
 use microlancet::kinematics::Linkage;
@@ -443,4 +445,131 @@ fn the_scenes_device_colliders_carry_friction_0_and_the_max_rule() {
         assert!(c.friction() == scene.friction.device_wall && c.friction_combine_rule() == CoefficientCombineRule::Max, "{} {:?}", c.friction(), c.friction_combine_rule());
     }
     println!("clear vessel: device-wall μ = {}", scene.friction.device_wall);
+}
+
+#[test]
+fn the_step_count_bound_is_ten_million_per_stroke() {
+    // README: at most 10⁷ steps per stroke. At 0.1 Hz, 10⁷ steps are 1 µs each (inside the lancet's step box), one stroke (under the
+    // run's 5·10⁷); one step more is refused by key.
+    let default = microlancet::scene::DEFAULT_SCENE_TOML;
+    let with = |steps: u64| {
+        let text = crate::scene_support::edit_scene(
+            default,
+            &[("strokes =", "strokes = 1".into()), ("frequency_Hz =", "frequency_Hz = 0.1".into()), ("steps_per_stroke =", format!("steps_per_stroke = {steps}"))],
+        );
+        Scene::from_toml_str(&text, std::path::Path::new("steps.toml")).map(|_| ()).map_err(|e| e.to_string())
+    };
+    with(10_000_000).unwrap_or_else(|e| panic!("10⁷ steps: {e}"));
+    let msg = with(10_000_001).expect_err("10⁷ + 1 steps");
+    assert!(msg.contains("sim.steps_per_stroke") && msg.contains("steps.toml:") && msg.lines().count() == 1, "{msg}");
+}
+
+#[test]
+fn the_bundled_study_has_1000_cases_of_8_draws() {
+    // README: five lumen diameters × lipid and fibrous × five plaque thicknesses × five blade lengths × two scales × two hinge widths
+    // (× one tip gap) = 1000 cases, each with 8 fabrication-tolerance draws.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/lumen-study.toml");
+    let study = microlancet::study::Study::from_path(&path).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(study.case_count(), 5 * 2 * 5 * 5 * 2 * 2);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let draws: Vec<&str> = text.lines().filter(|l| l.trim_start().starts_with("draws =")).collect();
+    assert_eq!(draws.len(), 1, "{draws:?}");
+    assert_eq!(draws[0].split('=').nth(1).unwrap().split('#').next().unwrap().trim(), "8");
+}
+
+#[test]
+fn the_default_arcs_midsection_sits_5_82_um_from_its_elastic_centre() {
+    // README: |AB| = R(1 − sinc φ/2) = 5.82 µm for the default arc, so that a rotation of 0.1 rad alone moves A'B' by 0.58 µm. Here B,
+    // the elastic centre of a uniform arc (the centroid of its 1/EI weights along s), by quadrature, not by the closed form.
+    let linkage = Linkage::paper();
+    for f in &linkage.design.flexures.hinges {
+        let microlancet::design::flexures::BeamShape::Arc { radius_um: r, subtended_angle_rad: phi } = f.shape else { panic!("the bundled beams are arcs") };
+        assert!((r - 58.3451).abs() < 1e-4 && (phi - std::f64::consts::FRAC_PI_2).abs() < 1e-12, "R {r}, φ {phi}");
+        let n = 100_000;
+        // Arc of the circle of radius r about the origin, from −φ/2 to φ/2 about +x: A = (r, 0); B = mean of the points.
+        let bx = (0..n).map(|i| (-phi / 2.0 + phi * (f64::from(i) + 0.5) / f64::from(n)).cos() * r).sum::<f64>() / f64::from(n);
+        let ab = r - bx;
+        let rotation_alone = 2.0 * (0.1_f64 / 2.0).sin() * ab; // |(I − R(θ)) AB|
+        assert!((ab - 5.82).abs() < 0.005 && (rotation_alone - 0.58).abs() < 0.005, "|AB| {ab} µm, at 0.1 rad {rotation_alone} µm");
+    }
+}
+
+/// The bundled CM in Rapier (critically damped on its first mode), driven by `command` for 2000 steps of 0.5 µs: (Δu, tip − neutral tip), µm.
+fn settled_cm(command: impl Fn(usize) -> microlancet::sim::InputCommand) -> (f64, Vector2<f64>) {
+    use microlancet::cm::{self, CmModel, CM_STEP_SETTINGS};
+    use microlancet::sim::{self, LancetConfig, LancetWorld};
+    let linkage = Linkage::paper();
+    let model = CmModel::new(&linkage, &linkage.design.flexures, &LancetConfig::default()).unwrap();
+    let config = LancetConfig { medium_damping_per_s: 2.0 * std::f64::consts::TAU * cm::modes::cm_modes_hz(&model, 1).unwrap()[0], ..LancetConfig::default() };
+    let mut world = LancetWorld::new(CM_STEP_SETTINGS).unwrap();
+    let h = cm::insert_cm_lancet(&mut world, &linkage, &linkage.design.flexures, &config, rapier2d_f64::prelude::Pose::identity()).unwrap();
+    let n0 = cm::read_state(&world, &h).unwrap().lancet.points.n;
+    let mut state = None;
+    for i in 0..2000 {
+        sim::apply_input(&mut world, &h, command(i), config.drive_stiffness_n_per_m, config.drive_force_limit_mn).unwrap();
+        state = Some(cm::step_cm(&mut world, &h).unwrap());
+    }
+    let s = state.unwrap().lancet;
+    (s.du_um, s.points.n - n0)
+}
+
+#[test]
+fn the_cm_column_of_the_seed_table_from_rapier() {
+    // The CM column of README's seed table comes from the static solve (`paper_tables`); here from Rapier's settled CM instead (a
+    // second route: the dynamics, not the Newton solve; the two agree to 1e-8 µm in `cm_static_vs_rapier`), to the README's digits.
+    use microlancet::sim::InputCommand;
+    // Table 3 row 1: F_m = 1.2 mN force-driven: Δu −3.679 µm, u_OUT = (−0.53, −10.38) µm, ρ = |Δu|/|ΔN| = 0.354.
+    // Measured Δu −3.67887 µm, u_OUT (−0.5343, −10.3777) µm, ρ 0.3540; the tolerances are the README's last digit.
+    let (du, out) = settled_cm(|_| InputCommand::Force { force_mn: 1.2 });
+    let rho = du.abs() / out.norm();
+    println!("CM at 1.2 mN: Δu {du:.5} µm, u_OUT ({:.4}, {:.4}) µm, ρ {rho:.4}", out.x, out.y);
+    assert!((du + 3.679).abs() < 5e-4 && (out.x + 0.53).abs() < 5e-3 && (out.y + 10.38).abs() < 5e-3 && (rho - 0.354).abs() < 5e-4, "Δu {du}, {out:?}, ρ {rho}");
+    // Figure 17: at Δu = −20 µm (a smooth ramp over 0.2 ms, then held) the CM tip is at (−6.53, −56.57) µm, 7.5 µm from the PRBM's
+    // closed-form tip, 0.81 % of |M0N|. Measured (−6.5295, −56.5732) µm, 7.536 µm, 0.812 %.
+    let dt_s = microlancet::cm::CM_STEP_SETTINGS.dt_s;
+    let (du, tip) = settled_cm(|i| {
+        let t = (i as f64 * dt_s / 2e-4).min(1.0);
+        InputCommand::Displacement { du_um: -20.0 * (0.5 - 0.5 * (std::f64::consts::PI * t).cos()), rate_um_per_s: 0.0 }
+    });
+    let linkage = Linkage::paper();
+    let (p0, p20) = (linkage.pose(0.0).unwrap(), linkage.pose(du).unwrap());
+    let off = (tip - (p20.n - p0.n)).norm();
+    let share = off / (p20.n - p20.m0).norm();
+    println!("CM at Δu {du:.4} µm: tip ({:.4}, {:.4}) µm, {off:.3} µm from the PRBM's, {:.3} %", tip.x, tip.y, 100.0 * share);
+    assert!((du + 20.0).abs() < 0.01, "held at {du} µm");
+    assert!((tip.x + 6.53).abs() < 5e-3 && (tip.y + 56.57).abs() < 5e-3 && (off - 7.5).abs() < 0.05 && (share - 0.0081).abs() < 5e-5, "{tip:?}, {off} µm, {share}");
+}
+
+#[test]
+fn the_cm_drift_energy_by_three_routes() {
+    use microlancet::cm::{
+        energy::evaluate,
+        statics::{solve, Loads},
+        CmModel,
+    };
+    // README (Figure 21): the seed's hybrid U_E (PRBM reactions × CM drift, eq. 5) is 15 % of U_O at −5 µm and 12 % at −20 µm, and agrees
+    // with U_O − U_R of the CM to 7 % and with the CM's own beam forces × drift to 1 %: three routes to the drift's energy.
+    let linkage = Linkage::paper();
+    let model = CmModel::new(&linkage, &linkage.design.flexures, &microlancet::sim::LancetConfig::default()).unwrap();
+    for (du, share) in [(-5.0, 0.15), (-20.0, 0.12)] {
+        let sol = solve(&model, Loads::displacement(du), None).unwrap();
+        let e = evaluate(&linkage, &model, &sol).unwrap().energies;
+        let by_rotation = e.u_o_nj - e.u_r_nj;
+        println!(
+            "Δu {du}: U_E {:.4e}, U_O {:.4e} ({:.2} %), U_O − U_R {:.4e} (hybrid off {:.2} %), CM forces × drift {:.4e} (hybrid off {:.2} %)",
+            e.u_e_nj,
+            e.u_o_nj,
+            100.0 * e.u_e_nj / e.u_o_nj,
+            by_rotation,
+            100.0 * (e.u_e_nj / by_rotation - 1.0),
+            e.u_e_cm_forces_nj,
+            100.0 * (e.u_e_nj / e.u_e_cm_forces_nj - 1.0)
+        );
+        assert!((e.u_o_minus_u_r_nj - by_rotation).abs() < 1e-12 * e.u_o_nj);
+        // Measured 15.24 % and 12.43 %.
+        assert!((e.u_e_nj / e.u_o_nj - share).abs() < 0.005, "Δu {du}: U_E/U_O {}", e.u_e_nj / e.u_o_nj);
+        // Measured: against U_O − U_R −1.8 % / −7.2 %, against the CM's forces × drift +0.4 % / +1.0 % (at −5 / −20 µm); a hybrid with
+        // the PRBM's reactions at the wrong Δu or without the drift would be off by tens of percent.
+        assert!((e.u_e_nj / by_rotation - 1.0).abs() < 0.075 && (e.u_e_nj / e.u_e_cm_forces_nj - 1.0).abs() < 0.015, "Δu {du}: {e:?}");
+    }
 }
