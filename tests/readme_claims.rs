@@ -465,6 +465,7 @@ fn the_step_count_bound_is_ten_million_per_stroke() {
 }
 
 #[test]
+#[cfg(feature = "study")]
 fn the_bundled_study_has_1000_cases_of_8_draws() {
     // README: five lumen diameters × lipid and fibrous × five plaque thicknesses × five blade lengths × two scales × two hinge widths
     // (× one tip gap) = 1000 cases, each with 8 fabrication-tolerance draws.
@@ -572,4 +573,34 @@ fn the_cm_drift_energy_by_three_routes() {
         // the PRBM's reactions at the wrong Δu or without the drift would be off by tens of percent.
         assert!((e.u_e_nj / by_rotation - 1.0).abs() < 0.075 && (e.u_e_nj / e.u_e_cm_forces_nj - 1.0).abs() < 0.015, "Δu {du}: {e:?}");
     }
+}
+
+#[test]
+#[cfg(feature = "study")]
+#[ignore = "verification tier: the bundled 1000-case study on 2 threads, 89 s here under load (23 s of CPU in release); measured 40 error rows, every one FN = 420 µm over 30 µm of plaque"]
+fn the_bundled_studys_error_rows_are_the_shortest_blade_over_the_thinnest_plaque() {
+    use microlancet::study::{run_cases, ParamValue, Parameter, RunOptions, Study};
+    // README: 40 of the 1000 cases are rows with an error: with the shortest blade, FN = 420 µm, over 30 µm of plaque the device sits so
+    // close to the wall that link 6 crosses it, in every lumen, and the scene loader says so. Those cases are 1000 / (5 blades × 5
+    // thicknesses) = 40: every lumen, material, scale and hinge width.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/lumen-study.toml");
+    let study = Study::from_path(&path).unwrap_or_else(|e| panic!("{e}"));
+    let cases: Vec<u64> = (0..study.case_count()).collect();
+    let rows = run_cases(&study, &cases, &RunOptions::new(&study, 2), &microlancet::progress::NoProgress, &mut |_| Ok(())).expect("runs");
+    let number = |row: &microlancet::study::Row, p: Parameter| {
+        row.values.iter().find(|(q, _)| *q == p).and_then(|(_, v): &(Parameter, ParamValue)| v.number()).unwrap_or_else(|| panic!("{p:?} of case {}", row.case))
+    };
+    let errors: Vec<_> = rows.iter().filter(|r| r.error.is_some()).collect();
+    println!("{} error rows; the first: {:?}", errors.len(), errors.first().and_then(|r| r.error.as_deref()));
+    assert_eq!(errors.len(), 40);
+    let mut lumens: Vec<f64> = Vec::new();
+    for r in &errors {
+        assert!(number(r, Parameter::TipOffsetUm) == 420.0 && number(r, Parameter::PlaqueThicknessUm) == 30.0, "case {}: {:?}", r.case, r.values);
+        assert!(r.error.as_deref().is_some_and(|e| e.contains("link 6")), "case {}: {:?}", r.case, r.error);
+        let d = number(r, Parameter::LumenDiameterUm);
+        if !lumens.contains(&d) {
+            lumens.push(d);
+        }
+    }
+    assert_eq!(lumens.len(), 5, "in every lumen: {lumens:?}");
 }
