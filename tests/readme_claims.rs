@@ -604,3 +604,32 @@ fn the_bundled_studys_error_rows_are_the_shortest_blade_over_the_thinnest_plaque
     }
     assert_eq!(lumens.len(), 5, "in every lumen: {lumens:?}");
 }
+
+#[test]
+fn a_2_ms_verify_stroke_misses_the_force_tolerance() {
+    use microlancet::sim::verify::{verify, VerifyConfig};
+    // README: a 0 → −20 µm → 0 stroke of 4 ms meets the 0.5 % force tolerance (0.21 %, `sim_verify`), one of 2 ms does not (0.58 %):
+    // the inertial force grows as the stroke rate squared. Measured 0.58 % here.
+    let report = verify(&Linkage::paper(), &VerifyConfig { stroke_period_s: 2.0e-3, ..VerifyConfig::default() }).unwrap();
+    println!("2 ms stroke: force error {:.3} %", 100.0 * report.max_force_error_rel);
+    assert!(report.max_force_error_rel > 0.005 && report.max_force_error_rel < 0.0065, "{}", report.max_force_error_rel);
+    assert!(!report.passed);
+}
+
+#[test]
+#[cfg(feature = "cli")] // runs the binary
+fn simulate_mesh_um_sets_the_resolution_and_a_pipe_gets_no_progress_bar() {
+    // README: `simulate SCENE --mesh-um H` sets the resolution (the summary's `mesh_um`); when stderr is a pipe, nothing extra is printed.
+    let dir = std::env::temp_dir().join(format!("microlancet-meshum-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("short.toml");
+    let mut edits = crate::scene_support::shortened(1, 400);
+    edits.push(("mesh_um =", "mesh_um = 1.0".into()));
+    std::fs::write(&path, crate::scene_support::edit_scene(microlancet::scene::DEFAULT_SCENE_TOML, &edits)).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_microlancet")).arg("simulate").arg(&path).args(["--mesh-um", "4", "--no-record", "--format", "json"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out.stderr.is_empty(), "stderr is a pipe: nothing extra: {:?}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["mesh_um"].as_f64(), Some(4.0), "the file says 1 µm, the flag 4 µm");
+    std::fs::remove_dir_all(&dir).ok();
+}
