@@ -626,10 +626,101 @@ fn simulate_mesh_um_sets_the_resolution_and_a_pipe_gets_no_progress_bar() {
     let mut edits = crate::scene_support::shortened(1, 400);
     edits.push(("mesh_um =", "mesh_um = 1.0".into()));
     std::fs::write(&path, crate::scene_support::edit_scene(microlancet::scene::DEFAULT_SCENE_TOML, &edits)).unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_microlancet")).arg("simulate").arg(&path).args(["--mesh-um", "4", "--no-record", "--format", "json"]).output().unwrap();
+    let out =
+        std::process::Command::new(env!("CARGO_BIN_EXE_microlancet")).arg("simulate").arg(&path).args(["--mesh-um", "4", "--no-record", "--format", "json"]).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(out.stderr.is_empty(), "stderr is a pipe: nothing extra: {:?}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["mesh_um"].as_f64(), Some(4.0), "the file says 1 µm, the flag 4 µm");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The default scene as bundled (five strokes at h = 1 µm) with `more` replacements, simulated.
+fn default_scene_run(more: &[(&str, String)]) -> microlancet::cutting::SimulationSummary {
+    let text = crate::scene_support::edit_scene(microlancet::scene::DEFAULT_SCENE_TOML, more);
+    let scene = Scene::from_toml_str(&text, std::path::Path::new("default.toml")).unwrap_or_else(|e| panic!("{e}"));
+    microlancet::cutting::simulate(&scene, &mut microlancet::cutting::NoObserver, &mut Vec::new()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+#[ignore = "verification tier: the default scene's five strokes at h = 1 µm, about 2.5 min in release"]
+fn five_default_strokes_each_cut_and_each_audit_closes_to_2_percent() {
+    // README: five default strokes remove 119.17 / 69.45 / 47.55 / 31.81 / 59.78 µm² at h = 1 µm, 327.8 µm² in all, every stroke's
+    // audit within 1.0-1.6 % (the 2 % of `simulate::every_strokes_energy_audit_closes_to_2_percent`, held here over all five, where the
+    // fourth diverged before the push-out rule). The total is the sum of the strokes, and the area is the volume over the 30 µm thickness.
+    let s = default_scene_run(&[]);
+    let areas: Vec<f64> = s.per_stroke.iter().map(|p| p.removed_area_um2).collect();
+    let audits: Vec<f64> = s.per_stroke.iter().map(|p| p.energy_audit.residual_rel).collect();
+    println!("five strokes: {areas:?} µm², total {} µm²; audits {audits:?}", s.removed_area_um2);
+    assert_eq!(areas.len(), 5);
+    assert!(areas.iter().all(|a| *a > 0.0), "every stroke cuts: {areas:?}");
+    assert!((areas.iter().sum::<f64>() - s.removed_area_um2).abs() < 1e-9 * s.removed_area_um2, "{areas:?} vs {}", s.removed_area_um2);
+    assert!(audits.iter().all(|r| *r < 0.02), "{audits:?}");
+    // "Two orders of magnitude below the media's 450 kPa": every stroke's quasi-static wall pressure under 4.5 kPa (1.29 kPa measured
+    // on the first).
+    let walls: Vec<f64> = s.per_stroke.iter().map(|p| p.wall_pressure_peak_kpa).collect();
+    assert!(walls.iter().all(|w| *w > 0.0 && *w < 4.5), "{walls:?} kPa");
+}
+
+#[test]
+#[ignore = "verification tier: one default stroke at h = 1 µm with the CM and one with the PRBM, about 1 min in release (2 min here in the test profile under load); measured 43.26 against 119.17 µm², CM equilibrium residual 5.8e-3"]
+fn the_cm_gives_way_where_the_prbm_bites_on_the_default_stroke() {
+    // README: on the default scene (one stroke, h = 1 µm) the CM removed 43.26 µm² against the PRBM's 119.17 µm²: its tip gives way
+    // sideways under the contact instead of biting, so it must cut, and cut less; its loaded equilibrium holds as the PRBM's (< 7e-3).
+    let one = ("strokes =", "strokes = 1".to_string());
+    let prbm = default_scene_run(std::slice::from_ref(&one));
+    let cm = default_scene_run(&[one, ("offset_x_um =", "model = \"cm\"\noffset_x_um = 462.3".into())]);
+    println!(
+        "CM {} µm² (audit {}, equilibrium {}), PRBM {} µm² (audit {}, equilibrium {})",
+        cm.removed_area_um2, cm.energy_audit.residual_rel, cm.equilibrium_residual_rel, prbm.removed_area_um2, prbm.energy_audit.residual_rel, prbm.equilibrium_residual_rel
+    );
+    assert_eq!(serde_json::to_value(&cm).unwrap()["model"], "cm");
+    assert!(cm.removed_area_um2 > 0.0 && cm.removed_area_um2 < 0.5 * prbm.removed_area_um2, "CM {} vs PRBM {} µm²", cm.removed_area_um2, prbm.removed_area_um2);
+    assert!(cm.equilibrium_residual_rel < 7e-3, "{}", cm.equilibrium_residual_rel);
+    // The PRBM's stroke: the wall pressure two orders of magnitude below the media's 450 kPa (1.29 kPa measured).
+    assert!(prbm.wall_pressure_peak_kpa > 0.0 && prbm.wall_pressure_peak_kpa < 4.5, "{} kPa", prbm.wall_pressure_peak_kpa);
+}
+
+#[test]
+fn the_readmes_material_table_is_the_presets() {
+    use microlancet::scene::MaterialPreset;
+    // README's table (preset | E, MPa | ν | G_c, J/m² | strength, kPa | μ on silicon) read from the README itself, against the presets.
+    let readme = std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let mut seen = Vec::new();
+    for line in readme.lines().filter(|l| l.starts_with("| ")) {
+        let cells: Vec<&str> = line.trim_matches('|').split('|').map(str::trim).collect();
+        let Some(preset) = MaterialPreset::parse(cells[0]) else { continue };
+        assert_eq!(cells.len(), 6, "{line}");
+        let first_number = |c: &str| c.split_whitespace().next().unwrap().parse::<f64>().unwrap_or_else(|e| panic!("{c}: {e}"));
+        let m = preset.properties();
+        let row = [first_number(cells[1]), first_number(cells[2]), first_number(cells[3]), first_number(cells[4]), first_number(cells[5])];
+        let want = [m.youngs_modulus_mpa, m.poisson_ratio, m.fracture_energy_j_per_m2, m.strength_kpa, m.friction_on_silicon];
+        assert_eq!(row, want, "{}: README {row:?} vs preset {want:?}", cells[0]);
+        seen.push(cells[0].to_string());
+    }
+    assert_eq!(seen, ["fibrous", "lipid", "calcified", "media"], "the README's table lists every preset once, in order");
+    assert_eq!(MaterialPreset::ALL.len(), 4);
+}
+
+#[test]
+fn the_drie_scallop_factor_doubles_the_cm_hinge_stress_to_3_4_gpa() {
+    use microlancet::cm::{energy::evaluate, statics::solve, statics::Loads, CmModel};
+    // README: at F_m = 5.4 mN the CM's largest stress is at hinge B (Δu = −19.4 µm); with `stress_concentration = 2` it is 3.4 GPa.
+    // σ = K_t (|N|/(t w) + 6|M|/(t w²)) is linear in K_t and K_t does not change the equilibrium: exactly twice, 2 × 1.68 GPa.
+    let linkage = Linkage::paper();
+    let stress = |kt: f64| {
+        let mut flexures = linkage.design.flexures.clone();
+        for f in &mut flexures.hinges {
+            f.stress_concentration = kt;
+        }
+        let model = CmModel::new(&linkage, &flexures, &microlancet::sim::LancetConfig::default()).unwrap();
+        let sol = solve(&model, Loads::force(5.4), None).unwrap();
+        (sol.du_um, evaluate(&linkage, &model, &sol).unwrap().stress_mpa)
+    };
+    let ((du1, s1), (du2, s2)) = (stress(1.0), stress(2.0));
+    let (max1, max2) = (s1.iter().fold(0.0_f64, |m, v| m.max(*v)), s2.iter().fold(0.0_f64, |m, v| m.max(*v)));
+    println!("5.4 mN: Δu {du1:.3} µm, σ {s1:?} MPa; K_t = 2: {max2:.1} MPa");
+    assert!((du1 - du2).abs() < 1e-9 && (du1 + 19.4).abs() < 0.05, "Δu {du1} / {du2}");
+    assert!(s1.iter().zip(&s2).all(|(a, b)| (b - 2.0 * a).abs() < 1e-9 * b), "{s1:?} {s2:?}");
+    assert!(s1[5] == max1 && (max2 * 1e-3 - 3.4).abs() < 0.05, "B {} of {s1:?}; K_t = 2 gives {max2} MPa", s1[5]);
 }
