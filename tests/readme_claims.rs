@@ -724,3 +724,22 @@ fn the_drie_scallop_factor_doubles_the_cm_hinge_stress_to_3_4_gpa() {
     assert!(s1.iter().zip(&s2).all(|(a, b)| (b - 2.0 * a).abs() < 1e-9 * b), "{s1:?} {s2:?}");
     assert!(s1[5] == max1 && (max2 * 1e-3 - 3.4).abs() < 0.05, "B {} of {s1:?}; K_t = 2 gives {max2} MPa", s1[5]);
 }
+
+#[test]
+#[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
+fn the_clear_vessel_is_curved_without_plaque_and_its_stroke_keeps_the_closed_form_clearance() {
+    use microlancet::scene::lumen::LumenShape;
+    // README: `clear-vessel.toml` (curved, no plaque). With nothing to touch, the Rapier stroke's dynamic clearance is the closed form's
+    // (the verify stroke's tip is within 8.2e-4 µm of it), so the two sweeps' minima agree to 1e-3 µm (measured 1.1e-5 µm, both at the
+    // tip N); a contact or a wrong placement would move it by microns.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/clear-vessel.toml");
+    let text = crate::scene_support::edit_scene(&std::fs::read_to_string(&path).unwrap(), &[("strokes =", "strokes = 1".into())]);
+    let scene = Scene::from_toml_str(&text, &path).unwrap_or_else(|e| panic!("{e}"));
+    assert!(scene.deposits.is_empty() && matches!(scene.lumen.shape, LumenShape::Arc { .. }), "{:?}", scene.lumen.shape);
+    let s = microlancet::cutting::simulate(&scene, &mut microlancet::cutting::NoObserver, &mut Vec::new()).unwrap();
+    let analytic = microlancet::clearance::analytic_sweep(&scene, &scene.device.linkage, 1001).unwrap();
+    println!("clear vessel: dynamic {} µm at {}, analytic {} µm at {}", s.clearance.min_margin_um, s.clearance.location, analytic.min_margin_um, analytic.location);
+    assert!(s.removed_area_um2 == 0.0 && s.peak_tip_force_mn == 0.0, "nothing to touch: {} µm², {} mN", s.removed_area_um2, s.peak_tip_force_mn);
+    assert_eq!(s.clearance.location, analytic.location);
+    assert!((s.clearance.min_margin_um - analytic.min_margin_um).abs() < 1e-3, "dynamic {} vs analytic {} µm", s.clearance.min_margin_um, analytic.min_margin_um);
+}
