@@ -643,7 +643,7 @@ fn default_scene_run(more: &[(&str, String)]) -> microlancet::cutting::Simulatio
 }
 
 #[test]
-#[ignore = "verification tier: the default scene's five strokes at h = 1 µm, about 2.5 min in release"]
+#[ignore = "verification tier: the default scene's five strokes at h = 1 µm, 170 s here in the test profile; measured 119.17 / 69.45 / 47.55 / 31.81 / 59.78 µm² (327.76 µm²), audits 0.99-1.56 %"]
 fn five_default_strokes_each_cut_and_each_audit_closes_to_2_percent() {
     // README: five default strokes remove 119.17 / 69.45 / 47.55 / 31.81 / 59.78 µm² at h = 1 µm, 327.8 µm² in all, every stroke's
     // audit within 1.0-1.6 % (the 2 % of `simulate::every_strokes_energy_audit_closes_to_2_percent`, held here over all five, where the
