@@ -1,6 +1,8 @@
-//! `microlancet analyze --model cm` prints a table, JSON with the documented CM keys beside the PRBM's, and CSV with units; `verify --model cm` passes; `--k` and recording flags are refused with `--model cm` (exit 2, one line).
+//! `microlancet analyze --model cm` prints a table, JSON with the documented CM keys beside the PRBM's (its k_FEA the seed's procedure, not eq. (1)), and CSV with units; `verify --model cm` passes and its force-driven Δu is the static equilibrium's; `--k` and recording flags are refused with `--model cm` (exit 2, one line).
 
 use std::process::Command;
+
+use crate::cm_support;
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_microlancet"))
@@ -15,8 +17,13 @@ fn analyze_cm_json_carries_the_cm_keys_beside_the_prbm_keys() {
     for key in ["topology", "design", "neutral", "isa", "energy_check", "flexures"] {
         assert!(!v[key].is_null(), "{key}");
     }
+    // k_FEA is the seed's 2U/ΣΔθ² on the strain energy (here by input work, cm_support), 17 %
+    // above eq. (1)'s 5.65e-7 that a report without the drift's energy would print; the two
+    // routes agree to the quadrature's 1e-7 (16 Simpson intervals).
+    let (_, model) = cm_support::paper_model();
+    let derived = cm_support::mean_k_nm_per_rad(&cm_support::k_fea_by_work(&model));
     let k = v["k_fea_Nm_per_rad"].as_f64().unwrap();
-    assert!(k > 5e-7 && k < 8e-7, "{k}");
+    assert!((k / derived - 1.0).abs() < 1e-5 && (k / 5.65e-7 - 1.0).abs() > 0.15, "report {k:e}, derived {derived:e}");
     assert_eq!(v["first_modes_Hz"].as_array().unwrap().len(), 3);
     assert_eq!(v["prbm_first_modes_Hz"].as_array().unwrap().len(), 1);
     let path = v["path"].as_array().unwrap();
@@ -54,6 +61,16 @@ fn verify_cm_passes() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["passed"], true);
     assert!(v["max_tip_error_um"].as_f64().unwrap() < 0.01 && v["max_loop_residual_um"].as_f64().unwrap() < 0.01);
+    // The force-driven run at 1.2 mN settles where the static equilibrium is, found here by
+    // bisection on the held slider's multiplier (README: −3.67887 µm in both). Measured Rapier vs
+    // bisection 1.1e-6 µm, verify's static solve 1.6e-6 µm (its Newton tolerance); the PRBM's
+    // −3.115 µm is 0.56 µm away, verify's own tolerance 0.01 µm.
+    let (_, model) = cm_support::paper_model();
+    let du = cm_support::du_at_force_um(&model, 1.2);
+    let f = &v["force_driven"];
+    let (sim, stat) = (f["du_sim_um"].as_f64().unwrap(), f["du_static_um"].as_f64().unwrap());
+    println!("Δu(1.2 mN): bisection {du:.6} µm, verify's static {stat:.6} µm, Rapier {sim:.6} µm");
+    assert!((stat - du).abs() < 1e-5 && (sim - du).abs() < 1e-5 && (du + 3.67887).abs() < 5e-6, "bisection {du}, static {stat}, Rapier {sim}");
 }
 
 #[test]

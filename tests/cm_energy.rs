@@ -1,4 +1,4 @@
-//! Energy balance and internal consistency of the compliant mechanism's static path: the input work ∫F_m d(−u) (composite Simpson over the static solves) equals the strain energy to 1e-6; the input force (a Lagrange multiplier) equals −dU/du by finite differences; every beam's moment and tension from the free body beyond it equal its joint springs; the stress follows from them; a point load at N is the tip force, and its work is the energy too.
+//! Energy balance and internal consistency of the compliant mechanism's static path: the input work ∫F_m d(−u) (composite Simpson over the static solves) equals the strain energy to 1e-6; the input force (a Lagrange multiplier) equals −dU/du by finite differences; every beam's moment and tension from the free body beyond it equal its joint springs; the stress follows from them; a point load at N is the tip force, and its work is the energy too; U_O − U_R is the work of the beams' forces through the drift, and the seed's hybrid U_E (PRBM reactions × CM drift) is 15 % / 12 % of U_O at −5 / −20 µm, within 7 % of U_O − U_R and 1.5 % of the CM's own forces × drift.
 
 use microlancet::cm::chain::CmModel;
 use microlancet::cm::chain::LINK_BODIES;
@@ -8,6 +8,8 @@ use microlancet::cm::statics::{solve, Loads, PointLoad};
 use microlancet::kinematics::Linkage;
 use microlancet::sim::LancetConfig;
 use nalgebra::Vector2;
+
+use crate::cm_support::{input_work_nj as work_nj, link_rotations_rad};
 
 fn model() -> (Linkage, CmModel) {
     let linkage = Linkage::paper();
@@ -75,9 +77,24 @@ fn beam_free_bodies_match_the_joint_springs() {
                 assert!(p.stress_mpa[h] >= 1e3 * sigma * (1.0 - 1e-3), "hinge {h}: {} < {}", p.stress_mpa[h], 1e3 * sigma);
             }
         }
-        // U_E with the CM's own forces is a positive share of U_O; the strain energy exceeds U_R.
+        // The energy the links' rotations miss, U_O − U_R with U_R from the rotations alone, is
+        // the work of the beams' own forces through the axis drift, ½ Σ F·δ, to the drift's own
+        // nonlinearity (the README's 7 %).
         let en = p.energies;
-        assert!(en.u_e_cm_forces_nj > 0.0 && en.u_e_cm_forces_nj < en.u_o_nj && en.u_o_nj > en.u_r_nj, "{en:?}");
+        let theta = link_rotations_rad(&pose);
+        let u_r: f64 = (0..6).map(|h| 0.5 * m.beams[h].flexure.eq1_stiffness_mn_um_per_rad() * theta[h] * theta[h]).sum();
+        let missed = en.u_o_nj - u_r;
+        println!(
+            "U_O {:.5} nJ, U_O − U_R {missed:.5} nJ ({:.2} %), ½ΣF·δ (CM forces) {:.5} nJ ({:+.2} %)",
+            en.u_o_nj,
+            100.0 * missed / en.u_o_nj,
+            en.u_e_cm_forces_nj,
+            100.0 * (en.u_e_cm_forces_nj / missed - 1.0)
+        );
+        assert!((u_r / en.u_r_nj - 1.0).abs() < 1e-9, "U_R {u_r} vs {}", en.u_r_nj);
+        // Measured −6.28 % held at −15 µm, +0.41 % under 2 mN with a tip load (where U_R is 6 % of
+        // U_O: the tip load bends the beams more than it turns the links).
+        assert!((en.u_e_cm_forces_nj / missed - 1.0).abs() < 0.075 && missed > 0.0, "{en:?}");
     }
 }
 
@@ -111,4 +128,36 @@ fn a_point_load_at_the_tip_is_the_tip_force_and_does_its_work() {
     }
     let u = m.strain_energy_nj(&last.unwrap().q);
     assert!((work / u - 1.0).abs() < 1e-6, "work {work} nJ vs U_O {u} nJ");
+}
+
+/// `value` within half a unit of the last digit the README prints (`printed` with `decimals`).
+fn as_printed(value: f64, printed: f64, decimals: i32) -> bool {
+    (value - printed).abs() <= 0.5 * 10f64.powi(-decimals) + 1e-12
+}
+
+#[test]
+fn the_drift_energy_share_and_the_seeds_hybrid_u_e() {
+    let (linkage, m) = model();
+    for (du, printed_share) in [(-5.0, 0.15), (-20.0, 0.12)] {
+        let sol = solve(&m, Loads::displacement(du), None).unwrap();
+        let e = evaluate(&linkage, &m, &sol).unwrap().energies;
+        // U_O by energy balance; U_R (eq. 4) from the links' rotations and each beam's eq. (1) k.
+        let u_o = work_nj(&m, du, 32);
+        let theta = link_rotations_rad(&m.forward(&sol.q));
+        let u_r: f64 = (0..6).map(|h| 0.5 * m.beams[h].flexure.eq1_stiffness_mn_um_per_rad() * theta[h] * theta[h]).sum();
+        let (share, vs_drift, vs_own) = (e.u_e_nj / u_o, e.u_e_nj / (u_o - u_r) - 1.0, e.u_e_nj / e.u_e_cm_forces_nj - 1.0);
+        println!(
+            "Δu {du}: U_O {u_o:.5} nJ (½qᵀKq {:.5}), U_R {u_r:.5}, U_E {:.5} = {:.2} % of U_O; vs U_O − U_R {:+.2} %, vs the CM's own forces {:+.2} %",
+            e.u_o_nj,
+            e.u_e_nj,
+            100.0 * share,
+            100.0 * vs_drift,
+            100.0 * vs_own
+        );
+        assert!((u_o / e.u_o_nj - 1.0).abs() < 1e-6, "work {u_o} vs strain energy {}", e.u_o_nj);
+        // README: 15 % at −5 µm, 12 % at −20 µm; the hybrid agrees with U_O − U_R to 7 % and with
+        // the CM's own forces × drift to 1 %.
+        assert!(as_printed(share, printed_share, 2), "U_E/U_O at {du}: {share}");
+        assert!(vs_drift.abs() <= 0.075 && vs_own.abs() <= 0.015, "Δu {du}: {vs_drift} {vs_own}");
+    }
 }

@@ -26,6 +26,7 @@ mod cm_beam;
 mod cm_design;
 mod cm_energy;
 mod cm_prbm_limit;
+mod cm_seed_table;
 mod cm_static_vs_rapier;
 mod cutting_physics;
 mod host_settings;
