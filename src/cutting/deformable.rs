@@ -45,8 +45,8 @@ pub struct DeformableTissue {
     windows: Vec<Window>,
     /// `cutting.mesh_um`, µm.
     mesh_um: f64,
-    /// `stroke.frequency_Hz`, Hz.
-    stroke_hz: f64,
+    /// `sim.steps_per_stroke`.
+    steps_per_stroke: u32,
 }
 
 /// What the tissue did in one step, vessel frame.
@@ -268,7 +268,7 @@ impl DeformableTissue {
                 });
             }
         }
-        Ok((DeformableTissue { windows, mesh_um: scene.cutting.mesh_um, stroke_hz: scene.stroke.frequency_hz }, spans))
+        Ok((DeformableTissue { windows, mesh_um: scene.cutting.mesh_um, steps_per_stroke: scene.sim.steps_per_stroke }, spans))
     }
 
     /// The deformed windows, for drawing.
@@ -369,7 +369,7 @@ impl DeformableTissue {
                     push_limit_un: crate::units::mn_to_un(push_limit_mn),
                 })
                 .collect();
-            let report = w.solid.step(&plaque_tools).map_err(|e| step_error(w, &e, self.mesh_um, self.stroke_hz))?;
+            let report = w.solid.step(&plaque_tools).map_err(|e| step_error(w, &e, self.mesh_um, self.steps_per_stroke))?;
             for load in &report.tools {
                 let Some(tool) = tools.get(load.id as usize) else { continue };
                 if load.contacts.is_empty() && !load.cutting && load.force_un == [0.0, 0.0] {
@@ -400,28 +400,45 @@ impl DeformableTissue {
     }
 }
 
-/// The tissue's step error in the scene's terms: a divergence names the scene key likeliest to
-/// cure it (the plaque solid's own hint names its library fields).
-fn step_error(w: &Window, e: &crate::plaque::PlaqueError, mesh_um: f64, stroke_hz: f64) -> SimError {
+/// The tissue's step error in the scene's terms, on one line: the material, the time, the largest
+/// stretch and the tip's Mach, and the scene key likeliest to cure it (the plaque solid's own hint
+/// names its library fields). A tip faster than the Mach rule planned for (4× its default 0.05)
+/// is a tip ringing against loads that reach it one Rapier step late (the calcified nodule at 2000
+/// steps per stroke, cured by 8000): a shorter step, not a slower stroke at the same step count,
+/// whose longer step the loader refuses.
+fn step_error(w: &Window, e: &crate::plaque::PlaqueError, mesh_um: f64, steps_per_stroke: u32) -> SimError {
     let crate::plaque::PlaqueError::NonFinite { time_us, max_stretch, mach, .. } = *e else {
         return SimError::Measurement { what: format!("deformable plaque of deposit {}: {e}", w.deposit) };
     };
+    // A diverged state reads any size: exponent form beyond 1e6.
+    let num = |x: f64| if x.is_finite() && x.abs() < 1e6 { format!("{x:.2}") } else { format!("{x:.2e}") };
     let m = &w.material;
-    let hint = if max_stretch > crate::plaque::STRETCH_LIMIT {
+    let hint = if mach > 0.2 {
         format!(
-            "the {} under the edge was stretched {max_stretch:.2}× (validity {}): give a coarser `cutting.mesh_um` (now {mesh_um} µm, e.g. {}), or check its `youngs_modulus_MPa` ({} MPa) against its `fracture_energy_J_per_m2` ({} J/m²)",
+            "the tip outran the tissue's mass-scaled wave speed: raise `sim.steps_per_stroke` (now {steps_per_stroke}, e.g. {}) so that the tissue's loads reach the lancet sooner",
+            (4 * u64::from(steps_per_stroke)).min(crate::scene::ranges::MAX_STEPS_PER_STROKE)
+        )
+    } else if max_stretch > crate::plaque::STRETCH_LIMIT {
+        format!(
+            "the {} under the edge was stretched beyond the validity {}: give a coarser `cutting.mesh_um` (now {mesh_um} µm, e.g. {}), or check its `youngs_modulus_MPa` ({} MPa) against its `fracture_energy_J_per_m2` ({} J/m²)",
             w.material_name,
             crate::plaque::STRETCH_LIMIT,
             2.0 * mesh_um,
             m.youngs_modulus_mpa,
             m.fracture_energy_j_per_m2
         )
-    } else if mach > 0.2 {
-        format!("the tip moved at Mach {mach:.2} of the tissue's mass-scaled wave speed: lower `stroke.frequency_Hz` (now {stroke_hz} Hz, e.g. {})", 0.5 * stroke_hz)
     } else {
         format!("give a coarser `cutting.mesh_um` (now {mesh_um} µm, e.g. {})", 2.0 * mesh_um)
     };
-    SimError::Measurement { what: format!("the deformable {} of deposit {} diverged at t = {time_us:.1} µs (explicit step); {hint}", w.material_name, w.deposit) }
+    SimError::Measurement {
+        what: format!(
+            "the deformable {} of deposit {} diverged at t = {time_us:.1} µs (explicit step; largest stretch {}, tip Mach {}); {hint}",
+            w.material_name,
+            w.deposit,
+            num(max_stretch),
+            num(mach)
+        ),
+    }
 }
 
 /// A device collider as a rigid tool for the tissue, vessel frame.
