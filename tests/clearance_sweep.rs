@@ -6,8 +6,8 @@
 use std::path::Path;
 
 use microlancet::clearance::{monte_carlo, stroke_cap, sweep, StrokeLimit, SweepSpec, ToleranceSpec};
-use microlancet::scene::Scene;
 use microlancet::energy::prbm_energy_at;
+use microlancet::scene::Scene;
 use microlancet::statics::{free_body_input_force, virtual_work_input_force, HingeSet};
 use nalgebra::Vector2;
 

@@ -65,6 +65,7 @@ fn removed_area_changes_under_5_percent_from_h2_to_h4() {
     // Measured 119.17 / 129.92 / 128.85 µm² (changes 9.0 % then 0.8 %).
     let area: Vec<f64> = mesh_study().iter().map(|s| s.removed_area_um2).collect();
     assert!(rel(area[2], area[1]) < 0.05, "removed area h/2 → h/4: {area:?} µm²");
+    mesh_study().iter().for_each(|s| audit_closes_over_the_gross_cable_work(s));
     assert!(rel(area[2], area[1]) <= rel(area[1], area[0]), "removed area changes grow: {area:?} µm²");
 }
 
@@ -90,6 +91,18 @@ fn every_mesh_cuts_and_the_area_changes_shrink_from_2_to_0_5_um() {
     }
     let area = [coarse.removed_area_um2, mid.removed_area_um2, fine.removed_area_um2];
     assert!(rel(area[2], area[1]) < rel(area[1], area[0]), "removed area changes grow: {area:?} µm²");
+    audit_closes_over_the_gross_cable_work(fine);
+}
+
+/// Each stroke's ledger leaves under 2 % of the gross cable work unbooked (the README's figure:
+/// measured 1.3 / 1.8 / 1.7 % at h = 1 / 0.5 / 0.25 µm), recomputed from its terms.
+fn audit_closes_over_the_gross_cable_work(s: &SimulationSummary) {
+    for st in &s.per_stroke {
+        let a = &st.energy_audit;
+        let booked = a.hinge_energy_change_nj + a.tissue_elastic_change_nj + a.removed_elastic_nj + a.fracture_nj + a.friction_nj + a.damping_nj + a.kinetic_change_nj;
+        let rel = (a.actuator_work_nj + a.feed_spring_work_nj - booked).abs() / a.actuator_gross_work_nj;
+        assert!(rel < 0.02, "h = {} µm, stroke {}: {rel} of the gross cable work", s.mesh_um, st.stroke);
+    }
 }
 
 /// One default stroke at 200 Hz and one at 100 Hz with twice the steps.
@@ -125,16 +138,33 @@ fn halving_the_stroke_rate_does_not_change_the_peak_tip_force() {
 }
 
 #[test]
-#[ignore = "verification tier (a stroke at twice the substeps, about 1 min idle here): `cargo test -- --ignored halving_the_mach`; measured 120.39 µm² and 0.06158 mN against 119.17 µm² and 0.06126 mN"]
+#[ignore = "verification tier (a stroke at twice the substeps, about 1 min idle here): `cargo test -- --ignored halving_the_mach`; measured 120.39 µm² and 0.06158 mN against 119.17 µm² and 0.06126 mN, doubling moves them 3.8 % and 11 %"]
 fn halving_the_mach_setting_does_not_change_the_cut() {
     // The plaque solid's substeps and mass scaling follow from the tool's Mach number against the
     // scaled shear wave speed; at the default 0.05 the inertia it lends the tissue must be
     // negligible: halving it (51 substeps instead of 26) moves the removed area by 1.0 % and the
     // peak tip force by 0.5 % (doubling it moves them by 3.8 % and 11 %).
     let default = one_stroke_at(1);
-    let halved = run(&edited(&[("strokes =", "strokes = 1".into()), ("cut_law =", "cut_law = \"fracture-energy\"\nmax_tool_mach = 0.025".into())])).0;
+    let at_mach = |m: f64| run(&edited(&[("strokes =", "strokes = 1".into()), ("cut_law =", format!("cut_law = \"fracture-energy\"\nmax_tool_mach = {m}"))])).0;
+    let (halved, doubled) = (at_mach(0.025), at_mach(0.1));
     assert!(rel(halved.removed_area_um2, default.removed_area_um2) < 0.02, "{} vs {} µm²", halved.removed_area_um2, default.removed_area_um2);
     assert!(rel(halved.peak_tip_force_mn, default.peak_tip_force_mn) < 0.02, "{} vs {} mN", halved.peak_tip_force_mn, default.peak_tip_force_mn);
+    // The inertia the mass scaling lends goes as M²: the changes shrink as M falls toward the
+    // quasi-static limit (doubling measured 3.8 % and 11 %).
+    assert!(
+        rel(halved.removed_area_um2, default.removed_area_um2) < rel(doubled.removed_area_um2, default.removed_area_um2),
+        "area at M = 0.1 / 0.05 / 0.025: {} / {} / {} µm²",
+        doubled.removed_area_um2,
+        default.removed_area_um2,
+        halved.removed_area_um2
+    );
+    assert!(
+        rel(halved.peak_tip_force_mn, default.peak_tip_force_mn) < rel(doubled.peak_tip_force_mn, default.peak_tip_force_mn),
+        "force at M = 0.1 / 0.05 / 0.025: {} / {} / {} mN",
+        doubled.peak_tip_force_mn,
+        default.peak_tip_force_mn,
+        halved.peak_tip_force_mn
+    );
 }
 
 #[test]

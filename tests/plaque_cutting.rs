@@ -136,7 +136,17 @@ fn descending_cut(r: f64, slope: f64, mu: f64, h: f64) -> (Run, [f64; 2], f64, [
     let ball = ToolShape::Ball { radius_um: r };
     let time = TimeSpec { max_mach: 0.05, ..TimeSpec::new(1.0, SPEED) };
     let m = material(1.0, 0.3, 1.0);
-    let deep = Layer { width: 120.0, t_um: T_PLAQUE, media_um: 20.0, plaque: m, media: m, fine_x: [20.0, 100.0], fine_depth: 10.0, bottom: BottomSupport::Pinned, ends: EndSupport::Pinned };
+    let deep = Layer {
+        width: 120.0,
+        t_um: T_PLAQUE,
+        media_um: 20.0,
+        plaque: m,
+        media: m,
+        fine_x: [20.0, 100.0],
+        fine_depth: 10.0,
+        bottom: BottomSupport::Pinned,
+        ends: EndSupport::Pinned,
+    };
     let mut solid = deep.solid(&MeshSpec::new(h), &time);
     let edge = |x: f64| edge_height(x, 1.0) - slope * (x - X1).max(0.0);
     let length = X1 + 27.0 - X0;
@@ -224,4 +234,3 @@ fn a_pressed_sliding_ball_feels_mu_n() {
     assert!((ft / (mu * n) - 1.0).abs() < 0.02, "{ft} vs {}", mu * n);
     assert!(e.residual_rel < 2e-6, "residual {}", e.residual_rel);
 }
-

@@ -35,7 +35,9 @@ fn flat_plate_on_a_block_gives_the_plane_strain_modulus() {
     for nu in [0.3, 0.45] {
         let (f, want) = plate_force(nu, 1.0);
         println!("ν = {nu}: plate force {f:.5} µN, E/(1−ν²) w t δ/H = {want:.5} µN, error {:+.3} %", 100.0 * (f / want - 1.0));
-        assert!((f / want - 1.0).abs() < 0.01, "ν = {nu}: {f} vs {want}");
+        // Measured +0.06 % (ν = 0.3) and +0.12 % (ν = 0.45); a plane-stress modulus would be 9.9 % /
+        // 25 % low, a missing or doubled Poisson coupling more.
+        assert!((f / want - 1.0).abs() < 2.5e-3, "ν = {nu}: {f} vs {want}");
     }
 }
 

@@ -743,3 +743,21 @@ fn the_clear_vessel_is_curved_without_plaque_and_its_stroke_keeps_the_closed_for
     assert_eq!(s.clearance.location, analytic.location);
     assert!((s.clearance.min_margin_um - analytic.min_margin_um).abs() < 1e-3, "dynamic {} vs analytic {} µm", s.clearance.min_margin_um, analytic.min_margin_um);
 }
+
+/// `scenes/paper-design.toml` is the seed's Table 1: the file's lengths and angle against the
+/// values printed in the seed (typed here from its Table 1, not from the file), and its hinge k
+/// against Table 4's eq. (1) row.
+#[test]
+fn the_bundled_design_file_is_the_seeds_table_1() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/paper-design.toml");
+    let text = std::fs::read_to_string(&path).expect("the bundled design");
+    let d = microlancet::design::Design::from_toml_str(&text, &path).unwrap_or_else(|e| panic!("{e}"));
+    // Table 1: a, b, c, d, e, g, h_a, h_b, u0 in µm; ζ = 57.9°.
+    let table_1_um = [256.5, 320.3, 289.7, 122.2, 247.3, 339.6, 287.2, 287.5, 192.5];
+    let file_um = [d.a_um, d.b_um, d.c_um, d.d_um, d.e_um, d.g_um, d.h_a_um, d.h_b_um, d.u0_um];
+    assert_eq!(file_um, table_1_um, "the file's lengths against Table 1");
+    let listed_deg = d.zeta_listed_rad.map(f64::to_degrees).expect("the file lists ζ");
+    assert!((listed_deg - 57.9).abs() < 1e-12, "ζ listed {listed_deg}°");
+    // Table 4, eq. (1): k = E I / L = 5.65e-7 N·m/rad = 565 mN·µm/rad (1 N·m = 1e9 mN·µm).
+    assert!((d.hinges.k_mn_um_per_rad - 565.0).abs() < 1e-9, "k {} mN·µm/rad", d.hinges.k_mn_um_per_rad);
+}

@@ -54,4 +54,3 @@ fn the_long_step_count_catches_a_known_divergence() {
         other => panic!("the nodule at 2000 steps per stroke ran {DIVERGENCE_STEPS} steps without a divergence: {other:?}"),
     }
 }
-
