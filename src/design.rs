@@ -359,8 +359,7 @@ impl Design {
         // link 2 = a, link 3 = b, link 4 = the triangle c, d, e, link 6 = g; the frame and the slider do not limit.
         let plate = c.min(d).min(e);
         let half_sizes = [Some(0.5 * a), Some(0.5 * a.min(b)), Some(0.5 * b.min(plate)), Some(0.5 * plate.min(gg)), Some(0.5 * gg), Some(0.5 * plate)];
-        let flexures = flexures::validate(file.flexures.as_ref(), &hinges, half_sizes, text, path)?;
-        Ok(Design {
+        let mut design = Design {
             a_um: a,
             b_um: b,
             c_um: c,
@@ -375,8 +374,15 @@ impl Design {
             p_um: p,
             assembly_loop_i: g.assembly_loop_i,
             assembly_loop_ii: g.assembly_loop_ii,
+            flexures: Flexures::defaults_for(&hinges),
             hinges,
-            flexures,
-        })
+        };
+        // A loop that cannot close is the link lengths' fault, named before the flexures (whose
+        // fit between the links would otherwise be blamed for it).
+        if let Some(f) = crate::kinematics::closure_failure_at_u0(&design) {
+            return Err(geo.invalid(f.key, f.problem, &f.hint));
+        }
+        design.flexures = flexures::validate(file.flexures.as_ref(), &design.hinges, half_sizes, text, path)?;
+        Ok(design)
     }
 }

@@ -681,6 +681,74 @@ pub fn loop_i_discriminant(d: f64, g: f64, h_a: f64, u: f64) -> f64 {
     4.0 * g * g * (u * u + h_a * h_a) - k * k
 }
 
+/// Why a design's loops do not close at u0: the geometry key to change, the problem and the fix.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClosureFailure {
+    /// Key of `[geometry]` the message is filed under.
+    pub key: &'static str,
+    /// One line: which loop, at which u0, with the link lengths involved.
+    pub problem: String,
+    /// How to make it close.
+    pub hint: String,
+}
+
+/// Checks that both loops close at u0 on the design's root signs (what [`Linkage::new`]
+/// requires), and says why not: loop I is the triangle A0-A-B (links g = AA0 and d = BA over the
+/// span |A0B|), loop II the triangle M0-M-F (a = M0M, b = MF over |M0F|, F placed by loop I). A
+/// triangle closes when its longest side is at most the sum of the other two; the key blamed is
+/// that longest side when it is a link, or else the shorter link (the span is no key).
+pub fn closure_failure_at_u0(design: &Design) -> Option<ClosureFailure> {
+    let linkage = Linkage {
+        p_um: 0.0,
+        p_synthesised: true,
+        orientation_i: 1.0,
+        orientation_ii: 1.0,
+        neutral: Angles { alpha: 0.0, beta: 0.0, gamma: 0.0, delta: 0.0, chi: 0.0 },
+        range: AssemblyRange { du_min_um: 0.0, du_max_um: 0.0, limit_min: "I", limit_max: "I" },
+        zeta_dir: [design.zeta_rad.cos(), design.zeta_rad.sin()],
+        design: design.clone(),
+    };
+    let u0 = design.u0_um;
+    let (_, delta, disc_i) = linkage.loop_i_root(u0, design.assembly_loop_i.value());
+    if disc_i < 0.0 {
+        let span = design.h_a_um.hypot(u0);
+        return Some(triangle_failure("I (A0-A-B)", u0, ("g_um", "AA0", design.g_um), ("d_um", "BA", design.d_um), ("|A0B|", span), "h_a_um, u0_um"));
+    }
+    let chi = linkage.chi_dir(delta);
+    let (_, _, disc_ii) = linkage.loop_ii_root(u0, chi, design.assembly_loop_ii.value());
+    if disc_ii < 0.0 {
+        let span = (design.h_b_um - design.c_um * chi.x).hypot(u0 - design.c_um * chi.y);
+        return Some(triangle_failure("II (M0-M-F)", u0, ("a_um", "M0M", design.a_um), ("b_um", "MF", design.b_um), ("|M0F|", span), "c_um, h_b_um, u0_um"));
+    }
+    None
+}
+
+/// The message of a loop triangle that does not close: two links (key, name, length) over a span.
+fn triangle_failure(
+    loop_name: &str,
+    u0: f64,
+    one: (&'static str, &str, f64),
+    two: (&'static str, &str, f64),
+    (span_name, span): (&str, f64),
+    span_keys: &str,
+) -> ClosureFailure {
+    let lengths = format!("{} = {} = {:.2} µm, {} = {} = {:.2} µm, span {span_name} = {span:.2} µm", one.1, one.0, one.2, two.1, two.0, two.2);
+    let (long, short) = if one.2 >= two.2 { (one, two) } else { (two, one) };
+    if span > long.2 {
+        ClosureFailure {
+            key: short.0,
+            problem: format!("loop {loop_name} cannot close at u0 = {u0} µm: the span {span_name} is longer than {} + {} ({lengths})", one.1, two.1),
+            hint: format!("lengthen {} or {} to {} + {} ≥ {span:.2} µm, or shorten the span ({span_keys})", short.0, long.0, one.0, two.0),
+        }
+    } else {
+        ClosureFailure {
+            key: long.0,
+            problem: format!("loop {loop_name} cannot close at u0 = {u0} µm: {} is longer than {} + {span_name} ({lengths})", long.1, short.1),
+            hint: format!("shorten {} to at most {:.2} µm ({} + the span), or lengthen {}", long.0, short.2 + span, short.0, short.0),
+        }
+    }
+}
+
 /// Intersection of the lines p1 + s·d1 and p2 + t·d2 (points in µm, directions of any length),
 /// µm; `None` when parallel.
 pub fn line_intersection(p1: Point2<f64>, d1: Vector2<f64>, p2: Point2<f64>, d2: Vector2<f64>) -> Option<Point2<f64>> {

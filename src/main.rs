@@ -525,6 +525,9 @@ fn failed_checks(c: &cutting::summary::Checks) -> String {
     if !c.wall_not_cut {
         out.push("a cut reached the healthy wall layer");
     }
+    if !c.equilibrium_passed {
+        out.push("a stroke's RMS equilibrium residual exceeded its tolerance (the run did not follow the quasi-static statics; see the per-stroke table)");
+    }
     out.join("; ")
 }
 

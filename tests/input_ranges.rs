@@ -6,6 +6,8 @@ use std::path::Path;
 use microlancet::design::Design;
 use microlancet::scene::Scene;
 
+use crate::scene_support::edit_scene;
+
 const SCENE: &str = include_str!("../scenes/default.toml");
 const DESIGN: &str = include_str!("../scenes/paper-design.toml");
 
@@ -76,4 +78,119 @@ fn design_quantities_outside_their_ranges_are_refused_by_key() {
     let msg = design_error("k_Nm_per_rad = 5.65e-7", &format!("k_Nm_per_rad = {:e}", 1.01 * limit));
     assert!(msg.contains("hinges.k_Nm_per_rad") && msg.contains("shorter than it is wide"), "{msg}");
     assert!(Design::from_toml_str(&DESIGN.replacen("k_Nm_per_rad = 5.65e-7", &format!("k_Nm_per_rad = {:e}", 0.99 * limit), 1), Path::new("ok.toml")).is_ok());
+}
+
+/// The first number after `after` in `msg`.
+fn number_after(msg: &str, after: &str) -> f64 {
+    let rest = &msg[msg.find(after).unwrap_or_else(|| panic!("`{after}` in {msg}")) + after.len()..];
+    let num: String = rest.trim_start().chars().take_while(|c| c.is_ascii_digit() || *c == '.' || *c == 'e' || *c == '-').collect();
+    num.parse().unwrap_or_else(|_| panic!("a number after `{after}` in {msg}"))
+}
+
+fn edited_scene(edits: &[(&str, String)]) -> Result<Scene, String> {
+    Scene::from_toml_str(&edit_scene(SCENE, edits), Path::new("mutant.toml")).map_err(|e| e.to_string())
+}
+
+/// The seed's first mode (30.44 kHz, `microlancet verify`; README) over the 12 steps a period
+/// the multibody was verified with at its coarse end: the longest step, µs.
+const SEED_DT_MAX_US: f64 = 1e6 / 30_440.0 / 12.0;
+
+#[test]
+fn steps_per_stroke_outside_the_verified_step_box_is_refused_at_load_with_the_range_that_fits() {
+    // 200 Hz: a 5000 µs stroke needs ⌈5000 / 2.7376⌉ = 1827 steps at least.
+    let msg = edited_scene(&[("steps_per_stroke =", "steps_per_stroke = 100".into())]).expect_err("50 µs steps");
+    let line = edit_scene(SCENE, &[("steps_per_stroke =", "steps_per_stroke = 100".into())]).lines().position(|l| l.starts_with("steps_per_stroke")).unwrap() + 1;
+    assert!(msg.starts_with(&format!("mutant.toml:{line}: key `sim.steps_per_stroke`")), "{msg}");
+    assert_eq!(msg.lines().count(), 1, "{msg}");
+    assert_eq!(msg.matches("mutant.toml").count(), 1, "the file is named once: {msg}");
+    let fewest = number_after(&msg, "give steps_per_stroke between");
+    let expected = (5000.0 / SEED_DT_MAX_US).ceil();
+    // The README's 30.44 kHz is rounded to 4 digits: ±1 step of 1827.
+    assert!((fewest - expected).abs() <= 1.0, "{fewest} vs {expected}: {msg}");
+    // The range shown is the range admitted: its lower end loads, one step fewer does not.
+    assert!(edited_scene(&[("steps_per_stroke =", format!("steps_per_stroke = {fewest}"))]).is_ok());
+    let below = edited_scene(&[("steps_per_stroke =", format!("steps_per_stroke = {}", fewest - 1.0))]).expect_err("one step too few");
+    assert!(below.contains("sim.steps_per_stroke"), "{below}");
+}
+
+#[test]
+fn a_stroke_too_slow_for_any_admitted_step_count_is_refused_on_its_frequency_and_the_slowest_that_fits_runs() {
+    let msg = edited_scene(&[("frequency_Hz =", "frequency_Hz = 0.01".into())]).expect_err("0.01 Hz");
+    assert!(msg.contains("key `stroke.frequency_Hz`") && msg.contains("mutant.toml:"), "{msg}");
+    assert_eq!(msg.lines().count(), 1, "{msg}");
+    // At most 1e7 steps a stroke (5 strokes: the run's 5e7 allow as many) of at most 2.7376 µs:
+    // 27.4 s, 0.0365 Hz.
+    let f_min = number_after(&msg, "give frequency_Hz ≥");
+    let expected = 1.0 / (1e7 * SEED_DT_MAX_US * 1e-6);
+    // Shown rounded up to 3 digits (+0.3 % at most) from a first mode the README gives to 4.
+    assert!((f_min / expected - 1.0).abs() < 6e-3, "{f_min} vs {expected}: {msg}");
+    // At that frequency the default 2000 steps are too few, and the message gives the count that runs.
+    let edits = |steps: String| vec![("frequency_Hz =", format!("frequency_Hz = {f_min}")), ("steps_per_stroke =", steps)];
+    let msg = edited_scene(&edits("steps_per_stroke = 2000".into())).expect_err("2000 steps of a 27 s stroke");
+    let fewest = number_after(&msg, "give steps_per_stroke between");
+    assert!(fewest <= 1e7, "{msg}");
+    assert!(edited_scene(&edits(format!("steps_per_stroke = {fewest}"))).is_ok(), "{fewest} steps at {f_min} Hz");
+}
+
+#[test]
+fn a_step_of_1e_minus_300_s_is_refused_in_one_short_line_with_exponent_numbers() {
+    let msg = edited_scene(&[("steps_per_stroke =", "dt_s = 1e-300".into())]).expect_err("1e-300 s");
+    assert!(msg.contains("key `sim.dt_s`") && msg.contains("1e-300"), "{msg}");
+    assert_eq!(msg.lines().count(), 1, "{msg}");
+    // Was 763 characters of 300-digit numbers.
+    assert!(msg.chars().count() < 200, "{} chars: {msg}", msg.chars().count());
+    assert!(!msg.contains("0000000"), "{msg}");
+}
+
+#[test]
+fn a_design_whose_loop_cannot_close_names_the_link_the_user_shortened() {
+    // g = 10 µm: A0 (287.2, 0) and B (0, 192.5) lie 345.75 µm apart, beyond d + g = 132.2 µm.
+    let msg = design_error("g_um = 339.6", "g_um = 10");
+    let line = DESIGN.lines().position(|l| l.starts_with("g_um")).unwrap() + 1;
+    assert!(msg.starts_with(&format!("mutant-design.toml:{line}: key `geometry.g_um`")), "{msg}");
+    assert!(msg.contains("loop I") && msg.contains("u0 = 192.5") && msg.contains("345.75") && msg.contains("122.20") && msg.contains("10.00"), "{msg}");
+    assert!(!msg.contains("flexures"), "{msg}");
+    assert_eq!(msg.lines().count(), 1, "{msg}");
+    // A link made too long is itself to blame: g = 700 µm > d + |A0B| = 467.95 µm.
+    let msg = design_error("g_um = 339.6", "g_um = 700.0");
+    assert!(msg.contains("key `geometry.g_um`") && msg.contains("AA0 is longer than BA + |A0B|"), "{msg}");
+}
+
+const CLEAR_VESSEL: &str = include_str!("../scenes/clear-vessel.toml");
+
+/// One plaque-free stroke of the clear vessel (2000 steps, under a second) pulled `amplitude_um`
+/// with a cable limit of `limit_mn`.
+fn clear_stroke(amplitude_um: f64, limit_mn: f64) -> microlancet::cutting::SimulationSummary {
+    let text = edit_scene(
+        CLEAR_VESSEL,
+        &[("amplitude_um =", format!("amplitude_um = {amplitude_um}\nforce_limit_mN = {limit_mn}")), ("strokes =", "strokes = 1".into())],
+    );
+    let scene = Scene::from_toml_str(&text, Path::new("near-limit.toml")).expect("loads");
+    microlancet::cutting::simulate(&scene, &mut microlancet::cutting::NoObserver, &mut Vec::new()).expect("runs")
+}
+
+#[test]
+fn a_stroke_that_stops_short_of_its_amplitude_says_why_and_fails_the_equilibrium_check() {
+    use microlancet::cutting::summary::{StopReason, EQUILIBRIUM_RESIDUAL_TOLERANCE};
+    use microlancet::kinematics::Linkage;
+    // The seed assembles down to Δu = −204.66 µm (loop II's dead centre): a 204 µm stroke ends
+    // 0.66 µm from it, where the springs need 82 mN, under the 100 mN limit.
+    let reach = -Linkage::paper().range.du_min_um;
+    assert!((reach - 204.66).abs() < 0.01 && 204.0 < reach, "{reach}");
+    let near = clear_stroke(204.0, 100.0);
+    let s = &near.per_stroke[0];
+    // Measured: stopped 2.40 µm short (1.2 %), RMS residual 4.7e-2, peak 21.5 %.
+    assert!(!s.force_limited && s.du_reached_um > -204.0 + 2.04, "{s:?}");
+    assert_eq!(s.stopped_short_reason, Some(StopReason::LoopSingularity), "{s:?}");
+    assert!((s.shortfall_um - (204.0 + s.du_reached_um)).abs() < 1e-9, "{s:?}");
+    assert!(s.equilibrium_residual_rel > EQUILIBRIUM_RESIDUAL_TOLERANCE && !near.checks.equilibrium_passed && !near.checks.passed(), "{:?}", near.checks);
+    let table = near.table();
+    assert!(table.contains("warning: stroke 0 stopped") && table.contains("dead centre") && table.contains("FAIL"), "{table}");
+    // The same stroke under a 50 mN cable stops at the limit, and says so.
+    let limited = clear_stroke(204.0, 50.0);
+    assert_eq!(limited.per_stroke[0].stopped_short_reason, Some(StopReason::ForceLimit), "{:?}", limited.per_stroke[0]);
+    // The clear vessel's own 17 µm stroke gets there (measured 0.001 µm short, RMS 4.8e-4).
+    let fine = clear_stroke(17.0, 5.4);
+    assert_eq!(fine.per_stroke[0].stopped_short_reason, None, "{:?}", fine.per_stroke[0]);
+    assert!(fine.checks.equilibrium_passed, "{:?}", fine.per_stroke[0]);
 }

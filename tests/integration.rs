@@ -19,6 +19,8 @@ mod cli_cm;
 #[cfg(feature = "cli")]
 mod cli_exit_codes;
 #[cfg(feature = "cli")]
+mod cli_inputs;
+#[cfg(feature = "cli")]
 mod cli_json;
 #[cfg(feature = "cli")]
 mod cli_signals;

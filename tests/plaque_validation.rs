@@ -69,3 +69,32 @@ fn degenerate_tools_are_rejected_at_the_step() {
     let ok = ToolShape::Ball { radius_um: 2.0 };
     err(solid.step(&[tool(5, &ok, [30.0, 20.0], [30.0, 20.0], -0.1, true)]).expect_err("rejected"), &["tool[5].friction", "[0, 10]"]);
 }
+
+#[test]
+fn the_loader_admits_the_poisson_ratios_the_plaque_solid_does_and_names_the_key() {
+    use microlancet::scene::Scene;
+    let with_nu = |nu: &str| {
+        let text = crate::scene_support::edit_scene(
+            microlancet::scene::DEFAULT_SCENE_TOML,
+            &[("profile_um =", format!("profile_um = [[1500.0, 0.0], [1600.0, 200.0], [1950.0, 200.0], [2050.0, 0.0]]\npoisson_ratio = {nu}"))],
+        );
+        let line = text.lines().position(|l| l.starts_with("poisson_ratio")).expect("edited") + 1;
+        (Scene::from_toml_str(&text, std::path::Path::new("nu.toml")).map_err(|e| e.to_string()), line)
+    };
+    // 0.495 was admitted by the loader (< 0.5) and refused by the solid (> 0.49) mid-setup.
+    let (err, line) = with_nu("0.495");
+    let msg = err.expect_err("ν = 0.495");
+    let limit = microlancet::plaque::MAX_POISSON_RATIO;
+    assert!(msg.starts_with(&format!("nu.toml:{line}: key `plaque[0].poisson_ratio`")) && msg.contains(&format!("{limit}]")), "{msg}");
+    assert!(!msg.contains("mesh_um") && msg.lines().count() == 1, "{msg}");
+    // The solid's own limit loads, and the solid builds on it (plane strain up to ν = 0.49).
+    let (ok, _) = with_nu(&limit.to_string());
+    let mut scene = ok.expect("ν = 0.49 loads");
+    microlancet::cutting::deformable::DeformableTissue::build(&scene).map(|_| ()).expect("the solid takes ν = 0.49");
+    // A scene changed after loading is still refused by the solid, naming the material, not the
+    // mesh (was: "invalid sim configuration `cutting.mesh_um`: deposit 0 (right wall wall): ...").
+    scene.deposits[0].material.properties.poisson_ratio = 0.495;
+    let msg = microlancet::cutting::deformable::DeformableTissue::build(&scene).map(|_| ()).expect_err("ν = 0.495").to_string();
+    assert!(msg.contains("`material`") && msg.contains("plaque.poisson_ratio") && msg.contains("(right wall)"), "{msg}");
+    assert!(!msg.contains("wall wall") && !msg.contains("mesh_um"), "{msg}");
+}

@@ -107,7 +107,7 @@ fn non_physical_materials_are_refused_with_the_range() {
         move |t: &str| t.replace("material = \"lipid\"", &format!("material = \"lipid\"\n{line}"))
     }
     for (line, key, range) in [
-        ("poisson_ratio = 0.5", "plaque[0].poisson_ratio", "[0, 0.5)"),
+        ("poisson_ratio = 0.5", "plaque[0].poisson_ratio", "[0, 0.49]"),
         ("youngs_modulus_MPa = 0.0", "plaque[0].youngs_modulus_MPa", "[0.0001, 100000]"),
         ("fracture_energy_J_per_m2 = -1.0", "plaque[0].fracture_energy_J_per_m2", "[0, 100000]"),
         ("failure_strain = 5.0", "plaque[0].failure_strain", "(0, 5)"),

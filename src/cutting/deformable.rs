@@ -204,6 +204,15 @@ fn window_geometry(scene: &Scene, side: WallSide, profile_um: &[[f64; 2]], s0: f
     (wall, normals, profile)
 }
 
+/// The scene key a window's refusal names: a material out of the solid's range is the
+/// material's (the loader checks the same limits, so this is a guard), anything else the mesh's.
+fn window_error_field(e: &crate::plaque::PlaqueError) -> &'static str {
+    match e {
+        crate::plaque::PlaqueError::OutOfRange { field, .. } if field.starts_with("plaque.") || field.starts_with("media.") => "material",
+        _ => "cutting.mesh_um",
+    }
+}
+
 /// Centreline arc length `s` as the window's own arc length (the window starts at `s0`).
 fn window_arc(scene: &Scene, side: WallSide, s0: f64, s: f64) -> f64 {
     (scene.lumen.wall_point(s, side, 0.0) - scene.lumen.wall_point(s0, side, 0.0)).norm()
@@ -253,7 +262,7 @@ impl DeformableTissue {
                     ..TimeSpec::new(units::s_to_us(scene.sim.dt_s), tool_speed_um_per_us(scene))
                 };
                 let solid = PlaqueSolid::new(&window, &mesh, &time, units::DEVICE_THICKNESS_UM)
-                    .map_err(|e| SimError::InvalidConfig { field: "cutting.mesh_um", problem: format!("deposit {deposit} ({} wall): {e}", layer.side.name()) })?;
+                    .map_err(|e| SimError::InvalidConfig { field: window_error_field(&e), problem: format!("deposit {deposit} ({}): {e}", layer.side.name()) })?;
                 let span = WindowSpan { side: layer.side, s_start_um: s0, s_end_um: s1, backstop_depth_um: scene.wall.media_thickness_um };
                 spans.push(span);
                 windows.push(Window {

@@ -159,6 +159,8 @@ impl StrokeAccumulator {
             materials_cut: self.materials_cut.clone(),
             du_reached_um: self.du_reached_um,
             force_limited: self.force_limited,
+            shortfall_um: 0.0,
+            stopped_short_reason: None,
         }
     }
 }

@@ -26,7 +26,7 @@ use crate::cutting::margin::{force_margin, ForceMargin};
 use crate::cutting::measure::{Ledger, StrokeAccumulator};
 use crate::cutting::mechanism::MechanismState;
 use crate::cutting::sample::StepSample;
-use crate::cutting::summary::{Checks, DebrisPiece, DebrisReport, SimulationSummary, StrokeSummary, Verdict};
+use crate::cutting::summary::{Checks, DebrisPiece, DebrisReport, SimulationSummary, StopReason, StrokeSummary, Verdict, EQUILIBRIUM_RESIDUAL_TOLERANCE, SHORTFALL_TOLERANCE_FRACTION};
 use crate::cutting::world::{build_world, SceneWorld};
 use crate::cutting::{SimObserver, TissueFrame};
 use crate::kinematics::JointPoints;
@@ -112,7 +112,7 @@ impl<'a> Run<'a> {
             mechanism_kinetic_nj: 0.0,
             removed_um2: 0.0,
             peaks: Peaks::default(),
-            checks: Checks { clearance_passed: true, wall_pressure_passed: true, wall_not_cut: true },
+            checks: Checks { clearance_passed: true, wall_pressure_passed: true, wall_not_cut: true, equilibrium_passed: true },
             stretch_warning: false,
         };
         Ok(run)
@@ -358,6 +358,20 @@ impl<'a> Run<'a> {
         let pieces = self.close_cuts();
         let last = self.current.finish(end_s, &self.ledger, units::DEVICE_THICKNESS_UM);
         self.strokes.push(last);
+        let near_dead_centre = stroke_ends_near_dead_centre(self.scene);
+        for s in &mut self.strokes {
+            s.shortfall_um = (self.scene.stroke.amplitude_um + s.du_reached_um).max(0.0);
+            if s.shortfall_um > SHORTFALL_TOLERANCE_FRACTION * self.scene.stroke.amplitude_um {
+                s.stopped_short_reason = Some(if s.force_limited {
+                    StopReason::ForceLimit
+                } else if near_dead_centre {
+                    StopReason::LoopSingularity
+                } else {
+                    StopReason::Solver
+                });
+            }
+        }
+        self.checks.equilibrium_passed = self.strokes.iter().all(|s| s.equilibrium_residual_rel <= EQUILIBRIUM_RESIDUAL_TOLERANCE);
         let clearance: ClearanceReport = self.tracker.finish(self.scene.clearance.min_margin_um).map_err(|_| SimError::MissingHandle { what: "clearance observations" })?;
         self.checks.clearance_passed = clearance.passed;
         let width = units::DEVICE_THICKNESS_UM;
@@ -401,6 +415,32 @@ impl<'a> Run<'a> {
             recording: None,
         };
         Ok((summary, pieces))
+    }
+}
+
+/// How much stiffer the hinge springs' input force is at the end of the stroke than at neutral
+/// before the end counts as near a loop's dead centre: the stiffness diverges there. For the
+/// seed's design the secants of the plaque-free strokes' peak input forces (5.3 / 18.9 / 28.8 /
+/// 44.2 / 59.5 / 82.4 mN at 17 / 100 / 180 / 195 / 200 / 204 µm) rise from 0.31 mN/µm near
+/// neutral to 1.0, 3.1 and 5.7 mN/µm over the last three intervals (3×, 10×, 18×); loop II's
+/// dead centre is at Δu = −204.66 µm.
+const DEAD_CENTRE_STIFFENING: f64 = 5.0;
+
+/// Whether the stroke's deepest target lies where the closed-form input stiffness of the hinge
+/// springs (dF/dΔu of the virtual-work force, by finite differences inside the range) exceeds
+/// [`DEAD_CENTRE_STIFFENING`] times its neutral value.
+fn stroke_ends_near_dead_centre(scene: &Scene) -> bool {
+    let l = &scene.device.linkage;
+    let k = l.design.hinges.k_mn_um_per_rad;
+    let force = |du: f64| crate::statics::virtual_work_input_force(l, du, k, Vector2::zeros(), crate::statics::HingeSet::Six).ok();
+    let a = scene.stroke.amplitude_um;
+    let h = (1e-3 * a).max(1e-4);
+    let slope = |du: f64| Some(((force(du)? - force(du + h)?) / h).abs());
+    match (slope(-h), slope(-a)) {
+        (Some(neutral), Some(end)) => end > DEAD_CENTRE_STIFFENING * neutral.max(f64::MIN_POSITIVE),
+        // The closed form fails at the end of the stroke: the target is at a dead centre.
+        (Some(_), None) => true,
+        _ => false,
     }
 }
 

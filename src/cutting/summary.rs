@@ -153,6 +153,58 @@ pub struct StrokeSummary {
     pub du_reached_um: f64,
     /// Whether the actuator hit its force limit (the stroke then falls short).
     pub force_limited: bool,
+    /// How far the slider stopped short of the programmed −amplitude, µm (0 when it got there).
+    pub shortfall_um: f64,
+    /// Why the stroke stopped short, when it fell short by more than
+    /// [`SHORTFALL_TOLERANCE_FRACTION`] of its amplitude; absent otherwise.
+    pub stopped_short_reason: Option<StopReason>,
+}
+
+/// A stroke counts as stopped short when the slider ends farther than this fraction of the
+/// amplitude from −amplitude. The position motor's feed-forward leaves 0.001 µm of a 17 µm
+/// plaque-free stroke and 0.15 µm of a 150 µm one (0.1 %); near loop II's dead centre a 204 µm
+/// stroke stops 2.40 µm short (1.2 %), where the input stiffness has risen twentyfold.
+pub const SHORTFALL_TOLERANCE_FRACTION: f64 = 0.01;
+
+/// The largest RMS equilibrium residual of a stroke (F_sim − F_vw over the stroke's peak F_vw)
+/// that passes the run's equilibrium check. Measured: 4.8e-4 on a 17 µm plaque-free stroke,
+/// 2.2e-3 on the default scene, 5.4e-3 on a slow stroke, 1.4e-3 on the calcified nodule; 4.7e-2
+/// on a 204 µm stroke 0.66 µm from loop II's dead centre, whose peak residual is 21.5 %.
+pub const EQUILIBRIUM_RESIDUAL_TOLERANCE: f64 = 0.02;
+
+/// Why a stroke stopped short of its amplitude.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// The cable reached its force limit (`stroke.force_limit_mN`).
+    ForceLimit,
+    /// The stroke ends near a loop's dead centre, where the input stiffness of the hinge springs
+    /// rises without bound and the position motor lags the program.
+    LoopSingularity,
+    /// Neither: the solver did not follow the program (a step too coarse for the loads).
+    Solver,
+}
+
+impl StopReason {
+    /// The name in JSON and in the table.
+    pub const fn name(self) -> &'static str {
+        match self {
+            StopReason::ForceLimit => "force_limit",
+            StopReason::LoopSingularity => "loop_singularity",
+            StopReason::Solver => "solver",
+        }
+    }
+
+    /// Why, in words.
+    pub const fn explanation(self) -> &'static str {
+        match self {
+            StopReason::ForceLimit => "the cable hit its force limit (raise stroke.force_limit_mN or shorten the stroke)",
+            StopReason::LoopSingularity => {
+                "the stroke ends near a loop's dead centre, where the hinge springs' input stiffness rises without bound and the position motor lags (shorten stroke.amplitude_um)"
+            }
+            StopReason::Solver => "the solver did not follow the program (try more sim.steps_per_stroke)",
+        }
+    }
 }
 
 /// The cut/no-cut verdict, with its reason.
@@ -173,12 +225,14 @@ pub struct Checks {
     pub wall_pressure_passed: bool,
     /// No cut reached the healthy wall layer.
     pub wall_not_cut: bool,
+    /// Every stroke's RMS equilibrium residual stayed within [`EQUILIBRIUM_RESIDUAL_TOLERANCE`].
+    pub equilibrium_passed: bool,
 }
 
 impl Checks {
     /// Every check passed.
     pub fn passed(&self) -> bool {
-        self.clearance_passed && self.wall_pressure_passed && self.wall_not_cut
+        self.clearance_passed && self.wall_pressure_passed && self.wall_not_cut && self.equilibrium_passed
     }
 }
 
@@ -329,12 +383,21 @@ impl SimulationSummary {
                 p.du_reached_um,
                 p.equilibrium_residual_rel,
                 p.energy_audit.residual_rel,
-                if p.force_limited { "  force-limited" } else { "" }
+                match p.stopped_short_reason {
+                    Some(r) => format!("  stopped {:.3} µm short: {}", p.shortfall_um, r.name()),
+                    None if p.force_limited => "  force-limited".to_string(),
+                    None => String::new(),
+                }
             );
         }
-        let short: Vec<String> = self.per_stroke.iter().filter(|p| p.force_limited).map(|p| p.stroke.to_string()).collect();
+        for p in &self.per_stroke {
+            if let Some(r) = p.stopped_short_reason {
+                let _ = writeln!(s, "warning: stroke {} stopped {:.3} µm short of its amplitude: {}", p.stroke, p.shortfall_um, r.explanation());
+            }
+        }
+        let short: Vec<String> = self.per_stroke.iter().filter(|p| p.force_limited && p.stopped_short_reason.is_none()).map(|p| p.stroke.to_string()).collect();
         if !short.is_empty() {
-            let _ = writeln!(s, "warning: the cable hit its force limit in stroke(s) {}: the slider fell short of the programmed stroke", short.join(", "));
+            let _ = writeln!(s, "warning: the cable hit its force limit in stroke(s) {}", short.join(", "));
         }
         let _ = writeln!(s, "verdict             {}: {}", if self.verdict.cuts { "CUTS" } else { "DOES NOT CUT" }, self.verdict.reason);
         let _ = writeln!(
@@ -378,8 +441,11 @@ impl SimulationSummary {
         let _ = writeln!(s, "catheter feed       head advanced {:.3} µm", self.feed_um);
         let _ = writeln!(
             s,
-            "equilibrium resid.  {:.2e} RMS, {:.2e} peak (of F_sim − F_vw, relative to the stroke's peak F_vw)",
-            self.equilibrium_residual_rel, self.equilibrium_residual_max_rel
+            "equilibrium resid.  {:.2e} RMS, {:.2e} peak (of F_sim − F_vw, relative to the stroke's peak F_vw; RMS tolerance {:.0e}: {})",
+            self.equilibrium_residual_rel,
+            self.equilibrium_residual_max_rel,
+            EQUILIBRIUM_RESIDUAL_TOLERANCE,
+            if self.checks.equilibrium_passed { "pass" } else { "FAIL" }
         );
         let e = &self.energy_audit;
         let _ = writeln!(

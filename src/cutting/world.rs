@@ -15,7 +15,7 @@ use crate::cutting::contacts::{ContactTarget, DeviceCollider, DevicePart, SceneC
 use crate::cutting::mechanism::MechanismHandles;
 use crate::scene::{MechanismModel, Scene, WallSide};
 use crate::sim::{self, LancetConfig, LancetWorld, SimError, StepSettings, SCENE_INTERACTION};
-use crate::units;
+use crate::input::show_number;
 
 /// The Rapier side of a scene.
 pub struct SceneWorld {
@@ -52,13 +52,7 @@ const RIGID_WALL_STEP_UM: f64 = 5.0;
 
 /// The lancet's physical configuration in a scene.
 pub fn lancet_config(scene: &Scene) -> LancetConfig {
-    LancetConfig {
-        link_width_um: scene.device.link_width_um,
-        tip_radius_um: scene.device.tip_radius_um,
-        medium_damping_per_s: scene.sim.medium_damping_per_s,
-        drive_force_limit_mn: scene.stroke.force_limit_mn,
-        ..LancetConfig::default()
-    }
+    scene.device.lancet_config(scene.sim.medium_damping_per_s, scene.stroke.force_limit_mn)
 }
 
 /// The Rapier step of a scene: its dt, with the PRBM's substeps from `[sim]` and Rapier's 16
@@ -73,21 +67,23 @@ pub fn step_settings(scene: &Scene) -> StepSettings {
 }
 
 /// Refuses a scene whose step lies outside the range the lancet's multibody was verified with,
-/// naming the scene's key (the host check would name Rapier's `dt`). Checked here, not at load:
-/// quasi-static uses of a scene (clearance) never step the multibody.
+/// naming the scene's key (the host check would name Rapier's `dt`). The loader checks the same
+/// box ([`sim::verified_steps_per_stroke`]) with the file's line; this guards scenes changed
+/// after loading.
 fn check_scene_step(scene: &Scene) -> Result<(), SimError> {
-    let (dt_min_us, dt_max_us) = sim::verified_dt_range_us(&scene.device.linkage, &lancet_config(scene))?;
-    let dt_us = units::s_to_us(scene.sim.dt_s);
-    if (dt_min_us..=dt_max_us).contains(&dt_us) {
+    let period_s = scene.stroke.period_s();
+    let (fewest, most) = sim::verified_steps_per_stroke(&scene.device.linkage, &lancet_config(scene), period_s)?;
+    let steps = f64::from(scene.sim.steps_per_stroke);
+    if (fewest..=most).contains(&steps) {
         return Ok(());
     }
-    let period_s = scene.stroke.period_s();
-    let (fewest, most) = ((period_s / units::us_to_s(dt_max_us)).ceil(), (period_s / units::us_to_s(dt_min_us)).floor());
     Err(SimError::InvalidConfig {
         field: "sim.steps_per_stroke",
         problem: format!(
-            "{}: a step of {dt_us:.4} µs is outside the {dt_min_us:.4}–{dt_max_us:.4} µs the lancet's multibody was verified with; give steps_per_stroke between {fewest} and {most} for this {period_s} s stroke",
-            scene.source.display()
+            "{steps} steps per stroke are outside the {}–{} the lancet's multibody was verified with for this {} s stroke; give steps_per_stroke between them",
+            show_number(fewest),
+            show_number(most),
+            show_number(period_s)
         ),
     })
 }

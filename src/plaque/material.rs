@@ -50,7 +50,7 @@ impl SolidMaterial {
             0.0,
             MAX_POISSON_RATIO,
             false,
-            "[0, 0.49]",
+            "[0, 0.49] (MAX_POISSON_RATIO)",
             "the plane-strain model is compressible: use ν ≤ 0.49 (soft tissue 0.45-0.49)",
         )?;
         check_positive(&format!("{which}.density_kg_per_m3"), self.density_kg_per_m3, "give a positive density in kg/m³ (tissue ≈ 1050)")?;

@@ -151,12 +151,19 @@ impl Ctx<'_> {
                 format!("use preload_mN ≤ {cable_max:.4} mN, a shorter stroke, or a larger stroke.force_limit_mN"),
             ));
         }
-        let (pressure_kpa, strength_kpa, where_) = wall_pressure_under_preload_kpa(scene);
-        if pressure_kpa > strength_kpa {
-            let max = preload * (strength_kpa / pressure_kpa).powi(if where_ == "bare wall" { 2 } else { 1 });
+        // A surface the head cannot reach before its spring is slack bears nothing.
+        let Some(meets) = what_the_tip_meets(scene) else { return Ok(()) };
+        if meets.pressure_kpa > meets.strength_kpa {
+            // p ∝ F on the media (Flamant), ∝ √F on bare wall (Hertz); the spring gives up P − F on the way.
+            let max_force = meets.force_mn * (meets.strength_kpa / meets.pressure_kpa).powi(if meets.bare_wall { 2 } else { 1 });
+            let max = max_force + (preload - meets.force_mn);
+            let where_ = if meets.bare_wall { "bare wall" } else { "media" };
             return Err(c.invalid(
                 "preload_mN",
-                format!("the healthy wall cannot bear this preload: about {pressure_kpa:.0} kPa on the {where_} under the tip, above the wall's strength of {strength_kpa:.0} kPa"),
+                format!(
+                    "the healthy wall cannot bear this preload: the tip meets the {where_} {:.2} µm away with {:.4} mN of the spring's push, about {:.0} kPa, above the wall's strength of {:.0} kPa",
+                    meets.gap_um, meets.force_mn, meets.pressure_kpa, meets.strength_kpa
+                ),
                 format!("use preload_mN ≤ {max:.4} mN, or a thicker plaque, or a wall material of higher strength_kPa"),
             ));
         }
@@ -248,7 +255,7 @@ fn material(c: &Checker<'_>, name: &str, given: [Option<f64>; 7]) -> Result<Mate
             (Some(v), _) => {
                 if !key.admits(v) {
                     let unit = if key.unit.is_empty() { String::new() } else { format!(" {}", key.unit) };
-                    return Err(c.invalid(key.key, format!("{v}{unit} is outside the admissible {}{unit}", key.range_text()), key.why));
+                    return Err(c.invalid(key.key, format!("{}{unit} is outside the admissible {}{unit}", crate::input::show_number(v), key.range_text()), key.why));
                 }
                 (key.set)(&mut properties, v);
                 overridden.push(key.key);
@@ -286,25 +293,53 @@ fn largest_preload_the_cable_holds_mn(scene: &Scene) -> f64 {
     best
 }
 
-/// Estimated pressure of the preload on the healthy wall under the tip, the wall's strength,
-/// and whether the tip faces plaque or bare wall: a line load spread through the plaque to the
-/// media (Flamant, σ = 2P'/(πT) at depth T) or, on bare wall, the 2-D Hertz pressure of the tip
-/// (p0 = √(P' E*/(π R))), with P' the preload over the device thickness.
-fn wall_pressure_under_preload_kpa(scene: &Scene) -> (f64, f64, &'static str) {
+/// What the tip meets when the feed brings it to the wall it faces, and the pressure it puts on
+/// the healthy wall there.
+struct TipMeets {
+    /// Whether the tip faces bare wall (no plaque thicker than its radius under it).
+    bare_wall: bool,
+    /// Gap from the tip's surface to the plaque's surface or the bare wall, at the neutral pose, µm.
+    gap_um: f64,
+    /// The apposition spring's push when the tip gets there, mN.
+    force_mn: f64,
+    /// Estimated pressure on the healthy wall, kPa.
+    pressure_kpa: f64,
+    /// The healthy wall's strength, kPa.
+    strength_kpa: f64,
+}
+
+/// What the tip meets: the plaque or the bare wall it faces at the neutral pose, `None` when the
+/// head cannot get there. The spring pushes with P + k (a − x) (`cutting::feed`): the head is
+/// held where that vanishes, x = a + P/k with a the shaft's last advance, so a surface farther
+/// than that is never touched; a nearer one is met with what the spring still pushes,
+/// P − k max(0, gap − a) (the preload when the tip starts on it). The pressure on the healthy
+/// wall is then a line load spread through the plaque to the media (Flamant, σ = 2P'/(πT) at depth
+/// T) or, on bare wall, the 2-D Hertz pressure of the tip (p0 = √(P' E*/(π R))), with P' the
+/// force over the device thickness.
+fn what_the_tip_meets(scene: &Scene) -> Option<TipMeets> {
     let tip_seed = scene.device.linkage.pose(0.0).map(|p| p.n).unwrap_or(Point2::origin());
     let tip = scene.device.placement.point_to_vessel(tip_seed);
     let q = scene.lumen.project(tip);
     let side = if q.lateral_um >= 0.0 { super::WallSide::Right } else { super::WallSide::Left };
     let plaque_um: f64 = scene.deposits.iter().flat_map(|d| d.layers(&scene.lumen)).filter(|l| l.side == side).map(|l| profile_thickness_um(&l.profile_um, q.s_um)).sum();
-    let line_load_un_per_um = units::mn_to_un(scene.feed.preload_mn) / units::DEVICE_THICKNESS_UM;
-    let media = &scene.wall.material.properties;
-    let strength = media.strength_kpa;
-    if plaque_um > scene.device.tip_radius_um {
-        let sigma_un_per_um2 = 2.0 * line_load_un_per_um / (std::f64::consts::PI * plaque_um);
-        (units::mpa_to_kpa(sigma_un_per_um2), strength, "media")
-    } else {
-        let e_star = media.youngs_modulus_mpa / (1.0 - media.poisson_ratio * media.poisson_ratio);
-        let p0 = (line_load_un_per_um * e_star / (std::f64::consts::PI * scene.device.tip_radius_um)).sqrt();
-        (units::mpa_to_kpa(p0), strength, "bare wall")
+    let radius = scene.device.tip_radius_um;
+    let gap_um = (q.radius_um - q.lateral_um.abs() - plaque_um - radius).max(0.0);
+    let preload_un = units::mn_to_un(scene.feed.preload_mn);
+    let k_un_per_um = units::n_per_m_to_un_per_um(scene.feed.stiffness_n_per_m);
+    let advance_um = scene.feed.shaft_advance_um(scene.stroke.strokes.saturating_sub(1));
+    let short_um = (gap_um - advance_um).max(0.0);
+    let force_un = if k_un_per_um > 0.0 { preload_un - k_un_per_um * short_um } else { preload_un };
+    if force_un <= 0.0 {
+        return None;
     }
+    let line_load_un_per_um = force_un / units::DEVICE_THICKNESS_UM;
+    let media = &scene.wall.material.properties;
+    let bare_wall = plaque_um <= radius;
+    let pressure_kpa = if bare_wall {
+        let e_star = media.youngs_modulus_mpa / (1.0 - media.poisson_ratio * media.poisson_ratio);
+        units::mpa_to_kpa((line_load_un_per_um * e_star / (std::f64::consts::PI * radius)).sqrt())
+    } else {
+        units::mpa_to_kpa(2.0 * line_load_un_per_um / (std::f64::consts::PI * plaque_um))
+    };
+    Some(TipMeets { bare_wall, gap_um, force_mn: units::un_to_mn(force_un), pressure_kpa, strength_kpa: media.strength_kpa })
 }

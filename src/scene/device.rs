@@ -72,6 +72,20 @@ pub struct Device {
     pub model: MechanismModel,
 }
 
+impl Device {
+    /// The lancet's physical configuration for the Rapier model: this device's link width and
+    /// tip radius, with the scene's medium damping and cable force limit.
+    pub fn lancet_config(&self, medium_damping_per_s: f64, force_limit_mn: f64) -> crate::sim::LancetConfig {
+        crate::sim::LancetConfig {
+            link_width_um: self.link_width_um,
+            tip_radius_um: self.tip_radius_um,
+            medium_damping_per_s,
+            drive_force_limit_mn: force_limit_mn,
+            ..crate::sim::LancetConfig::default()
+        }
+    }
+}
+
 /// The model of the lancet a scene's Rapier simulation steps.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "lowercase")]

@@ -38,7 +38,7 @@ use crate::error::InputError;
 use crate::kinematics::Linkage;
 use crate::units;
 
-use crate::input::{from_toml_error, Checker, Table};
+use crate::input::{from_toml_error, show_number, Checker, Table};
 pub use builder::SceneBuilder;
 pub use device::{Device, MechanismModel, Outputs, Placement, SimSettings, StrokeProgram, Waveform, DEFAULT_FORCE_LIMIT_MN};
 use file::{ClearanceFile, DeviceFile, LumenFile, OutputFile, PlaqueFile, SceneFile, SimFile, StrokeFile};
@@ -150,7 +150,7 @@ impl Scene {
         let stroke = ctx.stroke(&file.stroke, &device.linkage)?;
         let feed = ctx.feed(file.feed.as_ref())?;
         ctx.check_fit(&device, &stroke, &lumen)?;
-        let sim = ctx.sim(file.sim.as_ref(), &stroke)?;
+        let sim = ctx.sim(file.sim.as_ref(), &stroke, &device)?;
         let outputs = ctx.outputs(file.output.as_ref());
         let clearance = ctx.clearance(file.clearance.as_ref())?;
         let scene = Scene {
@@ -540,9 +540,11 @@ impl<'a> Ctx<'a> {
         Ok(())
     }
 
-    fn sim(&self, f: Option<&SimFile>, stroke: &StrokeProgram) -> Result<SimSettings, InputError> {
+    fn sim(&self, f: Option<&SimFile>, stroke: &StrokeProgram, device: &Device) -> Result<SimSettings, InputError> {
         let c = self.at(Table::plain("sim"));
         let period = stroke.period_s();
+        let dt_given = f.and_then(|f| f.dt_s).is_some();
+        let step_key = if dt_given { "dt_s" } else { "steps_per_stroke" };
         let (dt_s, steps) = match (f.and_then(|f| f.dt_s), f.and_then(|f| f.steps_per_stroke)) {
             (Some(_), Some(_)) => return Err(c.invalid("dt_s", "both dt_s and steps_per_stroke are given", "keep one of them")),
             (Some(dt), None) => {
@@ -552,8 +554,8 @@ impl<'a> Ctx<'a> {
                     let max = ranges::MAX_STEPS_PER_STROKE;
                     return Err(c.invalid(
                         "dt_s",
-                        format!("{dt} s gives {steps} steps per stroke of {period} s"),
-                        format!("choose dt_s between period/{max} and the stroke period"),
+                        format!("{} s gives {} steps of a {} s stroke, outside 1–{}", show_number(dt), show_number(steps), show_number(period), show_number(max as f64)),
+                        format!("give dt_s between {} and {} s", show_number(period / max as f64), show_number(period)),
                     ));
                 }
                 (dt, steps as u32)
@@ -566,14 +568,15 @@ impl<'a> Ctx<'a> {
         };
         let total = u64::from(steps) * u64::from(stroke.strokes);
         if total > ranges::MAX_TOTAL_STEPS {
-            let key = if f.and_then(|f| f.dt_s).is_some() { "dt_s" } else { "steps_per_stroke" };
             let most = ranges::MAX_TOTAL_STEPS / u64::from(stroke.strokes);
             return Err(c.invalid(
-                key,
+                step_key,
                 format!("{steps} steps × {} strokes = {total} steps, over the {} a run may take", stroke.strokes, ranges::MAX_TOTAL_STEPS),
                 format!("give at most {most} steps per stroke, or fewer strokes"),
             ));
         }
+        let damping = c.within("medium_damping_per_s", f.and_then(|f| f.medium_damping_per_s).unwrap_or(0.0), &ranges::MEDIUM_DAMPING_PER_S)?;
+        self.check_step_box(step_key, steps, stroke, device, damping)?;
         let substeps = f.and_then(|f| f.substeps).unwrap_or(DEFAULT_SUBSTEPS);
         let verified = &crate::sim::host::VERIFIED_SUBSTEPS;
         if !verified.contains(&(substeps as usize)) {
@@ -583,8 +586,63 @@ impl<'a> Ctx<'a> {
                 "with fewer the tip leaves the closed form as the substep squared; give 8 to 32",
             ));
         }
-        let damping = c.within("medium_damping_per_s", f.and_then(|f| f.medium_damping_per_s).unwrap_or(0.0), &ranges::MEDIUM_DAMPING_PER_S)?;
         Ok(SimSettings { dt_s, steps_per_stroke: steps, substeps, medium_damping_per_s: damping })
+    }
+
+    /// The step of every stroke must lie in the box the lancet's multibody was verified with
+    /// ([`crate::sim::verified_steps_per_stroke`], the same function the cutting world checks):
+    /// a frequency whose stroke needs more steps than a run may take is refused on
+    /// `stroke.frequency_Hz` with the slowest stroke this design can run; a step count outside the
+    /// box on the key the file gave (`steps_per_stroke` or `dt_s`) with the range that fits.
+    fn check_step_box(&self, step_key: &str, steps: u32, stroke: &StrokeProgram, device: &Device, damping_per_s: f64) -> Result<(), InputError> {
+        let config = device.lancet_config(damping_per_s, stroke.force_limit_mn);
+        let period = stroke.period_s();
+        let (fewest, most) = crate::sim::verified_steps_per_stroke(&device.linkage, &config, period).map_err(|e| {
+            self.at(Table::plain("device")).invalid("design", format!("the design's first mode cannot be found: {e}"), "check the design's geometry and hinges")
+        })?;
+        // The most steps a stroke of this run may take: the per-stroke bound and the run's share.
+        let cap = ranges::MAX_STEPS_PER_STROKE.min(ranges::MAX_TOTAL_STEPS / u64::from(stroke.strokes.max(1))) as f64;
+        if fewest > cap {
+            // period / fewest_steps = the longest verified step: the slowest stroke takes `cap` of them.
+            let dt_max_s = period / fewest.max(1.0);
+            let f_min = 1.0 / (cap * dt_max_s);
+            let hint = format!("give frequency_Hz ≥ {} Hz (or fewer strokes: the run may take {} steps)", show_number(round_up_3(f_min)), ranges::MAX_TOTAL_STEPS);
+            return Err(self.at(Table::plain("stroke")).invalid(
+                "frequency_Hz",
+                format!(
+                    "a stroke of {} s needs at least {} steps of the verified {} µs or shorter, over the {} a stroke of {} strokes may take",
+                    show_number(period),
+                    show_number(fewest),
+                    show_number(units::s_to_us(dt_max_s)),
+                    show_number(cap),
+                    stroke.strokes
+                ),
+                hint,
+            ));
+        }
+        let most = most.min(cap);
+        if !(fewest..=most).contains(&f64::from(steps)) {
+            let dt_us = units::s_to_us(period / f64::from(steps));
+            let hint = if step_key == "dt_s" {
+                format!("give dt_s between {} and {} s for this {} Hz stroke", show_number(period / most), show_number(period / fewest), show_number(stroke.frequency_hz))
+            } else {
+                format!("give steps_per_stroke between {} and {} for this {} Hz stroke", show_number(fewest), show_number(most), show_number(stroke.frequency_hz))
+            };
+            return Err(self.at(Table::plain("sim")).invalid(
+                step_key,
+                format!(
+                    "{steps} steps per stroke (a step of {} µs) are outside the {}–{} the lancet's multibody was verified with at {} Hz ({}–{} steps per period of its first mode)",
+                    show_number(dt_us),
+                    show_number(fewest),
+                    show_number(most),
+                    show_number(stroke.frequency_hz),
+                    crate::sim::host::VERIFIED_STEPS_PER_PERIOD.start(),
+                    crate::sim::host::VERIFIED_STEPS_PER_PERIOD.end()
+                ),
+                hint,
+            ));
+        }
+        Ok(())
     }
 
     fn outputs(&self, f: Option<&OutputFile>) -> Outputs {
@@ -599,4 +657,13 @@ impl<'a> Ctx<'a> {
         let samples = c.count("samples", samples, 2, ranges::MAX_CLEARANCE_SAMPLES, "Δu samples of the sweep")? as usize;
         Ok(ClearanceRequirement { min_margin_um: margin, samples })
     }
+}
+
+/// `x` rounded up to 3 significant digits, so that the value a message suggests is admitted.
+fn round_up_3(x: f64) -> f64 {
+    if !(x.is_finite() && x > 0.0) {
+        return x;
+    }
+    let scale = 10f64.powi(2 - x.log10().floor() as i32);
+    (x * scale).ceil() / scale
 }

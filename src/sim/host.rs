@@ -217,6 +217,19 @@ pub fn verified_dt_range_us(linkage: &Linkage, config: &LancetConfig) -> Result<
     Ok((period_us / VERIFIED_STEPS_PER_PERIOD.end(), period_us / VERIFIED_STEPS_PER_PERIOD.start()))
 }
 
+/// The verified step box of one stroke of `period_s`: the fewest and the most steps per stroke
+/// whose step lies in [`verified_dt_range_us`] (the fewest rounded up, the most down, so that
+/// both ends are admitted). The scene loader and the cutting world both check a scene's
+/// `steps_per_stroke` with this one function.
+///
+/// # Errors
+/// [`SimError::Kinematics`] when the design does not assemble at neutral.
+pub fn verified_steps_per_stroke(linkage: &Linkage, config: &LancetConfig, period_s: f64) -> Result<(f64, f64), SimError> {
+    let (dt_min_us, dt_max_us) = verified_dt_range_us(linkage, config)?;
+    let period_us = units::s_to_us(period_s);
+    Ok(((period_us / dt_max_us).ceil(), (period_us / dt_min_us).floor()))
+}
+
 fn first_mode_period_us(linkage: &Linkage, config: &LancetConfig) -> Result<f64, SimError> {
     let (_, _, f_hz) = linear_natural_frequency_hz(linkage, config)?;
     Ok(units::s_to_us(1.0 / f_hz))

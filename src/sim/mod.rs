@@ -39,7 +39,7 @@ pub use drive::{apply_input, CosineStroke, DriveProgram, InputCommand, InputHand
 pub use dynamics::{dynamics_report, DynamicsConfig, DynamicsReport};
 pub use equilibrium::{equilibrium_check, EquilibriumReport};
 pub use error::SimError;
-pub use host::{check_integration_parameters, verified_dt_range_us, HostSets, HostView, LancetHost};
+pub use host::{check_integration_parameters, verified_dt_range_us, verified_steps_per_stroke, HostSets, HostView, LancetHost};
 pub use joints::{insert_lancet, HingeHandles, LancetHandles, MECHANISM_GROUP, MECHANISM_INTERACTION, SCENE_GROUP, SCENE_INTERACTION};
 pub use state::{
     actuator_force_mn, after_step, before_step, hinge_rotations_rad, joint_points, loop_residual_um, measured_du_um, read_state, step_lancet, JointPoints, LancetState, PreStep,
