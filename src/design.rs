@@ -265,8 +265,8 @@ impl Design {
     ///
     /// # Errors
     /// [`InputError`] naming file, line and key for unreadable files, syntax errors, unknown
-    /// keys, non-positive sizes and a triangle ABF that does not close. Whether the design
-    /// assembles at u0 is checked by [`crate::kinematics::Linkage::new`].
+    /// keys, non-positive sizes, a triangle ABF that does not close, and a loop that does not
+    /// close at u0 (named on the link to change, [`crate::kinematics::closure_failure_at_u0`]).
     pub fn from_path(path: &Path) -> Result<Self, InputError> {
         let text = std::fs::read_to_string(path).map_err(|source| InputError::Io { path: PathBuf::from(path), source })?;
         Self::from_toml_str(&text, path)

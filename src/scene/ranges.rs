@@ -26,7 +26,9 @@ pub const HINGE_K_NM_PER_RAD: Plausible = Plausible::new(1.0e-9, 1.0e-3, "N·m/r
 pub const HINGE_DIMENSION_UM: Plausible = Plausible::new(0.5, 500.0, "µm", "flexures of a 0.5 mm device");
 /// Stroke amplitude, µm (the design's assembling range is checked beside it).
 pub const AMPLITUDE_UM: Plausible = Plausible::new(0.01, 500.0, "µm", "cable strokes of a 0.5 mm device");
-/// Stroke frequency, Hz.
+/// Stroke frequency, Hz. The loader also refuses a frequency whose stroke needs more steps of the
+/// verified step than a stroke may take (0.0366 Hz is the slowest for the seed's device; see
+/// `Ctx::check_step_box`).
 pub const FREQUENCY_HZ: Plausible = Plausible::new(0.01, 100_000.0, "Hz", "below the first mode of the lancet, about 30 kHz");
 /// Cable force limit, mN.
 pub const FORCE_LIMIT_MN: Plausible = Plausible::new(0.001, 100.0, "mN", "a cable on a 30 µm thick silicon device");
