@@ -696,7 +696,8 @@ pub struct ClosureFailure {
 /// requires), and says why not: loop I is the triangle A0-A-B (links g = AA0 and d = BA over the
 /// span |A0B|), loop II the triangle M0-M-F (a = M0M, b = MF over |M0F|, F placed by loop I). A
 /// triangle closes when its longest side is at most the sum of the other two; the key blamed is
-/// that longest side when it is a link, or else the shorter link (the span is no key).
+/// that longest side when it is a link, or else `u0_um` when some u0 would close loop I, or else
+/// the shorter link.
 pub fn closure_failure_at_u0(design: &Design) -> Option<ClosureFailure> {
     let linkage = Linkage {
         p_um: 0.0,
@@ -712,7 +713,13 @@ pub fn closure_failure_at_u0(design: &Design) -> Option<ClosureFailure> {
     let (_, delta, disc_i) = linkage.loop_i_root(u0, design.assembly_loop_i.value());
     if disc_i < 0.0 {
         let span = design.h_a_um.hypot(u0);
-        return Some(triangle_failure("I (A0-A-B)", u0, ("g_um", "AA0", design.g_um), ("d_um", "BA", design.d_um), ("|A0B|", span), "h_a_um, u0_um"));
+        let mut failure = triangle_failure("I (A0-A-B)", u0, ("g_um", "AA0", design.g_um), ("d_um", "BA", design.d_um), ("|A0B|", span), "h_a_um, u0_um");
+        // A span too long that the slider's place alone would shorten enough (|A0B| ≥ h_a at
+        // u0 = 0) is u0's fault; one that no u0 closes, the links'.
+        if span > design.d_um + design.g_um && design.h_a_um <= design.d_um + design.g_um {
+            failure.key = "u0_um";
+        }
+        return Some(failure);
     }
     let chi = linkage.chi_dir(delta);
     let (_, _, disc_ii) = linkage.loop_ii_root(u0, chi, design.assembly_loop_ii.value());

@@ -154,6 +154,9 @@ fn a_design_whose_loop_cannot_close_names_the_link_the_user_shortened() {
     // A link made too long is itself to blame: g = 700 µm > d + |A0B| = 467.95 µm.
     let msg = design_error("g_um = 339.6", "g_um = 700.0");
     assert!(msg.contains("key `geometry.g_um`") && msg.contains("AA0 is longer than BA + |A0B|"), "{msg}");
+    // A slider moved too far (u0 = 900 µm: |A0B| = 944.7 µm) is u0's fault: u0 = 0 would close it.
+    let msg = design_error("u0_um = 192.5", "u0_um = 900.0");
+    assert!(msg.contains("key `geometry.u0_um`") && msg.contains("944.71"), "{msg}");
 }
 
 const CLEAR_VESSEL: &str = include_str!("../scenes/clear-vessel.toml");

@@ -545,6 +545,8 @@ impl<'a> Ctx<'a> {
         let period = stroke.period_s();
         let dt_given = f.and_then(|f| f.dt_s).is_some();
         let step_key = if dt_given { "dt_s" } else { "steps_per_stroke" };
+        let damping = c.within("medium_damping_per_s", f.and_then(|f| f.medium_damping_per_s).unwrap_or(0.0), &ranges::MEDIUM_DAMPING_PER_S)?;
+        let (fewest, most) = self.step_box(stroke, device, damping)?;
         let (dt_s, steps) = match (f.and_then(|f| f.dt_s), f.and_then(|f| f.steps_per_stroke)) {
             (Some(_), Some(_)) => return Err(c.invalid("dt_s", "both dt_s and steps_per_stroke are given", "keep one of them")),
             (Some(dt), None) => {
@@ -561,7 +563,9 @@ impl<'a> Ctx<'a> {
                 (dt, steps as u32)
             }
             (None, steps) => {
-                let steps = steps.unwrap_or(DEFAULT_STEPS_PER_STROKE);
+                // Without a step count the default is brought into the verified box, so that a
+                // scene without [sim] loads at any frequency that can run.
+                let steps = steps.unwrap_or_else(|| f64::from(DEFAULT_STEPS_PER_STROKE).max(fewest).min(most) as u32);
                 c.count("steps_per_stroke", u64::from(steps), 1, ranges::MAX_STEPS_PER_STROKE, "Rapier steps per stroke period")?;
                 (period / f64::from(steps), steps)
             }
@@ -575,8 +579,7 @@ impl<'a> Ctx<'a> {
                 format!("give at most {most} steps per stroke, or fewer strokes"),
             ));
         }
-        let damping = c.within("medium_damping_per_s", f.and_then(|f| f.medium_damping_per_s).unwrap_or(0.0), &ranges::MEDIUM_DAMPING_PER_S)?;
-        self.check_step_box(step_key, steps, stroke, device, damping)?;
+        self.check_step_box(step_key, steps, stroke, (fewest, most))?;
         let substeps = f.and_then(|f| f.substeps).unwrap_or(DEFAULT_SUBSTEPS);
         let verified = &crate::sim::host::VERIFIED_SUBSTEPS;
         if !verified.contains(&(substeps as usize)) {
@@ -589,12 +592,13 @@ impl<'a> Ctx<'a> {
         Ok(SimSettings { dt_s, steps_per_stroke: steps, substeps, medium_damping_per_s: damping })
     }
 
-    /// The step of every stroke must lie in the box the lancet's multibody was verified with
-    /// ([`crate::sim::verified_steps_per_stroke`], the same function the cutting world checks):
-    /// a frequency whose stroke needs more steps than a run may take is refused on
-    /// `stroke.frequency_Hz` with the slowest stroke this design can run; a step count outside the
-    /// box on the key the file gave (`steps_per_stroke` or `dt_s`) with the range that fits.
-    fn check_step_box(&self, step_key: &str, steps: u32, stroke: &StrokeProgram, device: &Device, damping_per_s: f64) -> Result<(), InputError> {
+    /// The steps per stroke whose step lies in the box the lancet's multibody was verified with
+    /// ([`crate::sim::verified_steps_per_stroke`], the same function the cutting world checks),
+    /// capped by what a stroke of this run may take; a frequency whose stroke needs more is
+    /// refused on `stroke.frequency_Hz` with the slowest stroke this design can run. A step count
+    /// outside the box is refused by [`Ctx::check_step_box`] on the key the file gave
+    /// (`steps_per_stroke` or `dt_s`) with the range that fits.
+    fn step_box(&self, stroke: &StrokeProgram, device: &Device, damping_per_s: f64) -> Result<(f64, f64), InputError> {
         let config = device.lancet_config(damping_per_s, stroke.force_limit_mn);
         let period = stroke.period_s();
         let (fewest, most) = crate::sim::verified_steps_per_stroke(&device.linkage, &config, period).map_err(|e| {
@@ -620,7 +624,12 @@ impl<'a> Ctx<'a> {
                 hint,
             ));
         }
-        let most = most.min(cap);
+        Ok((fewest, most.min(cap)))
+    }
+
+    /// `steps` inside the box of [`Ctx::step_box`], or the refusal on `step_key`.
+    fn check_step_box(&self, step_key: &str, steps: u32, stroke: &StrokeProgram, (fewest, most): (f64, f64)) -> Result<(), InputError> {
+        let period = stroke.period_s();
         if !(fewest..=most).contains(&f64::from(steps)) {
             let dt_us = units::s_to_us(period / f64::from(steps));
             let hint = if step_key == "dt_s" {

@@ -169,6 +169,15 @@ fn design_variant(base: &toml::Table, scale: f64, tip_offset_um: Option<f64>) ->
 pub fn case_scene(study: &Study, case: &Case, builder: &CaseBuilder) -> Result<Scene, CaseError> {
     let mut table = builder.base.clone();
     apply(study, case, &builder.designs, &mut table)?;
+    // A study that never steps the multibody (closed-form and clearance outputs) does not hold its
+    // cases to the scene's step count: the loader then picks one inside the verified step box of
+    // each case's design (a stiffer hinge has a shorter first-mode period, so a shorter step).
+    if !study.outputs.iter().any(|o| o.is_simulated()) {
+        if let Some(toml::Value::Table(sim)) = table.get_mut("sim") {
+            sim.remove("steps_per_stroke");
+            sim.remove("dt_s");
+        }
+    }
     let text = toml::to_string(&table).map_err(|e| e.to_string())?;
     let mut name = study.scene_path.as_os_str().to_owned();
     name.push(format!("#case{}", case.index));
