@@ -163,7 +163,7 @@ pub struct StrokeSummary {
 /// A stroke counts as stopped short when the slider ends farther than this fraction of the
 /// amplitude from −amplitude. The position motor's feed-forward leaves 0.001 µm of a 17 µm
 /// plaque-free stroke and 0.15 µm of a 150 µm one (0.1 %); near loop II's dead centre a 204 µm
-/// stroke stops 2.40 µm short (1.2 %), where the input stiffness has risen twentyfold.
+/// stroke stops 2.40 µm short (1.2 %), where the input stiffness has risen about 18-fold.
 pub const SHORTFALL_TOLERANCE_FRACTION: f64 = 0.01;
 
 /// The largest RMS equilibrium residual of a stroke (F_sim − F_vw over the stroke's peak F_vw)
