@@ -1,7 +1,7 @@
 //! Clearance checks per second: one pose against the walls of the default scene, the whole
 //! analytic sweep of the default scene, and a small parameter sweep (rayon over all cores).
 
-use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use criterion::{criterion_group, Criterion, Throughput};
 use microlancet::clearance::{analytic_sweep, clearance_of_pose, sweep, SweepSpec};
 use microlancet::scene::{JointPoints, Scene};
 use std::hint::black_box;
@@ -32,4 +32,3 @@ fn clearance(c: &mut Criterion) {
 }
 
 criterion_group!(benches, clearance);
-criterion_main!(benches);

@@ -1,6 +1,6 @@
 //! Closed-form evaluation speed: pose, tip and ρ_k over many Δu (seeded inputs).
 
-use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
+use criterion::{criterion_group, BatchSize, Criterion, Throughput};
 use microlancet::kinematics::Linkage;
 use std::hint::black_box;
 
@@ -50,4 +50,3 @@ fn closed_form(c: &mut Criterion) {
 }
 
 criterion_group!(benches, closed_form);
-criterion_main!(benches);

@@ -2,7 +2,7 @@
 //! dynamic stroke (0 → −20 µm → 0 over 4 ms, 8000 steps of 0.5 µs), each model at its own step
 //! settings (PRBM: 8 substeps × 16 PGS iterations; CM: 1 substep × 64, `cm::CM_STEP_SETTINGS`).
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, Criterion};
 use microlancet::cm::statics::{solve, Loads};
 use microlancet::cm::{insert_cm_lancet, step_cm, CmModel, CM_STEP_SETTINGS};
 use microlancet::kinematics::Linkage;
@@ -18,7 +18,7 @@ const STROKE: CosineStroke = CosineStroke { depth_um: 20.0, period_s: 4.0e-3 };
 fn static_paths(c: &mut Criterion) {
     let linkage = Linkage::paper();
     let k = linkage.design.hinges.k_mn_um_per_rad;
-    let mut g = c.benchmark_group("static_path_20");
+    let mut g = c.benchmark_group("cm_static_path_20");
     g.bench_function("prbm", |b| {
         b.iter(|| {
             let mut acc = 0.0;
@@ -46,7 +46,7 @@ fn strokes(c: &mut Criterion) {
     let linkage = Linkage::paper();
     let cfg = LancetConfig::default();
     let steps = (STROKE.period_s / 0.5e-6).round() as usize;
-    let mut g = c.benchmark_group("dynamic_stroke_8000_steps");
+    let mut g = c.benchmark_group("cm_dynamic_stroke_8000_steps");
     g.sample_size(10);
     g.bench_function("prbm", |b| {
         b.iter(|| {
@@ -74,4 +74,3 @@ fn strokes(c: &mut Criterion) {
 }
 
 criterion_group!(benches, static_paths, strokes);
-criterion_main!(benches);

@@ -5,7 +5,7 @@
 use std::hint::black_box;
 use std::path::Path;
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, Criterion};
 use microlancet::cutting::{self, NoObserver};
 use microlancet::record::{RecordTarget, Recorder, RecordingObserver};
 use microlancet::scene::{Scene, DEFAULT_SCENE_TOML};
@@ -57,4 +57,3 @@ fn cutting_bench(c: &mut Criterion) {
 }
 
 criterion_group!(benches, cutting_bench);
-criterion_main!(benches);

@@ -6,7 +6,7 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, Criterion};
 use microlancet::plaque::{BottomSupport, EndSupport, LayerWindow, MeshSpec, PlaqueSolid, SolidMaterial, TimeSpec, Tool, ToolShape};
 use parry2d_f64::math::Pose;
 
@@ -109,4 +109,3 @@ fn plaque_bench(c: &mut Criterion) {
 }
 
 criterion_group!(benches, plaque_bench);
-criterion_main!(benches);

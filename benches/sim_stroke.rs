@@ -1,7 +1,7 @@
 //! Rapier lancet throughput: steps per second under a position program, and the wall time of one
 //! verified 20 µm stroke (`sim::verify`: the 4 ms stroke plus the force-driven run).
 
-use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use criterion::{criterion_group, Criterion, Throughput};
 use microlancet::kinematics::Linkage;
 use microlancet::sim::{apply_input, insert_lancet, step_lancet, verify, InputCommand, LancetConfig, LancetWorld, StepSettings, VerifyConfig};
 use rapier2d_f64::prelude::Pose;
@@ -35,4 +35,3 @@ fn verified_stroke(c: &mut Criterion) {
 }
 
 criterion_group!(benches, steps, verified_stroke);
-criterion_main!(benches);

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, Criterion};
 use microlancet::study::cases::{case_at, case_scene, CaseBuilder};
 use microlancet::study::seed::case_seed;
 use microlancet::study::{rows_to_columns, run_case, Study};
@@ -39,4 +39,3 @@ fn study(c: &mut Criterion) {
 }
 
 criterion_group!(benches, study);
-criterion_main!(benches);

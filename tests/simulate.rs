@@ -234,10 +234,10 @@ fn every_bundled_scene_steps_headless() {
     assert_eq!(n, BUNDLED.len(), "expected the bundled scenes {BUNDLED:?}");
 }
 
-// Named to sort first: the test harness starts tests in name order, and this one, the longest
-// (about 2 min), then runs beside all the others instead of after the default strokes.
+/// The calcified nodule at the 8000 steps per stroke its stiff contact needs on the explicit
+/// solver: the fast tier's longest test by far (152 s of the tier's 254 s), so it is on demand.
 #[test]
-#[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
+#[ignore = "verification tier (8000 steps per stroke, about 2.5 min): cargo test -- --ignored a_calcified_nodule"]
 fn a_calcified_nodule_is_pressed_and_slid_on_without_a_cut() {
     // Its header: the cable cannot push G_c·t of calcified plaque (100 J/m²) through the linkage, so
     // the tip presses and slides on the nodule; at 8000 steps per stroke its stiff contact is stable
