@@ -731,14 +731,7 @@ pub fn closure_failure_at_u0(design: &Design) -> Option<ClosureFailure> {
 }
 
 /// The message of a loop triangle that does not close: two links (key, name, length) over a span.
-fn triangle_failure(
-    loop_name: &str,
-    u0: f64,
-    one: (&'static str, &str, f64),
-    two: (&'static str, &str, f64),
-    (span_name, span): (&str, f64),
-    span_keys: &str,
-) -> ClosureFailure {
+fn triangle_failure(loop_name: &str, u0: f64, one: (&'static str, &str, f64), two: (&'static str, &str, f64), (span_name, span): (&str, f64), span_keys: &str) -> ClosureFailure {
     let lengths = format!("{} = {} = {:.2} µm, {} = {} = {:.2} µm, span {span_name} = {span:.2} µm", one.1, one.0, one.2, two.1, two.0, two.2);
     let (long, short) = if one.2 >= two.2 { (one, two) } else { (two, one) };
     if span > long.2 {

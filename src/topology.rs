@@ -117,7 +117,7 @@ impl KinematicChain {
 
     /// Ternary links (degree 3).
     pub fn ternary_links(&self) -> Vec<usize> {
-        self.link_degrees().iter().enumerate().filter(|(_, &d)| d == 3).map(|(i, _)| i).collect()
+        self.link_degrees().iter().enumerate().filter(|(_, d)| **d == 3).map(|(i, _)| i).collect()
     }
 
     /// Stephenson, Watt or other, by whether the two ternary links are adjacent.

@@ -10,10 +10,8 @@ fn a_stroke_stopped_near_the_dead_centre_exits_1_with_its_reason_in_the_json() {
     let dir = std::env::temp_dir().join(format!("microlancet-cli-inputs-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     // One plaque-free 204 µm stroke, 0.66 µm from loop II's dead centre (under a second).
-    let text = edit_scene(
-        include_str!("../scenes/clear-vessel.toml"),
-        &[("amplitude_um =", "amplitude_um = 204.0\nforce_limit_mN = 100.0".into()), ("strokes =", "strokes = 1".into())],
-    );
+    let text =
+        edit_scene(include_str!("../scenes/clear-vessel.toml"), &[("amplitude_um =", "amplitude_um = 204.0\nforce_limit_mN = 100.0".into()), ("strokes =", "strokes = 1".into())]);
     let path = dir.join("near-limit.toml");
     std::fs::write(&path, text).expect("writes");
     let out = Command::new(env!("CARGO_BIN_EXE_microlancet")).current_dir(&dir).args(["simulate", "--format", "json"]).arg(&path).output().expect("runs");

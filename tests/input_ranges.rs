@@ -164,10 +164,7 @@ const CLEAR_VESSEL: &str = include_str!("../scenes/clear-vessel.toml");
 /// One plaque-free stroke of the clear vessel (2000 steps, under a second) pulled `amplitude_um`
 /// with a cable limit of `limit_mn`.
 fn clear_stroke(amplitude_um: f64, limit_mn: f64) -> microlancet::cutting::SimulationSummary {
-    let text = edit_scene(
-        CLEAR_VESSEL,
-        &[("amplitude_um =", format!("amplitude_um = {amplitude_um}\nforce_limit_mN = {limit_mn}")), ("strokes =", "strokes = 1".into())],
-    );
+    let text = edit_scene(CLEAR_VESSEL, &[("amplitude_um =", format!("amplitude_um = {amplitude_um}\nforce_limit_mN = {limit_mn}")), ("strokes =", "strokes = 1".into())]);
     let scene = Scene::from_toml_str(&text, Path::new("near-limit.toml")).expect("loads");
     microlancet::cutting::simulate(&scene, &mut microlancet::cutting::NoObserver, &mut Vec::new()).expect("runs")
 }

@@ -26,7 +26,9 @@ use crate::cutting::margin::{force_margin, ForceMargin};
 use crate::cutting::measure::{Ledger, StrokeAccumulator};
 use crate::cutting::mechanism::MechanismState;
 use crate::cutting::sample::StepSample;
-use crate::cutting::summary::{Checks, DebrisPiece, DebrisReport, SimulationSummary, StopReason, StrokeSummary, Verdict, EQUILIBRIUM_RESIDUAL_TOLERANCE, SHORTFALL_TOLERANCE_FRACTION};
+use crate::cutting::summary::{
+    Checks, DebrisPiece, DebrisReport, SimulationSummary, StopReason, StrokeSummary, Verdict, EQUILIBRIUM_RESIDUAL_TOLERANCE, SHORTFALL_TOLERANCE_FRACTION,
+};
 use crate::cutting::world::{build_world, SceneWorld};
 use crate::cutting::{SimObserver, TissueFrame};
 use crate::kinematics::JointPoints;

@@ -13,9 +13,9 @@ use rapier2d_f64::prelude::*;
 
 use crate::cutting::contacts::{ContactTarget, DeviceCollider, DevicePart, SceneCollider};
 use crate::cutting::mechanism::MechanismHandles;
+use crate::input::show_number;
 use crate::scene::{MechanismModel, Scene, WallSide};
 use crate::sim::{self, LancetConfig, LancetWorld, SimError, StepSettings, SCENE_INTERACTION};
-use crate::input::show_number;
 
 /// The Rapier side of a scene.
 pub struct SceneWorld {

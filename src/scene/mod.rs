@@ -601,9 +601,8 @@ impl<'a> Ctx<'a> {
     fn step_box(&self, stroke: &StrokeProgram, device: &Device, damping_per_s: f64) -> Result<(f64, f64), InputError> {
         let config = device.lancet_config(damping_per_s, stroke.force_limit_mn);
         let period = stroke.period_s();
-        let (fewest, most) = crate::sim::verified_steps_per_stroke(&device.linkage, &config, period).map_err(|e| {
-            self.at(Table::plain("device")).invalid("design", format!("the design's first mode cannot be found: {e}"), "check the design's geometry and hinges")
-        })?;
+        let (fewest, most) = crate::sim::verified_steps_per_stroke(&device.linkage, &config, period)
+            .map_err(|e| self.at(Table::plain("device")).invalid("design", format!("the design's first mode cannot be found: {e}"), "check the design's geometry and hinges"))?;
         // The most steps a stroke of this run may take: the per-stroke bound and the run's share.
         let cap = ranges::MAX_STEPS_PER_STROKE.min(ranges::MAX_TOTAL_STEPS / u64::from(stroke.strokes.max(1))) as f64;
         if fewest > cap {
