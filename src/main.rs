@@ -528,6 +528,9 @@ fn failed_checks(c: &cutting::summary::Checks) -> String {
     if !c.equilibrium_passed {
         out.push("a stroke's RMS equilibrium residual exceeded its tolerance (the run did not follow the quasi-static statics; see the per-stroke table)");
     }
+    if !c.energy_audit_passed {
+        out.push("a stroke's energy ledgers did not close (the tissue's beyond 2 % of the cut's dissipation, or the device's beyond 5 % of the gross energy flow; see `energy_audit` in the JSON)");
+    }
     out.join("; ")
 }
 

@@ -65,7 +65,7 @@ fn removed_area_changes_under_5_percent_from_h2_to_h4() {
     // Measured 119.17 / 129.92 / 128.85 µm² (changes 9.0 % then 0.8 %).
     let area: Vec<f64> = mesh_study().iter().map(|s| s.removed_area_um2).collect();
     assert!(rel(area[2], area[1]) < 0.05, "removed area h/2 → h/4: {area:?} µm²");
-    mesh_study().iter().for_each(|s| audit_closes_over_the_gross_cable_work(s));
+    mesh_study().iter().for_each(|s| ledgers_close(s));
     assert!(rel(area[2], area[1]) <= rel(area[1], area[0]), "removed area changes grow: {area:?} µm²");
 }
 
@@ -91,18 +91,44 @@ fn every_mesh_cuts_and_the_area_changes_shrink_from_2_to_0_5_um() {
     }
     let area = [coarse.removed_area_um2, mid.removed_area_um2, fine.removed_area_um2];
     assert!(rel(area[2], area[1]) < rel(area[1], area[0]), "removed area changes grow: {area:?} µm²");
-    audit_closes_over_the_gross_cable_work(fine);
+    ledgers_close(fine);
 }
 
-/// Each stroke's ledger leaves under 2 % of the gross cable work unbooked (the README's figure:
-/// measured 1.3 / 1.8 / 1.7 % at h = 1 / 0.5 / 0.25 µm), recomputed from its terms.
-fn audit_closes_over_the_gross_cable_work(s: &SimulationSummary) {
+/// Each stroke's two ledgers close, recomputed from their terms: the tissue's within 2 % of the
+/// cut's dissipation (measured 5.5e-5 at h = 1 µm), the device's within 2 % of the gross cable
+/// work (0.26 % at h = 1 µm; over the cut it leaves 4.1 %, the Rapier step's own error, see
+/// `simulate::open_the_device_ledger_closes_to_2_percent_of_the_cuts_dissipation`).
+fn ledgers_close(s: &SimulationSummary) {
     for st in &s.per_stroke {
         let a = &st.energy_audit;
-        let booked = a.hinge_energy_change_nj + a.tissue_elastic_change_nj + a.removed_elastic_nj + a.fracture_nj + a.friction_nj + a.damping_nj + a.kinetic_change_nj;
-        let rel = (a.actuator_work_nj + a.feed_spring_work_nj - booked).abs() / a.actuator_gross_work_nj;
-        assert!(rel < 0.02, "h = {} µm, stroke {}: {rel} of the gross cable work", s.mesh_um, st.stroke);
+        let tissue = a.tool_work_on_tissue_nj
+            - (a.tissue_elastic_change_nj + a.tissue_kinetic_change_nj + a.fracture_nj + a.friction_nj + a.tissue_damping_nj + a.contact_projection_nj + a.removed_elastic_nj);
+        let device = a.actuator_work_nj + a.feed_spring_work_nj - (a.hinge_energy_change_nj + a.device_kinetic_change_nj + a.device_damping_nj + a.device_work_on_tissue_nj);
+        let cut = a.fracture_nj + a.friction_nj;
+        println!("h = {} µm, stroke {}: tissue {:.2e} of the cut {cut:.4} nJ, device {:.2e} of the cut, {:.2e} of the gross, lag {:.4} of the cut", s.mesh_um, st.stroke, tissue.abs() / cut, device.abs() / cut, device.abs() / a.actuator_gross_work_nj, a.coupling_lag_nj / cut);
+        assert!(tissue.abs() < 0.02 * cut, "h = {} µm, stroke {}: the tissue ledger leaves {tissue} nJ of the cut's {cut} nJ", s.mesh_um, st.stroke);
+        assert!(device.abs() < 0.02 * a.actuator_gross_work_nj, "h = {} µm, stroke {}: the device ledger leaves {device} nJ", s.mesh_um, st.stroke);
     }
+}
+
+#[test]
+#[ignore = "verification tier (three default strokes at h = 2 µm, 2000 / 4000 / 8000 steps, about 30 s idle here): `cargo test -- --ignored coupling_lag`"]
+fn the_coupling_lag_falls_at_least_as_one_over_the_steps_per_stroke() {
+    // The explicit coupling: the tissue is stepped against the device's motion of step n and its
+    // load reaches the mechanism in step n + 1, so the device feels Σ F_{n−1}·Δx_n where the
+    // tissue received Σ F_n·Δx_n; with ΔF and Δx each of order dt the gap is of order 1/steps
+    // (faster where the cut resolves better: at h = 1 µm measured 18.3 / 5.5 / 1.9 % of the cut).
+    let lag: Vec<f64> = [2000, 4000, 8000]
+        .iter()
+        .map(|steps| {
+            let (s, _) = run(&edited(&[("strokes =", "strokes = 1".into()), ("mesh_um =", "mesh_um = 2.0".into()), ("steps_per_stroke =", format!("steps_per_stroke = {steps}"))]));
+            ledgers_close(&s);
+            let a = &s.per_stroke[0].energy_audit;
+            a.coupling_lag_nj / (a.fracture_nj + a.friction_nj)
+        })
+        .collect();
+    println!("coupling lag over the cut at 2000 / 4000 / 8000 steps: {lag:?}");
+    assert!(lag[1].abs() < 0.6 * lag[0].abs() && lag[2].abs() < 0.6 * lag[1].abs(), "{lag:?}");
 }
 
 /// One default stroke at 200 Hz and one at 100 Hz with twice the steps.

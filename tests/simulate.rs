@@ -82,39 +82,86 @@ fn a_slow_stroke_cuts_lipid_and_stays_in_loaded_equilibrium() {
     assert!(samples.iter().all(|p| p.input_force_mn.is_finite() && p.tip_force_mn.iter().all(|v| v.is_finite())));
 }
 
-/// The energy a stroke's ledger leaves unaccounted, nJ: inputs (cable and feed spring) minus
-/// everything booked (hinges, tissue, chips, fracture, friction, damping, kinetic energy).
-fn unbooked_nj(a: &cutting::EnergyAudit) -> f64 {
-    let booked = a.hinge_energy_change_nj + a.tissue_elastic_change_nj + a.removed_elastic_nj + a.fracture_nj + a.friction_nj + a.damping_nj + a.kinetic_change_nj;
-    a.actuator_work_nj + a.feed_spring_work_nj - booked
+/// What the device ledger leaves, nJ, recomputed from its terms: the cable's and the feed
+/// spring's work minus the hinges, the mechanism's and the head's kinetic energy and damping, and
+/// the work done on the tissue as the device feels it.
+fn device_unbooked_nj(a: &cutting::EnergyAudit) -> f64 {
+    a.actuator_work_nj + a.feed_spring_work_nj - (a.hinge_energy_change_nj + a.device_kinetic_change_nj + a.device_damping_nj + a.device_work_on_tissue_nj)
+}
+
+/// What the tissue ledger leaves, nJ, recomputed from its terms: the tools' work on the tissue as
+/// it receives it minus the elastic and kinetic energy, fracture, friction, the solver's damping,
+/// the contact projection and the chips' unspent energy.
+fn tissue_unbooked_nj(a: &cutting::EnergyAudit) -> f64 {
+    a.tool_work_on_tissue_nj
+        - (a.tissue_elastic_change_nj + a.tissue_kinetic_change_nj + a.fracture_nj + a.friction_nj + a.tissue_damping_nj + a.contact_projection_nj + a.removed_elastic_nj)
 }
 
 #[test]
 #[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
-fn every_strokes_energy_audit_closes_to_2_percent_of_the_gross_cable_work() {
-    // Over the gross cable work (about 40 nJ a stroke), which is what the README states: nearly all
-    // of it is stored in the hinges and given back, so this bound cannot see the cut (see the open
-    // test below). With the tip and the blade each running a crack at the one edge, the first
-    // stroke left 2.8 % (fracture charged twice).
+fn every_strokes_tissue_ledger_closes_on_the_cut_and_the_run_passes_its_energy_check() {
+    // The tissue's books over the cut's own dissipation (fracture + friction, 2.52 and 1.57 nJ):
+    // measured 5.5e-5 and 1.1e-5. The single ledger of before left 23 % of the cut unbooked: the
+    // coupling lag (−0.46 and −0.27 nJ, beside the ledgers) and the device's step error.
     let (_, s, _) = two_default_strokes();
     for st in &s.per_stroke {
         let a = &st.energy_audit;
-        let rel = unbooked_nj(a).abs() / a.actuator_gross_work_nj;
+        let cut_nj = a.fracture_nj + a.friction_nj;
+        assert!(cut_nj > 1.0, "stroke {} cut only {cut_nj} nJ", st.stroke);
+        let rel = tissue_unbooked_nj(a).abs() / cut_nj;
+        assert!(rel < 1e-3, "stroke {}: the tissue ledger leaves {} nJ of the cut's {cut_nj} nJ ({rel}): {a:?}", st.stroke, tissue_unbooked_nj(a));
+        // The three parts of the single ledger's gap add up to it: device + tissue + lag.
+        let gap = a.actuator_work_nj + a.feed_spring_work_nj
+            - (a.hinge_energy_change_nj + a.tissue_elastic_change_nj + a.removed_elastic_nj + a.fracture_nj + a.friction_nj + a.damping_nj + a.kinetic_change_nj);
+        assert!((gap - (device_unbooked_nj(a) + tissue_unbooked_nj(a) + a.coupling_lag_nj)).abs() < 1e-9, "stroke {}: {a:?}", st.stroke);
+        // The lag is energy the explicit coupling loses, 17-18 % of the cut here: the device feels
+        // less work than the tissue receives (the cutting resistance rises step by step).
+        assert!(a.coupling_lag_nj < -0.05 * cut_nj && a.coupling_lag_nj > -0.5 * cut_nj, "stroke {}: lag {} nJ of the cut's {cut_nj} nJ", st.stroke, a.coupling_lag_nj);
+    }
+    assert!(s.checks.energy_audit_passed && s.checks.passed(), "{:?}", s.checks);
+}
+
+#[test]
+#[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
+fn every_strokes_device_ledger_closes_to_2_percent_of_the_gross_cable_work() {
+    // The device's residual is the Rapier step's own error (see the clear vessel below): measured
+    // −0.103 and −0.136 nJ of ≈ 40 nJ gross cable work (0.26 %, 0.34 %).
+    let (_, s, _) = two_default_strokes();
+    for st in &s.per_stroke {
+        let a = &st.energy_audit;
+        let rel = device_unbooked_nj(a).abs() / a.actuator_gross_work_nj;
         assert!(rel < 0.02, "stroke {}: {rel} of the gross cable work {} nJ: {a:?}", st.stroke, a.actuator_gross_work_nj);
     }
 }
 
 #[test]
-#[ignore = "open (issue 22): the explicit solver's ledger misses about 23 % of the cut's own dissipation (0.57 of 2.52 nJ on the default stroke 0 at h = 1 µm); `cargo test -- --ignored open_`"]
-fn open_every_strokes_energy_audit_closes_to_2_percent_of_the_cuts_dissipation() {
+#[ignore = "open (issue 22): on the explicit solver the device ledger leaves 4.1 % and 8.6 % of the cut's dissipation (−0.103 and −0.136 nJ of 2.52 and 1.57 nJ, the Rapier step's own error, present without tissue); `cargo test -- --ignored open_`"]
+fn open_the_device_ledger_closes_to_2_percent_of_the_cuts_dissipation() {
     let (_, s, _) = two_default_strokes();
     for st in &s.per_stroke {
         let a = &st.energy_audit;
         let cut_nj = a.fracture_nj + a.friction_nj;
-        assert!(cut_nj > 0.0, "stroke {} cut nothing", st.stroke);
-        let rel = unbooked_nj(a).abs() / cut_nj;
-        assert!(rel < 0.02, "stroke {}: {} nJ unbooked of the cut's {cut_nj} nJ ({rel})", st.stroke, unbooked_nj(a));
+        let rel = device_unbooked_nj(a).abs() / cut_nj;
+        assert!(rel < 0.02, "stroke {}: {} nJ unbooked of the cut's {cut_nj} nJ ({rel})", st.stroke, device_unbooked_nj(a));
     }
+}
+
+#[test]
+#[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
+fn in_the_clear_vessel_the_cable_work_is_the_hinges_and_the_damping() {
+    // No tissue: nothing is done on it, and over one whole stroke (back to Δu = 0) the hinges
+    // return what they stored, so the cable's net work is the damping. Measured: cable −0.164 nJ,
+    // Δ U_R 3e-9 nJ, damping 0.056 nJ, residual −0.220 nJ of 48.98 nJ gross (0.45 %); −0.19 nJ
+    // without the medium's damping and −0.14 nJ at 4000 steps: the mechanism step's own error.
+    let (_, s) = bundled_stroke("clear-vessel.toml");
+    let a = &s.per_stroke[0].energy_audit;
+    assert!(a.device_work_on_tissue_nj == 0.0 && a.tool_work_on_tissue_nj == 0.0 && a.coupling_lag_nj == 0.0, "{a:?}");
+    assert!(a.hinge_energy_change_nj.abs() < 1e-6 * a.actuator_gross_work_nj, "{a:?}");
+    assert!(a.device_damping_nj > 0.0 && a.actuator_gross_work_nj > 40.0, "{a:?}");
+    let rel = device_unbooked_nj(a).abs() / a.actuator_gross_work_nj;
+    assert!(rel < 6e-3, "{rel} of the gross cable work: {a:?}");
+    // Nothing is cut, so the residuals are over the gross flow (the floor), and the check passes.
+    assert!(a.residual_scale_nj >= a.actuator_gross_work_nj && s.checks.energy_audit_passed, "{a:?}");
 }
 
 #[test]
@@ -294,3 +341,4 @@ fn the_tight_stenosis_binds_on_link_2_as_its_header_says() {
     assert!((s.clearance.min_margin_um - link2_gap_um).abs() < 1.0, "dynamic margin {} µm vs the closed form's {link2_gap_um} µm", s.clearance.min_margin_um);
     assert!(s.clearance.passed && s.checks.clearance_passed);
 }
+

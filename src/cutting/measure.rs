@@ -32,6 +32,11 @@ impl ResidualAccumulator {
 }
 
 /// Cumulative energy accounts of the whole system, nJ (states are current values).
+///
+/// Two ledgers share it (see [`EnergyAudit`]): the device's (cable, feed spring, hinges, the
+/// mechanism's and the head's kinetic energy and damping, and the work the device does on the
+/// tissue as its bodies feel the tissue's loads) and the tissue's (the work its tools do on it, as
+/// the tissue receives it, and where that went).
 #[derive(Debug, Default, Clone, Copy, PartialEq)]
 pub struct Ledger {
     /// ∫ F_m d(−u).
@@ -42,35 +47,53 @@ pub struct Ledger {
     pub feed_spring_work: f64,
     /// Hinge energy U_R (state).
     pub hinge_energy: f64,
+    /// Kinetic energy of the mechanism and the head (state).
+    pub device_kinetic: f64,
+    /// Damping of the medium and of the head.
+    pub device_damping: f64,
+    /// Work done on the tissue as the device feels it: minus the work of the tissue's loads on the
+    /// links (the loads of the last tissue step, over this Rapier step's motion) and on the head.
+    pub device_work_on_tissue: f64,
+    /// Work of the tools on the tissue as the tissue receives it (its loads over this step's tool
+    /// motion).
+    pub tool_work_on_tissue: f64,
     /// Tissue elastic energy (state).
     pub tissue_elastic: f64,
-    /// Elastic energy carried away by removed material.
+    /// Tissue kinetic energy (state).
+    pub tissue_kinetic: f64,
+    /// Elastic and kinetic energy removed with the chips and not spent on fracture.
     pub removed_elastic: f64,
     /// Fracture energy.
     pub fracture: f64,
     /// Friction.
     pub friction: f64,
-    /// Damping: medium, tissue, head.
-    pub damping: f64,
-    /// Kinetic energy of mechanism, tissue and head (state).
-    pub kinetic: f64,
+    /// The tissue solver's damping (mass-proportional and Kelvin–Voigt).
+    pub tissue_damping: f64,
+    /// The tissue's contact and tie projections beyond friction and fracture.
+    pub contact_projection: f64,
 }
 
 impl Ledger {
     /// The audit of the change from `start` to `self`.
     pub fn audit_since(&self, start: &Ledger) -> EnergyAudit {
+        let d = |f: fn(&Ledger) -> f64| f(self) - f(start);
         EnergyAudit {
-            actuator_work_nj: self.actuator_work - start.actuator_work,
-            actuator_gross_work_nj: self.actuator_gross_work - start.actuator_gross_work,
-            feed_spring_work_nj: self.feed_spring_work - start.feed_spring_work,
-            hinge_energy_change_nj: self.hinge_energy - start.hinge_energy,
-            tissue_elastic_change_nj: self.tissue_elastic - start.tissue_elastic,
-            removed_elastic_nj: self.removed_elastic - start.removed_elastic,
-            fracture_nj: self.fracture - start.fracture,
-            friction_nj: self.friction - start.friction,
-            damping_nj: self.damping - start.damping,
-            kinetic_change_nj: self.kinetic - start.kinetic,
-            residual_rel: 0.0,
+            actuator_work_nj: d(|l| l.actuator_work),
+            actuator_gross_work_nj: d(|l| l.actuator_gross_work),
+            feed_spring_work_nj: d(|l| l.feed_spring_work),
+            hinge_energy_change_nj: d(|l| l.hinge_energy),
+            device_kinetic_change_nj: d(|l| l.device_kinetic),
+            device_damping_nj: d(|l| l.device_damping),
+            device_work_on_tissue_nj: d(|l| l.device_work_on_tissue),
+            tool_work_on_tissue_nj: d(|l| l.tool_work_on_tissue),
+            tissue_elastic_change_nj: d(|l| l.tissue_elastic),
+            tissue_kinetic_change_nj: d(|l| l.tissue_kinetic),
+            removed_elastic_nj: d(|l| l.removed_elastic),
+            fracture_nj: d(|l| l.fracture),
+            friction_nj: d(|l| l.friction),
+            tissue_damping_nj: d(|l| l.tissue_damping),
+            contact_projection_nj: d(|l| l.contact_projection),
+            ..EnergyAudit::default()
         }
         .closed()
     }

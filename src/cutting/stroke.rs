@@ -11,7 +11,10 @@
 //! 6. `Run::measure`: contacts, forces, equilibrium, clearance, energies → a [`StepSample`].
 //!
 //! The tissue's loads reach the mechanism one step late (explicit coupling); the step is chosen
-//! so that the coupling stiffness is resolved (see `deformable`).
+//! so that the coupling stiffness is resolved (see `deformable`). The energy audit books the work
+//! on the tissue twice, as the device feels it (the last step's loads over this step's motion) and
+//! as the tissue receives it (this step's loads over the same motion); their difference is the
+//! lag's energy (`EnergyAudit::coupling_lag_nj`).
 
 use std::collections::BTreeSet;
 
@@ -56,6 +59,8 @@ pub(crate) struct Run<'a> {
     acting_loads: Vec<(DevicePart, Vector2<f64>, Point2<f64>, f64)>,
     /// Force of every contact on the device along the feed direction, last step, µN.
     last_feed_contact_un: f64,
+    /// The tissue's part of it, µN (its work on the head is the device's work on the tissue).
+    last_feed_tissue_un: f64,
     /// Damping of the medium and of the head so far, nJ (the tissue keeps its own).
     mechanism_damping_nj: f64,
     /// Kinetic energy of the mechanism after the medium damping, nJ.
@@ -108,11 +113,12 @@ impl<'a> Run<'a> {
             pending_loads: Vec::new(),
             acting_loads: Vec::new(),
             last_feed_contact_un: 0.0,
+            last_feed_tissue_un: 0.0,
             mechanism_damping_nj: 0.0,
             mechanism_kinetic_nj: 0.0,
             removed_um2: 0.0,
             peaks: Peaks::default(),
-            checks: Checks { clearance_passed: true, wall_pressure_passed: true, wall_not_cut: true, equilibrium_passed: true },
+            checks: Checks { clearance_passed: true, wall_pressure_passed: true, wall_not_cut: true, equilibrium_passed: true, energy_audit_passed: true },
             stretch_warning: false,
         };
         Ok(run)
@@ -132,7 +138,7 @@ impl<'a> Run<'a> {
         let (from_before, from_after) = self.advance_head(stroke)?;
         self.drive_and_load(t_next, &from_before)?;
         let poses_start = device_collider_poses(&self.sw);
-        let state = self.step_mechanism()?;
+        let state = self.step_mechanism(&from_before)?;
         let poses_end = device_collider_poses(&self.sw);
         let tools = device_tools(&self.sw, &poses_start, &poses_end, &from_before, &from_after);
         let can_cut = self.scene.cutting.cut_law != CutLawKind::None;
@@ -170,10 +176,14 @@ impl<'a> Run<'a> {
         let before = vessel_from_seed(self.scene, self.head.advance_um());
         let shaft = self.scene.feed.shaft_advance_um(stroke);
         let e0 = self.head.energy();
+        let x0 = self.head.advance_um();
         self.head.step(shaft, self.last_feed_contact_un, units::s_to_us(self.scene.sim.dt_s));
         let e1 = self.head.energy();
         self.ledger.feed_spring_work += units::un_um_to_nj(e1.spring_work - e0.spring_work);
         self.mechanism_damping_nj += units::un_um_to_nj(e1.damping - e0.damping);
+        // The tissue's push on the head over its advance (the head's contact work, `feed`): the
+        // device does the opposite on the tissue.
+        self.ledger.device_work_on_tissue -= units::un_um_to_nj(self.last_feed_tissue_un * (self.head.advance_um() - x0));
         let after = vessel_from_seed(self.scene, self.head.advance_um());
         let body = self.sw.world.bodies.get_mut(self.sw.vessel).ok_or(SimError::MissingHandle { what: "vessel body" })?;
         body.set_next_kinematic_position(after.inverse());
@@ -199,10 +209,15 @@ impl<'a> Run<'a> {
         Ok(())
     }
 
-    /// Stage 4: Rapier's step, then the medium damping; the energy the damping takes.
-    fn step_mechanism(&mut self) -> Result<MechanismState, SimError> {
+    /// Stage 4: Rapier's step, then the medium damping; the energy the damping takes and the work
+    /// of the tissue's loads (the last step's, applied in this one) on the links.
+    fn step_mechanism(&mut self, vessel_from_seed_now: &Pose) -> Result<MechanismState, SimError> {
         let du_before = self.sw.lancet.measured_du_um(&self.sw.world)?;
+        let before = body_frames(&self.sw)?;
         self.sw.world.step();
+        let after = body_frames(&self.sw)?;
+        let on_links = load_work_un_um(&self.sw, &self.acting_loads, &vessel_from_seed_now.inverse(), &before, &after);
+        self.ledger.device_work_on_tissue -= units::un_um_to_nj(on_links);
         let kinetic_stepped = self.sw.lancet.kinetic_energy_un_um(&self.sw.world);
         self.sw.lancet.apply_medium_damping(&mut self.sw.world)?;
         // The damping scales every generalised velocity by s (the bodies' velocities follow at the
@@ -243,19 +258,27 @@ impl<'a> Run<'a> {
         let feed_dir = scene.device.placement.feed_direction();
         let all = crate::cutting::contacts::total_force_mn(&contacts, |_| true);
         self.last_feed_contact_un = units::mn_to_un(all.dot(&feed_dir));
+        self.last_feed_tissue_un = units::mn_to_un(crate::cutting::contacts::total_force_mn(&tissue.contacts, |_| true).dot(&feed_dir));
         self.pending_loads = tissue.loads.clone();
 
         let removed_debris = self.account_tissue(&tissue);
         let energies = self.tissue.energies();
         self.ledger.tissue_elastic = energies.elastic_nj;
+        self.ledger.tissue_kinetic = energies.kinetic_nj;
+        self.ledger.tool_work_on_tissue = energies.tool_work_nj;
         self.ledger.fracture = energies.fracture_nj;
         self.ledger.friction = energies.friction_nj;
         self.ledger.removed_elastic = energies.chip_unspent_nj;
+        self.ledger.tissue_damping = energies.damping_nj;
+        self.ledger.contact_projection = energies.contact_nj;
         self.ledger.hinge_energy = mechanism.hinge_energy_nj;
-        self.ledger.damping = self.mechanism_damping_nj + energies.damping_nj + energies.contact_nj;
-        self.ledger.kinetic = self.mechanism_kinetic_nj + units::un_um_to_nj(self.head.kinetic_energy()) + energies.kinetic_nj;
-        // Rapier applies the joint impulse it reports as a constant force over the step, from the
-        // step's start (`force_du_um`) to its end: that product is the work of the step.
+        self.ledger.device_damping = self.mechanism_damping_nj;
+        self.ledger.device_kinetic = self.mechanism_kinetic_nj + units::un_um_to_nj(self.head.kinetic_energy());
+        // Rapier reports the motor impulse of the step's last substep; that force times the step's
+        // Δu is the cable work booked. Of the estimators the reported forces allow it leaves the
+        // smallest device residual: on a clear-vessel stroke (no tissue) −0.22 nJ against −0.33 nJ
+        // for the trapezoid of the step's two ends and −0.44 nJ for the start force. What is left
+        // is the mechanism step's own error (see `EnergyAudit`).
         let work = state.actuator_force_mn * (state.force_du_um - state.du_um);
         self.ledger.actuator_work += work;
         self.ledger.actuator_gross_work += work.max(0.0);
@@ -294,8 +317,8 @@ impl<'a> Run<'a> {
             tissue_elastic_nj: self.ledger.tissue_elastic,
             fracture_nj: self.ledger.fracture,
             friction_nj: self.ledger.friction,
-            damping_nj: self.ledger.damping,
-            kinetic_nj: self.ledger.kinetic,
+            damping_nj: self.ledger.device_damping + self.ledger.tissue_damping + self.ledger.contact_projection,
+            kinetic_nj: self.ledger.device_kinetic + self.ledger.tissue_kinetic,
             feed_um: self.head.advance_um(),
             feed_force_mn: units::un_to_mn(self.head.spring_force_un(scene.feed.shaft_advance_um(stroke))),
         };
@@ -372,6 +395,7 @@ impl<'a> Run<'a> {
             }
         }
         self.checks.equilibrium_passed = self.strokes.iter().all(|s| s.equilibrium_residual_rel <= EQUILIBRIUM_RESIDUAL_TOLERANCE);
+        self.checks.energy_audit_passed = self.strokes.iter().all(|s| s.energy_audit.passes());
         let clearance: ClearanceReport = self.tracker.finish(self.scene.clearance.min_margin_um).map_err(|_| SimError::MissingHandle { what: "clearance observations" })?;
         self.checks.clearance_passed = clearance.passed;
         let width = units::DEVICE_THICKNESS_UM;
@@ -416,6 +440,42 @@ impl<'a> Run<'a> {
         };
         Ok((summary, pieces))
     }
+}
+
+/// Centre of mass (seed frame, µm) and angle (rad) of the links the tissue's loads act on, in the
+/// order of [`LINKS`].
+fn body_frames(sw: &SceneWorld) -> Result<[(Vector, f64); 4], SimError> {
+    let l = &sw.lancet;
+    let mut out = [(Vector::ZERO, 0.0); 4];
+    for (o, h) in out.iter_mut().zip([l.link2, l.link3, l.link4, l.link6]) {
+        let b = sw.world.bodies.get(h).ok_or(SimError::MissingHandle { what: "link body" })?;
+        *o = (b.center_of_mass(), b.rotation().angle());
+    }
+    Ok(out)
+}
+
+/// Work of the tissue's loads on the links over one Rapier step, µN·µm.
+///
+/// `apply_loads` hands Rapier each load as a force at a point and a torque; Rapier turns the point
+/// into a torque about the centre of mass at the step's start and holds both over every substep,
+/// and its symplectic substeps move the centre by Σ v_{k+1} dt_k: the work of a constant force and
+/// torque is then exactly F·Δc + τ·Δθ, whatever the substeps did.
+fn load_work_un_um(sw: &SceneWorld, loads: &[(DevicePart, Vector2<f64>, Point2<f64>, f64)], seed_from_vessel: &Pose, before: &[(Vector, f64); 4], after: &[(Vector, f64); 4]) -> f64 {
+    let l = &sw.lancet;
+    let links = [l.link2, l.link3, l.link4, l.link6];
+    loads
+        .iter()
+        .filter_map(|&(part, force, point, torque)| {
+            let k = links.iter().position(|h| *h == crate::cutting::deformable::body_of(sw, part))?;
+            let f = seed_from_vessel.transform_vector(Vector::new(force.x, force.y));
+            let p = seed_from_vessel.transform_point(Vector::new(point.x, point.y));
+            let (c0, a0) = before[k];
+            let (c1, a1) = after[k];
+            let r = p - c0;
+            let tau = r.x * f.y - r.y * f.x + torque;
+            Some(f.dot(c1 - c0) + tau * crate::kinematics::wrap(a1 - a0))
+        })
+        .sum()
 }
 
 /// How much stiffer the hinge springs' input force is at the end of the stroke than at neutral
