@@ -150,6 +150,9 @@ fn halving_the_stroke_rate_does_not_change_the_removed_area() {
     let (fast, slow) = fast_and_slow_strokes();
     assert!(fast.removed_area_um2 > 0.0);
     assert!(rel(slow.removed_area_um2, fast.removed_area_um2) < 0.02, "{} vs {} µm²", slow.removed_area_um2, fast.removed_area_um2);
+    // Both strokes' ledgers close (the gross ledger of the 100 Hz stroke leaves 4.3 %: its lag).
+    ledgers_close(fast);
+    ledgers_close(slow);
 }
 
 #[test]

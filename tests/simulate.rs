@@ -114,6 +114,9 @@ fn every_strokes_tissue_ledger_closes_on_the_cut_and_the_run_passes_its_energy_c
         let gap = a.actuator_work_nj + a.feed_spring_work_nj
             - (a.hinge_energy_change_nj + a.tissue_elastic_change_nj + a.removed_elastic_nj + a.fracture_nj + a.friction_nj + a.damping_nj + a.kinetic_change_nj);
         assert!((gap - (device_unbooked_nj(a) + tissue_unbooked_nj(a) + a.coupling_lag_nj)).abs() < 1e-9, "stroke {}: {a:?}", st.stroke);
+        // ... and that gap is what the README's gross ledger states: under 2 % of the gross cable
+        // work (measured 1.29 % and 0.99 %), which it could be with no cut at all.
+        assert!(gap.abs() < 0.02 * a.actuator_gross_work_nj, "stroke {}: gross ledger {gap} nJ of {} nJ", st.stroke, a.actuator_gross_work_nj);
         // The lag is energy the explicit coupling loses, 17-18 % of the cut here: the device feels
         // less work than the tissue receives (the cutting resistance rises step by step).
         assert!(a.coupling_lag_nj < -0.05 * cut_nj && a.coupling_lag_nj > -0.5 * cut_nj, "stroke {}: lag {} nJ of the cut's {cut_nj} nJ", st.stroke, a.coupling_lag_nj);
@@ -123,14 +126,16 @@ fn every_strokes_tissue_ledger_closes_on_the_cut_and_the_run_passes_its_energy_c
 
 #[test]
 #[cfg_attr(not(feature = "cli"), ignore = "a whole-scene study: `cargo test` runs it with the default features (see .ci/run)")]
-fn every_strokes_device_ledger_closes_to_2_percent_of_the_gross_cable_work() {
+fn every_strokes_device_ledger_closes_to_0_6_percent_of_the_gross_cable_work() {
     // The device's residual is the Rapier step's own error (see the clear vessel below): measured
-    // −0.103 and −0.136 nJ of ≈ 40 nJ gross cable work (0.26 %, 0.34 %).
+    // −0.103 and −0.136 nJ of ≈ 40 nJ gross cable work (0.26 %, 0.34 %). The bound, 0.6 %, is
+    // inside the lag's 1.1 % (0.46 nJ) and the head's 0.6 % (0.25 nJ of feed spring work), either
+    // of which a ledger that lost a term would leave here.
     let (_, s, _) = two_default_strokes();
     for st in &s.per_stroke {
         let a = &st.energy_audit;
         let rel = device_unbooked_nj(a).abs() / a.actuator_gross_work_nj;
-        assert!(rel < 0.02, "stroke {}: {rel} of the gross cable work {} nJ: {a:?}", st.stroke, a.actuator_gross_work_nj);
+        assert!(rel < 6e-3, "stroke {}: {rel} of the gross cable work {} nJ: {a:?}", st.stroke, a.actuator_gross_work_nj);
     }
 }
 

@@ -674,6 +674,18 @@ mod tests {
     }
 
     #[test]
+    fn a_device_ledger_beyond_5_percent_of_the_gross_flow_or_a_tissue_ledger_beyond_2_percent_of_the_cut_fails_the_run() {
+        // 40 nJ gross, a 1 nJ cut: 2.1 nJ unbooked on the device side is 5.1 % of the gross flow.
+        let device = EnergyAudit { actuator_work_nj: 3.1, actuator_gross_work_nj: 40.0, device_work_on_tissue_nj: 1.0, tool_work_on_tissue_nj: 1.0, fracture_nj: 1.0, ..EnergyAudit::default() }.closed();
+        assert!(device.device_residual_gross_rel > DEVICE_AUDIT_TOLERANCE && !device.passes(), "{device:?}");
+        // 0.03 nJ of a 1 nJ cut unbooked on the tissue side: 3 %, though only 0.07 % of the gross.
+        let tissue = EnergyAudit { actuator_work_nj: 1.0, actuator_gross_work_nj: 40.0, device_work_on_tissue_nj: 1.0, tool_work_on_tissue_nj: 1.03, fracture_nj: 1.0, ..EnergyAudit::default() }.closed();
+        assert!(tissue.device_residual_nj.abs() < 1e-12 && (tissue.tissue_residual_rel - 0.03).abs() < 1e-9 && !tissue.passes(), "{tissue:?}");
+        let checks = Checks { clearance_passed: true, wall_pressure_passed: true, wall_not_cut: true, equilibrium_passed: true, energy_audit_passed: tissue.passes() };
+        assert!(!checks.passed());
+    }
+
+    #[test]
     fn below_the_floor_the_residuals_are_taken_over_the_gross_flow() {
         let a = EnergyAudit { actuator_work_nj: 0.1, actuator_gross_work_nj: 40.0, device_damping_nj: 0.05, fracture_nj: 0.5 * CUT_DISSIPATION_FLOOR_NJ, tool_work_on_tissue_nj: 0.05, ..EnergyAudit::default() }.closed();
         let gross = 40.0 + 0.05 + 0.05;
