@@ -112,12 +112,13 @@ fn ledgers_close(s: &SimulationSummary) {
 }
 
 #[test]
-#[ignore = "verification tier (three default strokes at h = 2 µm, 2000 / 4000 / 8000 steps, about 30 s idle here): `cargo test -- --ignored coupling_lag`"]
+#[ignore = "verification tier (three default strokes at h = 2 µm, 2000 / 4000 / 8000 steps, 15 s here): `cargo test -- --ignored coupling_lag`; measured 26.9 / 6.6 / 2.0 % of the cut"]
 fn the_coupling_lag_falls_at_least_as_one_over_the_steps_per_stroke() {
     // The explicit coupling: the tissue is stepped against the device's motion of step n and its
     // load reaches the mechanism in step n + 1, so the device feels Σ F_{n−1}·Δx_n where the
     // tissue received Σ F_n·Δx_n; with ΔF and Δx each of order dt the gap is of order 1/steps
-    // (faster where the cut resolves better: at h = 1 µm measured 18.3 / 5.5 / 1.9 % of the cut).
+    // (measured faster: 26.9 / 6.6 / 2.0 % of the cut here, ratios 0.25 and 0.30; 18.3 / 5.5 / 1.9 %
+    // at h = 1 µm). The bound 0.6 sits above 1/steps' 0.5 and below the 1.0 of a lag that does not fall.
     let lag: Vec<f64> = [2000, 4000, 8000]
         .iter()
         .map(|steps| {
