@@ -246,3 +246,4 @@ fn the_largest_accepted_preload_does_not_put_the_device_inside_the_wall() {
     assert!(samples.iter().all(|p| p.clearance_um.is_none_or(|c| c > 0.0)), "the device crossed the wall");
     assert!(s.min_wall_clearance_um > 0.0);
 }
+

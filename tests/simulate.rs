@@ -117,8 +117,8 @@ fn every_strokes_tissue_ledger_closes_on_the_cut_and_the_run_passes_its_energy_c
         // ... and that gap is what the README's gross ledger states: under 2 % of the gross cable
         // work (measured 1.29 % and 0.99 %), which it could be with no cut at all.
         assert!(gap.abs() < 0.02 * a.actuator_gross_work_nj, "stroke {}: gross ledger {gap} nJ of {} nJ", st.stroke, a.actuator_gross_work_nj);
-        // The lag is energy the explicit coupling loses, 17-18 % of the cut here: the device feels
-        // less work than the tissue receives (the cutting resistance rises step by step).
+        // The lag is energy the explicit coupling makes, 17-18 % of the cut here: the device feels
+        // less work than the tissue receives.
         assert!(a.coupling_lag_nj < -0.05 * cut_nj && a.coupling_lag_nj > -0.5 * cut_nj, "stroke {}: lag {} nJ of the cut's {cut_nj} nJ", st.stroke, a.coupling_lag_nj);
     }
     assert!(s.checks.energy_audit_passed && s.checks.passed(), "{:?}", s.checks);
