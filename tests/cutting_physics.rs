@@ -105,7 +105,15 @@ fn ledgers_close(s: &SimulationSummary) {
             - (a.tissue_elastic_change_nj + a.tissue_kinetic_change_nj + a.fracture_nj + a.friction_nj + a.tissue_damping_nj + a.contact_projection_nj + a.removed_elastic_nj);
         let device = a.actuator_work_nj + a.feed_spring_work_nj - (a.hinge_energy_change_nj + a.device_kinetic_change_nj + a.device_damping_nj + a.device_work_on_tissue_nj);
         let cut = a.fracture_nj + a.friction_nj;
-        println!("h = {} µm, stroke {}: tissue {:.2e} of the cut {cut:.4} nJ, device {:.2e} of the cut, {:.2e} of the gross, lag {:.4} of the cut", s.mesh_um, st.stroke, tissue.abs() / cut, device.abs() / cut, device.abs() / a.actuator_gross_work_nj, a.coupling_lag_nj / cut);
+        println!(
+            "h = {} µm, stroke {}: tissue {:.2e} of the cut {cut:.4} nJ, device {:.2e} of the cut, {:.2e} of the gross, lag {:.4} of the cut",
+            s.mesh_um,
+            st.stroke,
+            tissue.abs() / cut,
+            device.abs() / cut,
+            device.abs() / a.actuator_gross_work_nj,
+            a.coupling_lag_nj / cut
+        );
         assert!(tissue.abs() < 0.02 * cut, "h = {} µm, stroke {}: the tissue ledger leaves {tissue} nJ of the cut's {cut} nJ", s.mesh_um, st.stroke);
         assert!(device.abs() < 0.02 * a.actuator_gross_work_nj, "h = {} µm, stroke {}: the device ledger leaves {device} nJ", s.mesh_um, st.stroke);
     }
@@ -246,4 +254,3 @@ fn the_largest_accepted_preload_does_not_put_the_device_inside_the_wall() {
     assert!(samples.iter().all(|p| p.clearance_um.is_none_or(|c| c > 0.0)), "the device crossed the wall");
     assert!(s.min_wall_clearance_um > 0.0);
 }
-

@@ -346,4 +346,3 @@ fn the_tight_stenosis_binds_on_link_2_as_its_header_says() {
     assert!((s.clearance.min_margin_um - link2_gap_um).abs() < 1.0, "dynamic margin {} µm vs the closed form's {link2_gap_um} µm", s.clearance.min_margin_um);
     assert!(s.clearance.passed && s.checks.clearance_passed);
 }
-

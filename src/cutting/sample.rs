@@ -64,6 +64,10 @@ pub struct StepSample {
     pub damping_nj: f64,
     /// Kinetic energy of mechanism, tissue and head, nJ.
     pub kinetic_nj: f64,
+    /// Work done on the tissue so far as the device feels it (the tissue's loads one step late), nJ.
+    pub device_work_on_tissue_nj: f64,
+    /// Work of the tools on the tissue so far as the tissue receives it, nJ.
+    pub tool_work_on_tissue_nj: f64,
     /// Advance of the catheter head toward the plaque, µm.
     pub feed_um: f64,
     /// Force of the apposition spring on the head, mN.
@@ -131,6 +135,27 @@ pub const COLUMNS: &[Column] = &[
     Column { name: "friction_nJ", unit: "nJ", path: "plots/energy_nJ/friction", plot: Some("Energy [nJ]"), get: |s| Some(s.friction_nj) },
     Column { name: "damping_nJ", unit: "nJ", path: "plots/energy_nJ/damping", plot: Some("Energy [nJ]"), get: |s| Some(s.damping_nj) },
     Column { name: "kinetic_nJ", unit: "nJ", path: "plots/energy_nJ/kinetic", plot: Some("Energy [nJ]"), get: |s| Some(s.kinetic_nj) },
+    Column {
+        name: "device_work_on_tissue_nJ",
+        unit: "nJ",
+        path: "plots/energy_nJ/work_on_tissue_device",
+        plot: Some("Work on the tissue [nJ]"),
+        get: |s| Some(s.device_work_on_tissue_nj),
+    },
+    Column {
+        name: "tool_work_on_tissue_nJ",
+        unit: "nJ",
+        path: "plots/energy_nJ/work_on_tissue_received",
+        plot: Some("Work on the tissue [nJ]"),
+        get: |s| Some(s.tool_work_on_tissue_nj),
+    },
+    Column {
+        name: "coupling_lag_nJ",
+        unit: "nJ",
+        path: "plots/energy_nJ/coupling_lag",
+        plot: Some("Work on the tissue [nJ]"),
+        get: |s| Some(s.device_work_on_tissue_nj - s.tool_work_on_tissue_nj),
+    },
     Column { name: "feed_um", unit: "µm", path: "plots/feed_um", plot: Some("Head advance [µm]"), get: |s| Some(s.feed_um) },
     Column { name: "feed_force_mN", unit: "mN", path: "plots/feed_force_mN", plot: None, get: |s| Some(s.feed_force_mn) },
 ];

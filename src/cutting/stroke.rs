@@ -29,7 +29,9 @@ use crate::cutting::margin::{force_margin, ForceMargin};
 use crate::cutting::measure::{Ledger, StrokeAccumulator};
 use crate::cutting::mechanism::MechanismState;
 use crate::cutting::sample::StepSample;
-use crate::cutting::summary::{Checks, DebrisPiece, DebrisReport, SimulationSummary, StopReason, StrokeSummary, Verdict, EQUILIBRIUM_RESIDUAL_TOLERANCE, SHORTFALL_TOLERANCE_FRACTION};
+use crate::cutting::summary::{
+    Checks, DebrisPiece, DebrisReport, SimulationSummary, StopReason, StrokeSummary, Verdict, EQUILIBRIUM_RESIDUAL_TOLERANCE, SHORTFALL_TOLERANCE_FRACTION,
+};
 use crate::cutting::world::{build_world, SceneWorld};
 use crate::cutting::{SimObserver, TissueFrame};
 use crate::kinematics::JointPoints;
@@ -319,6 +321,8 @@ impl<'a> Run<'a> {
             friction_nj: self.ledger.friction,
             damping_nj: self.ledger.device_damping + self.ledger.tissue_damping + self.ledger.contact_projection,
             kinetic_nj: self.ledger.device_kinetic + self.ledger.tissue_kinetic,
+            device_work_on_tissue_nj: self.ledger.device_work_on_tissue,
+            tool_work_on_tissue_nj: self.ledger.tool_work_on_tissue,
             feed_um: self.head.advance_um(),
             feed_force_mn: units::un_to_mn(self.head.spring_force_un(scene.feed.shaft_advance_um(stroke))),
         };
@@ -460,7 +464,13 @@ fn body_frames(sw: &SceneWorld) -> Result<[(Vector, f64); 4], SimError> {
 /// into a torque about the centre of mass at the step's start and holds both over every substep,
 /// and its symplectic substeps move the centre by Σ v_{k+1} dt_k: the work of a constant force and
 /// torque is then exactly F·Δc + τ·Δθ, whatever the substeps did.
-fn load_work_un_um(sw: &SceneWorld, loads: &[(DevicePart, Vector2<f64>, Point2<f64>, f64)], seed_from_vessel: &Pose, before: &[(Vector, f64); 4], after: &[(Vector, f64); 4]) -> f64 {
+fn load_work_un_um(
+    sw: &SceneWorld,
+    loads: &[(DevicePart, Vector2<f64>, Point2<f64>, f64)],
+    seed_from_vessel: &Pose,
+    before: &[(Vector, f64); 4],
+    after: &[(Vector, f64); 4],
+) -> f64 {
     let l = &sw.lancet;
     let links = [l.link2, l.link3, l.link4, l.link6];
     loads

@@ -102,8 +102,8 @@ pub const DEVICE_AUDIT_TOLERANCE: f64 = 0.05;
 /// F_n)·Δx_n, and it falls as 1/steps per stroke.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct EnergyAudit {
-    /// Work of the actuator on the mechanism, ∫ F_m d(−u), the cable force taken as the trapezoid
-    /// of the step's two ends (see `Run::measure`).
+    /// Work of the actuator on the mechanism, ∫ F_m d(−u): Rapier's last-substep motor force times
+    /// each step's Δu (see `Run::measure`).
     #[serde(rename = "actuator_work_nJ")]
     pub actuator_work_nj: f64,
     /// The energy the cable put in: the positive part of that work (the pull; the springs give
@@ -211,7 +211,8 @@ impl EnergyAudit {
         self.damping_nj = self.device_damping_nj + self.tissue_damping_nj + self.contact_projection_nj;
         self.kinetic_change_nj = self.device_kinetic_change_nj + self.tissue_kinetic_change_nj;
         self.cut_dissipation_nj = self.fracture_nj + self.friction_nj;
-        let outputs = self.hinge_energy_change_nj + self.tissue_elastic_change_nj + self.removed_elastic_nj + self.fracture_nj + self.friction_nj + self.damping_nj + self.kinetic_change_nj;
+        let outputs =
+            self.hinge_energy_change_nj + self.tissue_elastic_change_nj + self.removed_elastic_nj + self.fracture_nj + self.friction_nj + self.damping_nj + self.kinetic_change_nj;
         let gross = [self.actuator_gross_work_nj, self.feed_spring_work_nj, self.removed_elastic_nj, self.fracture_nj, self.friction_nj, self.damping_nj]
             .iter()
             .map(|v| v.abs())
@@ -575,13 +576,7 @@ impl SimulationSummary {
         let _ = writeln!(
             s,
             "energy: device      cable {:.3} + feed spring {:.3} = hinges {:.3} + kinetic {:.3} + damping {:.3} + work on the tissue {:.3} nJ (residual {:.3} nJ)",
-            e.actuator_work_nj,
-            e.feed_spring_work_nj,
-            e.hinge_energy_change_nj,
-            e.device_kinetic_change_nj,
-            e.device_damping_nj,
-            e.device_work_on_tissue_nj,
-            e.device_residual_nj
+            e.actuator_work_nj, e.feed_spring_work_nj, e.hinge_energy_change_nj, e.device_kinetic_change_nj, e.device_damping_nj, e.device_work_on_tissue_nj, e.device_residual_nj
         );
         let _ = writeln!(
             s,
@@ -676,10 +671,26 @@ mod tests {
     #[test]
     fn a_device_ledger_beyond_5_percent_of_the_gross_flow_or_a_tissue_ledger_beyond_2_percent_of_the_cut_fails_the_run() {
         // 40 nJ gross, a 1 nJ cut: 2.1 nJ unbooked on the device side is 5.1 % of the gross flow.
-        let device = EnergyAudit { actuator_work_nj: 3.1, actuator_gross_work_nj: 40.0, device_work_on_tissue_nj: 1.0, tool_work_on_tissue_nj: 1.0, fracture_nj: 1.0, ..EnergyAudit::default() }.closed();
+        let device = EnergyAudit {
+            actuator_work_nj: 3.1,
+            actuator_gross_work_nj: 40.0,
+            device_work_on_tissue_nj: 1.0,
+            tool_work_on_tissue_nj: 1.0,
+            fracture_nj: 1.0,
+            ..EnergyAudit::default()
+        }
+        .closed();
         assert!(device.device_residual_gross_rel > DEVICE_AUDIT_TOLERANCE && !device.passes(), "{device:?}");
         // 0.03 nJ of a 1 nJ cut unbooked on the tissue side: 3 %, though only 0.07 % of the gross.
-        let tissue = EnergyAudit { actuator_work_nj: 1.0, actuator_gross_work_nj: 40.0, device_work_on_tissue_nj: 1.0, tool_work_on_tissue_nj: 1.03, fracture_nj: 1.0, ..EnergyAudit::default() }.closed();
+        let tissue = EnergyAudit {
+            actuator_work_nj: 1.0,
+            actuator_gross_work_nj: 40.0,
+            device_work_on_tissue_nj: 1.0,
+            tool_work_on_tissue_nj: 1.03,
+            fracture_nj: 1.0,
+            ..EnergyAudit::default()
+        }
+        .closed();
         assert!(tissue.device_residual_nj.abs() < 1e-12 && (tissue.tissue_residual_rel - 0.03).abs() < 1e-9 && !tissue.passes(), "{tissue:?}");
         let checks = Checks { clearance_passed: true, wall_pressure_passed: true, wall_not_cut: true, equilibrium_passed: true, energy_audit_passed: tissue.passes() };
         assert!(!checks.passed());
@@ -687,7 +698,15 @@ mod tests {
 
     #[test]
     fn below_the_floor_the_residuals_are_taken_over_the_gross_flow() {
-        let a = EnergyAudit { actuator_work_nj: 0.1, actuator_gross_work_nj: 40.0, device_damping_nj: 0.05, fracture_nj: 0.5 * CUT_DISSIPATION_FLOOR_NJ, tool_work_on_tissue_nj: 0.05, ..EnergyAudit::default() }.closed();
+        let a = EnergyAudit {
+            actuator_work_nj: 0.1,
+            actuator_gross_work_nj: 40.0,
+            device_damping_nj: 0.05,
+            fracture_nj: 0.5 * CUT_DISSIPATION_FLOOR_NJ,
+            tool_work_on_tissue_nj: 0.05,
+            ..EnergyAudit::default()
+        }
+        .closed();
         let gross = 40.0 + 0.05 + 0.05;
         assert!((a.residual_scale_nj - gross).abs() < 1e-12, "{a:?}");
         assert!((a.device_residual_rel - 0.05 / gross).abs() < 1e-12, "{a:?}");
