@@ -1,5 +1,6 @@
 //! Cutting strokes of the deformable plaque: the default scene cuts its lipid plaque with the
-//! actuator force in loaded equilibrium by virtual work, every stroke's energy audit closes to 2 %,
+//! actuator force in loaded equilibrium by virtual work, every stroke's tissue ledger closes on the
+//! cut and its device ledger on the gross cable work (the clear vessel's with no tissue at all),
 //! the fibrous-cap scene does not cut and says where the verdict flips, the run is
 //! deterministic, bad scenes write nothing, and the CLI JSON carries the documented keys.
 
