@@ -279,8 +279,10 @@ impl<'a> Run<'a> {
         // Rapier reports the motor impulse of the step's last substep; that force times the step's
         // Δu is the cable work booked. Of the estimators the reported forces allow it leaves the
         // smallest device residual: on a clear-vessel stroke (no tissue) −0.22 nJ against −0.33 nJ
-        // for the trapezoid of the step's two ends and −0.44 nJ for the start force. What is left
-        // is the mechanism step's own error (see `EnergyAudit`).
+        // for the trapezoid of the step's two ends and −0.44 nJ for the start force; the next
+        // step's force closes that stroke (+0.003 nJ) but leaves +0.235 nJ on the default stroke
+        // against this one's −0.103 nJ. What is left is the mechanism step's own error (see
+        // `EnergyAudit`).
         let work = state.actuator_force_mn * (state.force_du_um - state.du_um);
         self.ledger.actuator_work += work;
         self.ledger.actuator_gross_work += work.max(0.0);
