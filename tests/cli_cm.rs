@@ -61,6 +61,13 @@ fn verify_cm_passes() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["passed"], true);
     assert!(v["max_tip_error_um"].as_f64().unwrap() < 0.01 && v["max_loop_residual_um"].as_f64().unwrap() < 0.01);
+    // The README's figures (tip 3.1e-4 µm, every body 2.2e-4 µm, force 0.38 %, closures 6.4e-5 µm),
+    // each against the static solve at the measured Δu, held just outside what they measure.
+    let num = |k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k}"));
+    assert!(num("max_tip_error_um") < 3.5e-4, "tip {}", num("max_tip_error_um"));
+    assert!(num("max_pose_error_um") < 2.5e-4, "bodies {}", num("max_pose_error_um"));
+    assert!(num("max_force_error_rel") < 4.2e-3, "force {}", num("max_force_error_rel"));
+    assert!(num("max_loop_residual_um") < 7e-5, "closures {}", num("max_loop_residual_um"));
     // The force-driven run at 1.2 mN settles where the static equilibrium is, found here by
     // bisection on the held slider's multiplier (README: −3.67887 µm in both). Measured Rapier vs
     // bisection 1.1e-6 µm, verify's static solve 1.6e-6 µm (its Newton tolerance); the PRBM's

@@ -162,6 +162,14 @@ fn halving_the_stroke_rate_does_not_change_the_removed_area() {
     // Both strokes' ledgers close (the gross ledger of the 100 Hz stroke leaves 4.3 %: its lag).
     ledgers_close(fast);
     ledgers_close(slow);
+    // The README's account of that 4.3 %: the gross gap is the two ledgers' residuals plus the lag
+    // (three separately accumulated sums), and the lag is nearly all of it (−2.47 nJ, 96 % of the
+    // cut) because the 100 Hz stroke's cut load changes more per step than the 200 Hz one's.
+    let a = &slow.per_stroke[0].energy_audit;
+    let cut = a.fracture_nj + a.friction_nj;
+    println!("100 Hz: gross {:.4}, lag {:.3} nJ = {:.3} of the cut {cut:.3} nJ", a.gross_residual_rel, a.coupling_lag_nj, a.coupling_lag_nj / cut);
+    assert!((0.038..0.048).contains(&a.gross_residual_rel), "gross ledger {} (README 4.3 %)", a.gross_residual_rel);
+    assert!((-1.0..-0.9).contains(&(a.coupling_lag_nj / cut)), "lag {} nJ of the cut {cut} nJ (README −2.47 nJ, 96 %)", a.coupling_lag_nj);
 }
 
 #[test]

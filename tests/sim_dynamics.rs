@@ -54,3 +54,32 @@ fn ringing_matches_the_linearised_first_mode() {
     println!("settling: Rapier {:.3} µs, linear oscillator {:.3} µs, 4/(ζω_n) = {:.3} µs", report.settling_time_s * 1e6, expected_s * 1e6, 4.0 / (zeta * omega) * 1e6);
     assert!((report.settling_time_s - expected_s).abs() < 0.05 * expected_s, "settling {} s vs linear oscillator {expected_s} s", report.settling_time_s);
 }
+
+/// The README's quasi-static band: the inertial estimate puts the 0.5 % force bound of a cosine
+/// stroke at ≈ 590 Hz and the 0.1 % bound at ≈ 260 Hz. Derived here from the Rapier model's own
+/// ringing (the reflected mass M = K/(2π f_Rapier)², not the report's linearised mass) and the
+/// virtual-work force at the stroke's depth: M (A/2)(2πf)² = tol · 0.05 F_peak (verify's 5 %-of-peak
+/// floor). The ringing is 0.22 % off the linear mode, so the two bounds agree to about 0.2 %.
+#[test]
+fn the_quasi_static_stroke_bound_follows_from_the_ringing_mass_and_the_peak_force() {
+    let linkage = Linkage::paper();
+    let lancet = LancetConfig::default();
+    let dyn_cfg = DynamicsConfig::default();
+    let report = dynamics_report(&linkage, &lancet, StepSettings::default(), &dyn_cfg).expect("dynamics runs");
+    let k_mn = rapier_stiffness_un_um(&linkage, &lancet) * 1e-3;
+    let f = |du: f64| virtual_work_input_force(&linkage, du, k_mn, Vector2::zeros(), HingeSet::Six).unwrap();
+    let slope_n_per_m = -(f(1e-2) - f(-1e-2)) / 2e-2 * 1e3;
+    let omega_rapier = std::f64::consts::TAU * report.ringing_frequency_rapier_hz;
+    let mass_kg = slope_n_per_m / (omega_rapier * omega_rapier);
+    let peak_n = (0..=200).map(|i| f(-dyn_cfg.stroke_depth_um * i as f64 / 200.0).abs()).fold(0.0, f64::max) * 1e-3;
+    let half_depth_m = dyn_cfg.stroke_depth_um / 2.0 * 1e-6;
+    let bound_hz = |tol: f64| (tol * 0.05 * peak_n / (mass_kg * half_depth_m)).sqrt() / std::f64::consts::TAU;
+    for (tol, readme_hz) in [(5e-3, 590.0), (1e-3, 260.0)] {
+        let band = report.quasi_static.iter().find(|b| b.force_tolerance_rel == tol).unwrap_or_else(|| panic!("no band at {tol}"));
+        let derived = bound_hz(tol);
+        println!("tol {tol}: report {:.1} Hz, from the ringing mass {derived:.1} Hz", band.max_position_stroke_hz);
+        assert!((band.max_position_stroke_hz / derived - 1.0).abs() < 3e-3, "tol {tol}: {} Hz vs {derived} Hz", band.max_position_stroke_hz);
+        // The README rounds to 10 Hz.
+        assert!((derived - readme_hz).abs() < 10.0, "tol {tol}: {derived} Hz, the README's ≈ {readme_hz} Hz");
+    }
+}

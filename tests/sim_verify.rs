@@ -41,6 +41,14 @@ fn verify_meets_the_tolerances_and_is_deterministic() {
         .fold(0.0, f64::max);
     println!("largest tip error against Linkage::tip {worst_tip:.3e} µm (report {:.3e})", report.max_tip_error_um);
     assert!(worst_tip <= 0.01 && (worst_tip - report.max_tip_error_um).abs() < 1e-9, "tip {worst_tip} µm vs the report's {}", report.max_tip_error_um);
+    // The README's table of figures (tip 8.2e-4 µm, force 0.21 %, loop 6.1e-4 µm, hinges 4.2e-6 rad),
+    // each held just outside what it measures so a regression of the Rapier model's accuracy shows
+    // long before the tolerances (0.01 µm, 0.5 %) would: the tip against `Linkage::tip` above, the
+    // loop and hinge errors against the closed form's pose at the sample's Δu.
+    assert!(worst_tip < 9e-4, "tip {worst_tip:.3e} µm, the README's 8.2e-4");
+    assert!(report.max_force_error_rel < 2.5e-3, "force {:.3e}, the README's 0.21 %", report.max_force_error_rel);
+    assert!(report.max_loop_residual_um < 7e-4, "loop {:.3e} µm, the README's 6.1e-4", report.max_loop_residual_um);
+    assert!(report.max_hinge_error_rad < 5e-6, "hinges {:.3e} rad, the README's 4.2e-6", report.max_hinge_error_rad);
     assert!(fd.du_analytic_um.abs() > 1.0, "the force-driven run moves the slider: {fd:?}");
     // The stroke really reaches the requested depth.
     let deepest = report.samples.iter().map(|s| s.du_um).fold(0.0, f64::min);
