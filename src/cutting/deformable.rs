@@ -13,7 +13,7 @@ use rapier2d_f64::prelude::*;
 use crate::cutting::contacts::{Contact, ContactTarget, DevicePart};
 use crate::cutting::cut_law::CutLaw;
 use crate::cutting::world::{SceneWorld, WindowSpan};
-use crate::plaque::{BottomSupport, EndSupport, LayerWindow, MeshSpec, PlaqueSolid, SolidEnergies, SolidMaterial, TimeSpec, Tool, ToolShape};
+use crate::plaque::{BottomSupport, EndSupport, LayerWindow, MeshSpec, PlaqueSolid, SolidEnergies, SolidMaterial, TimeSpec, TissueSolver, Tool, ToolShape};
 use crate::scene::{MaterialProperties, Scene, WallSide};
 use crate::sim::SimError;
 use crate::units;
@@ -29,7 +29,8 @@ const FINE_ZONE_MARGIN_UM: f64 = 20.0;
 
 /// One deformable window.
 struct Window {
-    solid: PlaqueSolid,
+    /// The window's tissue, behind the solver seam ([`crate::plaque::TissueSolver`]).
+    solid: Box<dyn TissueSolver>,
     side: WallSide,
     max_mach: f64,
     max_stretch: f64,
@@ -261,8 +262,10 @@ impl DeformableTissue {
                     damping_ratio: WINDOW_DAMPING_RATIO,
                     ..TimeSpec::new(units::s_to_us(scene.sim.dt_s), tool_speed_um_per_us(scene))
                 };
-                let solid = PlaqueSolid::new(&window, &mesh, &time, units::DEVICE_THICKNESS_UM)
-                    .map_err(|e| SimError::InvalidConfig { field: window_error_field(&e), problem: format!("deposit {deposit} ({}): {e}", layer.side.name()) })?;
+                let solid: Box<dyn TissueSolver> = Box::new(
+                    PlaqueSolid::new(&window, &mesh, &time, units::DEVICE_THICKNESS_UM)
+                        .map_err(|e| SimError::InvalidConfig { field: window_error_field(&e), problem: format!("deposit {deposit} ({}): {e}", layer.side.name()) })?,
+                );
                 let span = WindowSpan { side: layer.side, s_start_um: s0, s_end_um: s1, backstop_depth_um: scene.wall.media_thickness_um };
                 spans.push(span);
                 windows.push(Window {

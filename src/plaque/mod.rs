@@ -147,6 +147,7 @@ mod mesh;
 mod quasi_static;
 mod remap;
 mod solid;
+mod solver;
 mod surface;
 mod tool;
 mod vec2;
@@ -156,6 +157,7 @@ pub use error::PlaqueError;
 pub use material::{cauchy, largest_stretch, SnhParams, SolidMaterial, MAX_POISSON_RATIO};
 pub use measure::{ContactPoint, DebrisPiece, MeshView, SolidDiagnostics, SolidEnergies, StepReport, ToolLoad, WallPressure};
 pub use solid::PlaqueSolid;
+pub use solver::TissueSolver;
 pub use tool::{Tool, ToolShape};
 
 /// Largest principal stretch (away from cut tips) the model is reported valid for: beyond it the

@@ -1,0 +1,66 @@
+//! The seam between the tissue and how it is stepped: one trait that every tissue solver
+//! implements, and that the cutting loop ([`crate::cutting`]) holds.
+//!
+//! Two solvers stand behind it:
+//! - [`PlaqueSolid`](super::PlaqueSolid), the explicit, mass-scaled dynamic solver: the reference;
+//! - [`QuasiStaticSolid`](super::QuasiStaticSolid), the tissue in equilibrium under the tools at
+//!   every step (Newton on the same energy, contact as constraints, a sparse direct factor).
+//!
+//! Both take the tools' start and end poses of one caller step and return the loads on the tools
+//! ([`StepReport`]); the energies and diagnostics are the solver's account of itself.
+
+use super::error::PlaqueError;
+use super::measure::{DebrisPiece, MeshView, SolidDiagnostics, SolidEnergies, StepReport};
+use super::tool::Tool;
+
+/// A solver of one wall window's tissue under rigid tools.
+pub trait TissueSolver: std::fmt::Debug + Send {
+    /// The solver's name as the scene names it (`explicit`, `quasi-static`).
+    fn name(&self) -> &'static str;
+
+    /// Advances the tissue over one caller step with the tools' start and end poses.
+    ///
+    /// # Errors
+    /// [`PlaqueError`] for an invalid tool, or when the solver cannot find the tissue's next state
+    /// (a divergence, a failed factorisation or Newton solve), naming the event.
+    fn step(&mut self, tools: &[Tool]) -> Result<StepReport, PlaqueError>;
+
+    /// The energy account now, nJ.
+    fn energies(&self) -> SolidEnergies;
+
+    /// Discretisation numbers and the solver's own.
+    fn diagnostics(&self) -> SolidDiagnostics;
+
+    /// Closes every open cut (e.g. at the end of a stroke) and returns the pieces it removed.
+    fn finish_cut(&mut self) -> Vec<DebrisPiece>;
+
+    /// The deformed mesh for drawing.
+    fn mesh_view(&self) -> MeshView<'_>;
+
+    /// Simulated time, µs.
+    fn time_us(&self) -> f64;
+}
+
+impl TissueSolver for super::PlaqueSolid {
+    fn name(&self) -> &'static str {
+        "explicit"
+    }
+    fn step(&mut self, tools: &[Tool]) -> Result<StepReport, PlaqueError> {
+        super::PlaqueSolid::step(self, tools)
+    }
+    fn energies(&self) -> SolidEnergies {
+        super::PlaqueSolid::energies(self)
+    }
+    fn diagnostics(&self) -> SolidDiagnostics {
+        super::PlaqueSolid::diagnostics(self)
+    }
+    fn finish_cut(&mut self) -> Vec<DebrisPiece> {
+        super::PlaqueSolid::finish_cut(self)
+    }
+    fn mesh_view(&self) -> MeshView<'_> {
+        super::PlaqueSolid::mesh_view(self)
+    }
+    fn time_us(&self) -> f64 {
+        super::PlaqueSolid::time_us(self)
+    }
+}
