@@ -43,6 +43,7 @@ mod plaque_energy;
 mod plaque_feed;
 mod plaque_material;
 mod plaque_pushcut;
+mod plaque_quasi_static;
 mod plaque_scraping;
 mod plaque_validation;
 mod readme_claims;

@@ -72,6 +72,21 @@ pub enum PlaqueError {
         /// What to change (the likeliest cure, from the stretch and the Mach).
         hint: &'static str,
     },
+    /// The quasi-static solver found no equilibrium (a factorisation or a Newton solve failed);
+    /// the state is left as it was before the step.
+    #[error("no equilibrium at t = {time_us:.3} µs ({event}) in the {material}: {problem}; hint: {hint}")]
+    NoEquilibrium {
+        /// What was being solved, e.g. `load step 3 of 8`.
+        event: String,
+        /// Simulated time at the end of the failed step, µs.
+        time_us: f64,
+        /// The material where it showed (`plaque` or `media`).
+        material: &'static str,
+        /// What failed.
+        problem: String,
+        /// What to change.
+        hint: &'static str,
+    },
 }
 
 /// The likeliest cause of a divergence, for the library's own fields (the cutting loop names the

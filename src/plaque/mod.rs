@@ -145,6 +145,7 @@ mod material;
 mod measure;
 mod mesh;
 mod quasi_static;
+mod quasi_static_solver;
 mod remap;
 mod solid;
 mod solver;
@@ -157,6 +158,7 @@ pub use error::PlaqueError;
 pub use material::{cauchy, largest_stretch, SnhParams, SolidMaterial, MAX_POISSON_RATIO};
 pub use measure::{ContactPoint, DebrisPiece, MeshView, SolidDiagnostics, SolidEnergies, StepReport, ToolLoad, WallPressure};
 pub use solid::PlaqueSolid;
+pub use quasi_static_solver::{QuasiStaticSolid, QuasiStaticSpec, QuasiStaticStats};
 pub use solver::TissueSolver;
 pub use tool::{Tool, ToolShape};
 

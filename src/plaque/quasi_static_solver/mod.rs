@@ -1,0 +1,887 @@
+//! The quasi-static tissue solver: at the end of every caller step the tissue is in equilibrium
+//! under the tools.
+//!
+//! The tools move the tissue at Mach 0.003 of its shear wave speed and its first mode is 70 times
+//! shorter than a stroke (issue 22): inertia is about 10⁻⁵ of the elastic forces, so the tissue's
+//! state is a sequence of equilibria. This solver finds them directly, with no mass scaling, no
+//! substep rule and no damping:
+//!
+//! - **Energy**: the explicit solver's own (Stable Neo-Hookean in plane strain, the quad's mean
+//!   dilatation, [`tangent`]), minimised by Newton with its exact tangent. A tangent that does not
+//!   factor (an unstable state) is retried once with each element's Hessian projected to its
+//!   positive part (the step is then a descent step, not Newton's).
+//! - **Supports**: the window's own (pinned, rollers). A block on rollers with free ends has a free
+//!   translation along the wall, which the explicit solver's dynamics leave to the loads; here it
+//!   is held at the middle bottom node (it carries no load when the loads balance).
+//! - **Contact**: node-to-surface as the explicit solver's (the top node of each column against
+//!   each tool at its end pose), as constraints by an active set: a node inside a tool is put on its
+//!   outline and held there (stick: at a point of the tool; slip: free to slide along it); a node
+//!   the tool pulls (normal reaction < 0) is released.
+//! - **Coulomb friction by return mapping**: a sticking node whose tangential reaction exceeds μ
+//!   times its normal reaction slips, with the friction force μ λ_n opposing its slip (the normal
+//!   reaction taken at the current iterate); a slipping node whose slip over the step would run
+//!   along the friction force sticks again.
+//! - **Linear algebra**: each node's two unknowns in its own frame (tangent, normal), constrained
+//!   ones decoupled, so the pattern never changes and faer's symbolic analysis (AMD, supernodal
+//!   LLᵀ) is done once ([`system`]). The numeric factor is reused across Newton iterations and
+//!   steps while the iteration contracts by at least [`REFACTOR_RATIO`] per iteration, and
+//!   refactored when it does not.
+//! - **Load steps**: one per caller step, started from the linear predictor (the last step's
+//!   motion again) when the contacts did not change; a step that fails is split in halves, up to
+//!   [`MAX_SPLITS`] times, before the solver returns [`PlaqueError::NoEquilibrium`] naming the
+//!   event, the material and what to change. No pivot is ever clamped.
+//! - **Energy account**: tool work (the trapezoid rule on the converged reactions along each
+//!   contact's tool point) = Δ elastic + friction (the trapezoid rule on the tangential reactions
+//!   along the slip). Nothing else dissipates.
+//! - **Wall pressure**: the consistent traction of the plaque's bottom row of cells on the
+//!   interface nodes at the equilibrium itself (the same rule of which columns are read as the
+//!   explicit solver's separate linear solve).
+//!
+//! Not yet: the cut (a tool with `cuts = true` is refused), the condensed far field (design (c)
+//! of the solver design note: the whole window is solved), implicit coupling to the mechanism.
+
+mod contact;
+mod system;
+pub(crate) mod tangent;
+
+use parry2d_f64::math::Pose;
+
+use self::contact::{Contact, Mode};
+use self::system::{FactorError, Tangent};
+use self::tangent::{project_psd, quad_energy_gradient_hessian, QuadNodes};
+use super::elastic::deformation_gradient;
+use super::error::PlaqueError;
+use super::material::det;
+use super::measure::{ContactPoint, DebrisPiece, MeshView, SolidDiagnostics, SolidEnergies, StepReport, ToolLoad, WallPressure};
+use super::tool::{PosedTool, Tool};
+use super::vec2::{add, cross, dot, len, scale, sub, V2};
+use super::{BottomSupport, EndSupport, LayerWindow, MeshSpec, PlaqueSolid, TimeSpec, STRETCH_LIMIT};
+use crate::units;
+
+/// Largest Newton iterations of one active-set round.
+const MAX_NEWTON: usize = 40;
+/// Largest active-set rounds of one load step.
+const MAX_ACTIVE_SET_ROUNDS: usize = 40;
+/// Times a failed load step is split in halves before the solver gives up.
+pub const MAX_SPLITS: usize = 6;
+/// A held factor is kept while each iteration shrinks the residual at least this much.
+pub const REFACTOR_RATIO: f64 = 0.25;
+/// Residual tolerance relative to the force scale E h t of the stiffest material.
+const RESIDUAL_TOL: f64 = 1e-9;
+/// Backtracking halvings of one Newton step.
+const MAX_HALVINGS: usize = 12;
+
+/// What the quasi-static solver needs beyond the window and the mesh.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QuasiStaticSpec {
+    /// The caller's (Rapier) step, µs: the time between two equilibria.
+    pub dt_us: f64,
+}
+
+/// The solver's own counters, cumulative.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct QuasiStaticStats {
+    /// Caller steps taken.
+    pub steps: usize,
+    /// Caller steps skipped (no tool near the tissue, nothing in contact).
+    pub skipped_steps: usize,
+    /// Load steps solved (a caller step split in parts counts each).
+    pub load_steps: usize,
+    /// Load steps that failed and were split.
+    pub splits: usize,
+    /// Newton iterations.
+    pub newton_iterations: usize,
+    /// Active-set rounds (one Newton solve each).
+    pub active_set_rounds: usize,
+    /// Numeric factorisations.
+    pub factorisations: usize,
+    /// Factorisations retried with projected element Hessians.
+    pub projected_factorisations: usize,
+    /// Structural non-zeros of the factor.
+    pub factor_nonzeros: usize,
+    /// Load steps started from the linear predictor.
+    pub predicted_steps: usize,
+}
+
+/// How a node is held apart from the contacts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Support {
+    Free,
+    Pinned,
+    /// On a track along the unit vector.
+    Roller(V2),
+}
+
+/// A node's frame for the linear system: unknown 0 along `t`, unknown 1 along `n`, and which of
+/// the two are free.
+#[derive(Debug, Clone, Copy)]
+struct Frame {
+    t: V2,
+    n: V2,
+    active: [bool; 2],
+}
+
+const FREE_FRAME: Frame = Frame { t: [1.0, 0.0], n: [0.0, 1.0], active: [true, true] };
+
+/// Cumulative energy terms, µN·µm.
+#[derive(Debug, Clone, Copy, Default)]
+struct Ledger {
+    tool_work: f64,
+    friction: f64,
+}
+
+/// Why one load step failed (the caller splits it or reports it).
+#[derive(Debug, Clone)]
+struct Failure {
+    problem: String,
+    node: Option<usize>,
+}
+
+/// The tissue of one wall window in equilibrium under rigid tools.
+#[derive(Debug, Clone)]
+pub struct QuasiStaticSolid {
+    /// The model (mesh, elements, materials, supports, surface) and the positions `model.x`.
+    model: PlaqueSolid,
+    supports: Vec<Support>,
+    quads: Vec<QuadNodes>,
+    contacts: Vec<Contact>,
+    tangent: Tangent,
+    /// Scale of a constrained unknown's diagonal, µN/µm.
+    diagonal_scale: f64,
+    /// Residual tolerance, µN.
+    tol_un: f64,
+    dt_us: f64,
+    time_us: f64,
+    ledger: Ledger,
+    /// The last load step's motion, for the predictor; `None` when it cannot be used.
+    last_motion: Option<Vec<V2>>,
+    stats: QuasiStaticStats,
+    last_load_steps: usize,
+    max_stretch: f64,
+    /// True when the held factor should be replaced before the next solve.
+    refactor_needed: bool,
+    /// Work of each tool over the current caller step, µN·µm.
+    step_work: Vec<(u32, f64)>,
+}
+
+impl QuasiStaticSolid {
+    /// Builds the solver for `window` at resolution `mesh` with the device's out-of-plane
+    /// thickness `thickness_um` (µm).
+    ///
+    /// # Errors
+    /// As [`PlaqueSolid::new`] for the window, mesh and materials; `time.dt_us` for a step that is
+    /// not positive; [`PlaqueError::NoEquilibrium`] if the sparse analysis fails.
+    pub fn new(window: &LayerWindow, mesh: &MeshSpec, spec: &QuasiStaticSpec, thickness_um: f64) -> Result<Self, PlaqueError> {
+        super::error::check_positive("time.dt_us", spec.dt_us, "give the caller's step in µs")?;
+        // The explicit solver's construction validates and builds the model; its time plan is
+        // not used (one substep, nominal speed).
+        let time = TimeSpec { substeps: Some(1), ..TimeSpec::new(spec.dt_us, 1e-3) };
+        let model = PlaqueSolid::new(window, mesh, &time, thickness_um)?;
+        let supports = supports_of(&model, window);
+        let quads: Vec<QuadNodes> = (0..model.el.mat.len()).map(|q| QuadNodes::of(&model.mesh.tri, q)).collect();
+        let tangent = Tangent::new(&neighbours(model.x.len(), &quads)).map_err(|e| PlaqueError::NoEquilibrium {
+            event: "the sparse analysis".into(),
+            time_us: 0.0,
+            material: "plaque",
+            problem: format!("{e:?}"),
+            hint: "coarsen `mesh.h_um`",
+        })?;
+        let e_max = model.materials.iter().map(|m| m.plane_strain_modulus_un_per_um2()).fold(0.0, f64::max);
+        let scale = e_max * thickness_um;
+        let tol_un = RESIDUAL_TOL * scale * model.mesh.h;
+        let mut stats = QuasiStaticStats { factor_nonzeros: tangent.factor_nonzeros(), ..Default::default() };
+        stats.factor_nonzeros = tangent.factor_nonzeros();
+        Ok(Self {
+            model,
+            supports,
+            quads,
+            contacts: Vec::new(),
+            tangent,
+            diagonal_scale: scale,
+            tol_un,
+            dt_us: spec.dt_us,
+            time_us: 0.0,
+            ledger: Ledger::default(),
+            last_motion: None,
+            stats,
+            last_load_steps: 0,
+            max_stretch: 1.0,
+            refactor_needed: true,
+            step_work: Vec::new(),
+        })
+    }
+
+    /// The solver's counters.
+    pub fn stats(&self) -> QuasiStaticStats {
+        QuasiStaticStats { factorisations: self.tangent.factorisations, ..self.stats }
+    }
+
+    /// Strain energy at the current positions, µN·µm.
+    fn strain_energy(&self) -> f64 {
+        super::elastic::add_forces::<true>(&self.model.mesh.tri, &self.model.el, &self.model.params, &self.model.x, &mut vec![[0.0; 2]; self.model.x.len()], &[]).energy
+    }
+
+    /// Energy (µN·µm) and gradient ∂E/∂x (µN) at `x`; `None` when a cell is inverted or a value is
+    /// not finite.
+    fn energy_gradient(&self, x: &[V2]) -> Option<(f64, Vec<V2>)> {
+        let m = &self.model;
+        let mut g = vec![[0.0; 2]; x.len()];
+        let mut e = 0.0;
+        for (q, qn) in self.quads.iter().enumerate() {
+            for t in [2 * q, 2 * q + 1] {
+                if m.el.w[t] > 0.0 && det(deformation_gradient(m.mesh.tri[t], m.el.dm_inv[t], x)) <= 0.0 {
+                    return None;
+                }
+            }
+            let (eq, gq, _) = quad_energy_gradient_hessian(&m.mesh.tri, &m.el, &m.params, x, q, false);
+            e += eq;
+            for a in 0..4 {
+                let k = qn.nodes[a];
+                g[k][0] += gq[2 * a];
+                g[k][1] += gq[2 * a + 1];
+            }
+        }
+        (e.is_finite() && g.iter().all(|v| v[0].is_finite() && v[1].is_finite())).then_some((e, g))
+    }
+
+    /// Each node's frame: supports, then contacts (a contact overrides a free node's frame; a
+    /// pinned node never enters contact).
+    fn frames(&self) -> Vec<Frame> {
+        let mut f: Vec<Frame> = self
+            .supports
+            .iter()
+            .map(|s| match s {
+                Support::Free => FREE_FRAME,
+                Support::Pinned => Frame { active: [false, false], ..FREE_FRAME },
+                Support::Roller(t) => Frame { t: *t, n: [-t[1], t[0]], active: [true, false] },
+            })
+            .collect();
+        for c in &self.contacts {
+            let n = c.normal;
+            f[c.node] = match c.mode {
+                Mode::Stick { .. } => Frame { t: [n[1], -n[0]], n, active: [false, false] },
+                Mode::Slip { .. } => Frame { t: [n[1], -n[0]], n, active: [true, false] },
+            };
+        }
+        f
+    }
+
+    /// The residual in the nodes' frames (zero on constrained unknowns) from the gradient `g`:
+    /// r = ∂E/∂x − friction forces. Returns it and its largest entry.
+    fn residual(&self, g: &[V2], frames: &[Frame]) -> (Vec<f64>, f64) {
+        let mut r = vec![0.0; 2 * g.len()];
+        for (k, fr) in frames.iter().enumerate() {
+            if fr.active[0] {
+                r[2 * k] = dot(g[k], fr.t);
+            }
+            if fr.active[1] {
+                r[2 * k + 1] = dot(g[k], fr.n);
+            }
+        }
+        for c in &self.contacts {
+            if let Mode::Slip { dir, mu } = c.mode {
+                let lambda = dot(g[c.node], c.normal).max(0.0);
+                r[2 * c.node] -= mu * lambda * dir;
+            }
+        }
+        let worst = r.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        (r, worst)
+    }
+
+    /// Assembles the tangent at `x` in the nodes' frames (element Hessians projected when
+    /// `projected`) and factors it.
+    fn factor_at(&mut self, x: &[V2], frames: &[Frame], projected: bool) -> Result<(), FactorError> {
+        let m = &self.model;
+        self.tangent.clear();
+        for (q, qn) in self.quads.iter().enumerate() {
+            let (_, _, h) = quad_energy_gradient_hessian(&m.mesh.tri, &m.el, &m.params, x, q, true);
+            let Some(mut h) = h else { continue };
+            if projected {
+                h = project_psd(&h);
+            }
+            for a in 0..4 {
+                let fa = frames[qn.nodes[a]];
+                for b in 0..4 {
+                    let fb = frames[qn.nodes[b]];
+                    let blk = [[h[(2 * a, 2 * b)], h[(2 * a, 2 * b + 1)]], [h[(2 * a + 1, 2 * b)], h[(2 * a + 1, 2 * b + 1)]]];
+                    self.tangent.add_block(qn.nodes[a], qn.nodes[b], rotate(blk, fa, fb));
+                }
+            }
+        }
+        for (k, fr) in frames.iter().enumerate() {
+            for d in 0..2 {
+                if !fr.active[d] {
+                    self.tangent.set_diagonal(2 * k + d, self.diagonal_scale);
+                }
+            }
+        }
+        self.tangent.factor()
+    }
+
+    /// Places the constrained nodes for the tools at `poses` (end of the load step): a sticking
+    /// node at its point of the tool, a slipping one on the outline nearest to it.
+    fn place_contacts(&mut self, tools: &[PosedTool], poses: &[Pose]) {
+        for c in &mut self.contacts {
+            let Some(ti) = tools.iter().position(|t| t.id == c.tool) else { continue };
+            match c.mode {
+                Mode::Stick { local } => {
+                    self.model.x[c.node] = contact::from_local(&poses[ti], local);
+                }
+                Mode::Slip { .. } => {
+                    let p = contact::closest_on_outline(&tools[ti], &poses[ti], self.model.x[c.node]);
+                    self.model.x[c.node] = p.point;
+                    c.normal = p.normal;
+                }
+            }
+        }
+    }
+
+    /// Newton on the current contact set: returns the gradient at the solution.
+    fn newton(&mut self, tools: &[PosedTool], poses: &[Pose]) -> Result<Vec<V2>, Failure> {
+        let Some((mut e, mut g)) = self.energy_gradient(&self.model.x) else {
+            return Err(Failure { problem: "a cell is inverted at the start of the load step".into(), node: None });
+        };
+        let mut frames = self.frames();
+        let (mut r, mut worst) = self.residual(&g, &frames);
+        for _ in 0..MAX_NEWTON {
+            if worst <= self.tol_un {
+                return Ok(g);
+            }
+            self.stats.newton_iterations += 1;
+            let mut fresh = false;
+            if !self.tangent.has_factor() || self.refactor_needed {
+                self.factor_now(&frames)?;
+                fresh = true;
+            }
+            let mut accepted = false;
+            loop {
+                let mut d: Vec<f64> = r.iter().map(|v| -v).collect();
+                self.tangent.solve(&mut d);
+                let step: Vec<V2> = frames.iter().enumerate().map(|(k, fr)| to_global(fr, [if fr.active[0] { d[2 * k] } else { 0.0 }, if fr.active[1] { d[2 * k + 1] } else { 0.0 }])).collect();
+                let x0 = self.model.x.clone();
+                let mut alpha = 1.0;
+                for _ in 0..MAX_HALVINGS {
+                    for (k, s) in step.iter().enumerate() {
+                        self.model.x[k] = add(x0[k], scale(*s, alpha));
+                    }
+                    self.place_contacts(tools, poses);
+                    if let Some((e1, g1)) = self.energy_gradient(&self.model.x) {
+                        let f1 = self.frames();
+                        let (r1, w1) = self.residual(&g1, &f1);
+                        if w1 < worst || e1 < e {
+                            // A held factor that contracts too slowly is replaced at the next iteration.
+                            self.refactor_needed = w1 > REFACTOR_RATIO * worst;
+                            (e, g, frames, r, worst) = (e1, g1, f1, r1, w1);
+                            accepted = true;
+                            break;
+                        }
+                    }
+                    alpha *= 0.5;
+                }
+                if accepted {
+                    break;
+                }
+                self.model.x = x0;
+                self.place_contacts(tools, poses);
+                if fresh {
+                    break;
+                }
+                // A held factor that gives no decrease: refactor here and try once more.
+                self.factor_now(&frames)?;
+                fresh = true;
+            }
+            if !accepted {
+                return Err(Failure { problem: format!("the Newton step found no decrease (residual {worst:.3e} µN against the tolerance {:.1e} µN)", self.tol_un), node: None });
+            }
+        }
+        Err(Failure { problem: format!("Newton did not converge in {MAX_NEWTON} iterations (residual {worst:.3e} µN against the tolerance {:.1e} µN)", self.tol_un), node: None })
+    }
+
+    /// Factors the tangent at the current positions (the projected one if the exact one will not
+    /// factor).
+    fn factor_now(&mut self, frames: &[Frame]) -> Result<(), Failure> {
+        let x = self.model.x.clone();
+        let result = match self.factor_at(&x, frames, false) {
+            Ok(()) => Ok(()),
+            Err(FactorError::NotPositive { .. }) => {
+                self.stats.projected_factorisations += 1;
+                self.factor_at(&x, frames, true)
+            }
+            Err(e) => Err(e),
+        };
+        self.refactor_needed = result.is_err();
+        result.map_err(|e| match e {
+            FactorError::NotPositive { dof } => Failure { problem: format!("the tangent is singular at unknown {dof} (a part of the tissue that nothing holds, or an unstable state)"), node: Some(dof / 2) },
+            FactorError::Other(s) => Failure { problem: format!("the sparse factorisation failed: {s}"), node: None },
+        })
+    }
+
+    /// One load step: the tissue's equilibrium with the tools at `end` (from `start`).
+    fn load_step(&mut self, tools: &[PosedTool], start: &[Pose], end: &[Pose]) -> Result<(), Failure> {
+        let x_start = self.model.x.clone();
+        let forces_start: Vec<(usize, u32, V2)> = self.contacts.iter().map(|c| (c.node, c.tool, c.force)).collect();
+        let energy_start = self.strain_energy();
+        let contacts_before: Vec<(usize, u32)> = self.contacts.iter().map(|c| (c.node, c.tool)).collect();
+        if let Some(motion) = &self.last_motion {
+            for (x, d) in self.model.x.iter_mut().zip(motion) {
+                *x = add(*x, *d);
+            }
+            self.stats.predicted_steps += 1;
+            if self.energy_gradient(&self.model.x).is_none() {
+                self.model.x.clone_from(&x_start);
+            }
+        }
+        self.stats.load_steps += 1;
+        let mut settled = false;
+        for _ in 0..MAX_ACTIVE_SET_ROUNDS {
+            self.stats.active_set_rounds += 1;
+            self.place_contacts(tools, end);
+            let g = self.newton(tools, end)?;
+            if !self.update_active_set(tools, start, end, &g, &x_start) {
+                settled = true;
+                break;
+            }
+        }
+        if !settled {
+            return Err(Failure { problem: format!("the contact set did not settle in {MAX_ACTIVE_SET_ROUNDS} rounds"), node: self.contacts.first().map(|c| c.node) });
+        }
+        self.book_energy(tools, start, end, &x_start, &forces_start, energy_start);
+        let contacts_after: Vec<(usize, u32)> = self.contacts.iter().map(|c| (c.node, c.tool)).collect();
+        let moved = tools.iter().zip(start.iter().zip(end)).any(|(_, (a, b))| a != b);
+        self.last_motion = (contacts_after == contacts_before && moved && !self.contacts.is_empty()).then(|| self.model.x.iter().zip(&x_start).map(|(a, b)| sub(*a, *b)).collect());
+        Ok(())
+    }
+
+    /// The return mapping and the active set after a converged Newton solve with gradient `g`:
+    /// releases pulled nodes, turns sticking nodes beyond the friction cone into slipping ones and
+    /// slipping ones whose slip runs along their friction force into sticking ones, and adds the
+    /// surface nodes inside a tool. Records each contact's force. True if anything changed.
+    fn update_active_set(&mut self, tools: &[PosedTool], start: &[Pose], end: &[Pose], g: &[V2], x_start: &[V2]) -> bool {
+        let mut changed = false;
+        let tol = self.tol_un * 10.0;
+        let mut keep = Vec::with_capacity(self.contacts.len());
+        for mut c in std::mem::take(&mut self.contacts) {
+            let Some(ti) = tools.iter().position(|t| t.id == c.tool) else {
+                changed = true;
+                continue;
+            };
+            let f = g[c.node];
+            let lambda = dot(f, c.normal);
+            if lambda < -tol {
+                changed = true;
+                continue;
+            }
+            let ft = sub(f, scale(c.normal, lambda));
+            let t = [c.normal[1], -c.normal[0]];
+            match c.mode {
+                Mode::Stick { .. } => {
+                    let mu = tools[ti].friction;
+                    if len(ft) > mu * lambda.max(0.0) + tol {
+                        c.mode = Mode::Slip { dir: dot(ft, t).signum(), mu };
+                        changed = true;
+                    }
+                }
+                Mode::Slip { dir, mu } => {
+                    // The node's motion relative to the tool over the step, along the tangent.
+                    let traced = contact::from_local(&end[ti], contact::to_local(&start[ti], x_start[c.node]));
+                    let slip = dot(sub(self.model.x[c.node], traced), t);
+                    if mu > 0.0 && !c.new_this_step && dir * slip > self.model.mesh.h * 1e-9 {
+                        c.mode = Mode::Stick { local: contact::to_local(&end[ti], self.model.x[c.node]) };
+                        changed = true;
+                    }
+                }
+            }
+            c.force = f;
+            keep.push(c);
+        }
+        self.contacts = keep;
+        let top = self.model.mesh.top_row();
+        for (ti, tool) in tools.iter().enumerate() {
+            for i in 0..self.model.mesh.cols {
+                let k = self.model.mesh.node(i, top);
+                if self.supports[k] == Support::Pinned || self.contacts.iter().any(|c| c.node == k) {
+                    continue;
+                }
+                let Some(pen) = tool.penetration(&end[ti], self.model.x[k]) else { continue };
+                let mode = if tool.friction > 0.0 { Mode::Stick { local: contact::to_local(&end[ti], pen.surface) } } else { Mode::Slip { dir: 0.0, mu: 0.0 } };
+                self.contacts.push(Contact { node: k, tool: tool.id, mode, normal: pen.normal, force: [0.0; 2], new_this_step: true });
+                changed = true;
+            }
+        }
+        changed
+    }
+
+    /// Books the load step's tool work and friction by the trapezoid rule on the reactions at its
+    /// start and end, and resets the contacts' new-this-step flags.
+    fn book_energy(&mut self, tools: &[PosedTool], start: &[Pose], end: &[Pose], x_start: &[V2], forces_start: &[(usize, u32, V2)], _energy_start: f64) {
+        let mut nodes: Vec<(usize, u32)> = forces_start.iter().map(|(k, t, _)| (*k, *t)).collect();
+        for c in &self.contacts {
+            if !nodes.contains(&(c.node, c.tool)) {
+                nodes.push((c.node, c.tool));
+            }
+        }
+        for (k, id) in nodes {
+            let Some(ti) = tools.iter().position(|t| t.id == id) else { continue };
+            let f0 = forces_start.iter().find(|(n, t, _)| *n == k && *t == id).map_or([0.0; 2], |e| e.2);
+            let now = self.contacts.iter().find(|c| c.node == k && c.tool == id);
+            let f1 = now.map_or([0.0; 2], |c| c.force);
+            // The tool's material point under the node: where the node ends (in contact) or starts.
+            let p1 = if now.is_some() { self.model.x[k] } else { contact::from_local(&end[ti], contact::to_local(&start[ti], x_start[k])) };
+            let p0 = contact::from_local(&start[ti], contact::to_local(&end[ti], p1));
+            let dp = sub(p1, p0);
+            let dx = sub(self.model.x[k], x_start[k]);
+            let fm = scale(add(f0, f1), 0.5);
+            let w = dot(fm, dp);
+            self.ledger.tool_work += w;
+            match self.step_work.iter_mut().find(|(t, _)| *t == id) {
+                Some(e) => e.1 += w,
+                None => self.step_work.push((id, w)),
+            }
+            if let Some(c) = now {
+                if let Mode::Slip { .. } = c.mode {
+                    let ft = sub(fm, scale(c.normal, dot(fm, c.normal)));
+                    self.ledger.friction += dot(ft, sub(dp, dx));
+                }
+            }
+        }
+        for c in &mut self.contacts {
+            c.new_this_step = false;
+        }
+    }
+
+    /// The material of node `k` (the layer of its row), for an error message.
+    fn material_of(&self, k: usize) -> &'static str {
+        let j = k % self.model.mesh.nr;
+        if j < self.model.mesh.interface_row() {
+            "media"
+        } else {
+            "plaque"
+        }
+    }
+
+    /// The caller's step split in `parts` load steps.
+    fn try_step(&mut self, tools: &[PosedTool], parts: usize) -> Result<(), Failure> {
+        for p in 0..parts {
+            let (a0, a1) = (p as f64 / parts as f64, (p + 1) as f64 / parts as f64);
+            let start: Vec<Pose> = tools.iter().map(|t| t.pose_at(a0)).collect();
+            let end: Vec<Pose> = tools.iter().map(|t| t.pose_at(a1)).collect();
+            self.load_step(tools, &start, &end)?;
+        }
+        Ok(())
+    }
+
+    /// True when no tool can reach the surface this step and nothing is in contact.
+    fn can_skip(&self, tools: &[PosedTool]) -> bool {
+        if !self.contacts.is_empty() {
+            return false;
+        }
+        let top = self.model.mesh.top_row();
+        tools.iter().all(|t| {
+            let travel = len(sub([t.p1.translation.x, t.p1.translation.y], [t.p0.translation.x, t.p0.translation.y])) + t.reach * t.p0.rotation.angle_between(&t.p1.rotation).abs();
+            let margin = 2.0 * self.model.mesh.h + travel;
+            (0..self.model.mesh.cols).all(|i| {
+                let x = self.model.x[self.model.mesh.node(i, top)];
+                t.distance_lower_bound(&t.p0, x) > margin && t.distance_lower_bound(&t.p1, x) > margin
+            })
+        })
+    }
+
+    fn state_snapshot(&self) -> (Vec<V2>, Vec<Contact>, Ledger, Option<Vec<V2>>) {
+        (self.model.x.clone(), self.contacts.clone(), self.ledger, self.last_motion.clone())
+    }
+
+    /// Advances to the equilibrium at the tools' end poses.
+    ///
+    /// # Errors
+    /// [`PlaqueError`] for an invalid tool or a cutting tool (not yet supported here), and
+    /// [`PlaqueError::NoEquilibrium`] when no equilibrium is found after [`MAX_SPLITS`] splits;
+    /// the state is then left as it was before the step.
+    pub fn step(&mut self, tools: &[Tool]) -> Result<StepReport, PlaqueError> {
+        for t in tools {
+            t.validate()?;
+            if t.cuts {
+                return Err(PlaqueError::Invalid {
+                    field: format!("tool[{}].cuts", t.id),
+                    problem: "the quasi-static solver does not cut yet".into(),
+                    hint: "use the explicit solver (`PlaqueSolid`) for a cutting tool",
+                });
+            }
+        }
+        let posed: Vec<PosedTool> = tools.iter().filter_map(PosedTool::new).collect();
+        self.contacts.retain(|c| posed.iter().any(|t| t.id == c.tool));
+        self.stats.steps += 1;
+        self.step_work.clear();
+        if self.can_skip(&posed) {
+            self.stats.skipped_steps += 1;
+            self.last_load_steps = 0;
+            self.time_us += self.dt_us;
+            return Ok(self.report(&posed));
+        }
+        let saved = self.state_snapshot();
+        let mut parts = 1;
+        let mut last: Option<Failure> = None;
+        for split in 0..=MAX_SPLITS {
+            match self.try_step(&posed, parts) {
+                Ok(()) => {
+                    last = None;
+                    break;
+                }
+                Err(f) => {
+                    (self.model.x, self.contacts, self.ledger, self.last_motion) = saved.clone();
+                    self.last_motion = None;
+                    self.refactor_needed = true;
+                    self.step_work.clear();
+                    last = Some(f);
+                    if split < MAX_SPLITS {
+                        self.stats.splits += 1;
+                        parts *= 2;
+                    }
+                }
+            }
+        }
+        self.time_us += self.dt_us;
+        if let Some(f) = last {
+            self.time_us -= self.dt_us;
+            return Err(PlaqueError::NoEquilibrium {
+                event: format!("the caller step ending at {:.3} µs, split into {parts} load steps", self.time_us + self.dt_us),
+                time_us: self.time_us + self.dt_us,
+                material: f.node.map_or("plaque", |k| self.material_of(k)),
+                problem: f.problem,
+                hint: "give the tools a shorter step (more caller steps over the same motion), or coarsen `mesh.h_um`; a tissue part that nothing holds needs `window.bottom`/`window.ends` supports",
+            });
+        }
+        self.last_load_steps = parts;
+        Ok(self.report(&posed))
+    }
+
+    fn report(&mut self, tools: &[PosedTool]) -> StepReport {
+        let loads: Vec<ToolLoad> = tools.iter().map(|t| self.tool_load(t)).collect();
+        self.max_stretch = self.largest_stretch();
+        StepReport {
+            time_us: self.time_us,
+            tools: loads,
+            removed_area_um2: 0.0,
+            removed_volume_um3: 0.0,
+            debris: Vec::new(),
+            depth_of_cut_um: 0.0,
+            cut_into_media: false,
+            wall_pressure: self.wall_pressure(),
+            energies: self.energies(),
+            substeps: self.last_load_steps,
+            sleeping: self.last_load_steps == 0,
+            mach: 0.0,
+            max_stretch: self.max_stretch,
+            stretch_warning: self.max_stretch > STRETCH_LIMIT,
+            grooves_um: Vec::new(),
+        }
+    }
+
+    fn largest_stretch(&self) -> f64 {
+        let m = &self.model;
+        (0..m.mesh.tri.len()).filter(|t| m.el.w[*t] > 0.0).map(|t| super::material::largest_stretch(deformation_gradient(m.mesh.tri[t], m.el.dm_inv[t], &m.x))).fold(1.0, f64::max)
+    }
+
+    /// The load on tool `t` (forces on the tool, the opposite of the contacts' on the nodes).
+    fn tool_load(&self, t: &PosedTool) -> ToolLoad {
+        let origin = [t.p1.translation.x, t.p1.translation.y];
+        let (mut force, mut normal, mut tangential, mut torque, mut nmag) = ([0.0; 2], [0.0; 2], [0.0; 2], 0.0, 0.0);
+        let mut contacts = Vec::new();
+        for c in self.contacts.iter().filter(|c| c.tool == t.id) {
+            let on_tool = scale(c.force, -1.0);
+            let lambda = dot(c.force, c.normal);
+            let fn_ = scale(c.normal, -lambda);
+            force = add(force, on_tool);
+            normal = add(normal, fn_);
+            tangential = add(tangential, sub(on_tool, fn_));
+            nmag += lambda.max(0.0);
+            let p = self.model.x[c.node];
+            torque += cross(sub(p, origin), on_tool);
+            contacts.push(ContactPoint { point_um: p, force_un: on_tool });
+        }
+        let work = self.step_work.iter().find(|(id, _)| *id == t.id).map_or(0.0, |e| e.1);
+        ToolLoad {
+            id: t.id,
+            force_un: force,
+            torque_un_um: torque,
+            normal_force_un: normal,
+            normal_force_magnitude_un: nmag,
+            tangential_force_un: tangential,
+            cutting_force_un: [0.0; 2],
+            contacts,
+            cutting: false,
+            work_nj: units::un_um_to_nj(work),
+        }
+    }
+
+    /// The consistent traction of the plaque's bottom row of cells on the interface nodes at the
+    /// equilibrium, read as the explicit solver's wall pressure is.
+    fn wall_pressure(&self) -> Option<WallPressure> {
+        let m = &self.model;
+        let ji = m.mesh.interface_row();
+        if ji == 0 {
+            return None;
+        }
+        let top = m.mesh.top_row();
+        let mut loads = vec![[0.0; 2]; m.x.len()];
+        for c in &self.contacts {
+            loads[c.node] = c.force;
+        }
+        let _ = top;
+        let read = m.columns_read(&loads);
+        let mut g = vec![[0.0; 2]; m.x.len()];
+        for i in 0..m.mesh.cols - 1 {
+            let q = m.mesh.quad(i, ji);
+            let (_, gq, _) = quad_energy_gradient_hessian(&m.mesh.tri, &m.el, &m.params, &m.x, q, false);
+            let qn = &self.quads[q];
+            for a in 0..4 {
+                g[qn.nodes[a]][0] += gq[2 * a];
+                g[qn.nodes[a]][1] += gq[2 * a + 1];
+            }
+        }
+        let mut best = WallPressure { peak_kpa: f64::NEG_INFINITY, s_um: m.mesh.s[0], point_um: m.x[m.mesh.node(0, ji)] };
+        for i in 0..m.mesh.cols {
+            let k = m.mesh.node(i, ji);
+            let share = interface_share(m, i, ji);
+            if share <= 0.0 || m.pinned[k] || !read[i] {
+                continue;
+            }
+            // The plaque's cells push the interface node with −g (their internal force on it).
+            let pressure = dot(g[k], m.mesh.normal[i]) / (share * m.thickness);
+            if pressure > best.peak_kpa {
+                best = WallPressure { peak_kpa: pressure, s_um: m.mesh.s[i], point_um: m.x[k] };
+            }
+        }
+        Some(WallPressure { peak_kpa: units::un_per_um2_to_kpa(best.peak_kpa.max(0.0)), ..best })
+    }
+
+    /// The energy account now, nJ: tool work = elastic + friction + residual.
+    pub fn energies(&self) -> SolidEnergies {
+        let se = self.strain_energy();
+        let l = self.ledger;
+        let residual = l.tool_work - se - l.friction;
+        let nj = units::un_um_to_nj;
+        SolidEnergies {
+            elastic_nj: nj(se),
+            tool_work_nj: nj(l.tool_work),
+            friction_nj: nj(l.friction),
+            residual_nj: nj(residual),
+            residual_rel: residual.abs() / l.tool_work.abs().max(1e-30),
+            ..SolidEnergies::default()
+        }
+    }
+
+    /// Discretisation numbers; the explicit solver's time-plan fields read as neutral values
+    /// (mass scale 1, no damping), `substeps` as the last caller step's load steps.
+    pub fn diagnostics(&self) -> SolidDiagnostics {
+        let mut d = self.model.diagnostics();
+        d.memory_bytes = self.memory_bytes();
+        d.mass_scale = 1.0;
+        d.mean_mass_scale = 1.0;
+        d.design_mach = 0.0;
+        d.substeps = self.last_load_steps;
+        d.substep_us = self.dt_us / self.last_load_steps.max(1) as f64;
+        d.critical_substep_us = f64::INFINITY;
+        d.lowest_mode_rad_per_us = 0.0;
+        d.damping_per_us = 0.0;
+        d.max_stretch = self.max_stretch;
+        d.sleeping = self.last_load_steps == 0;
+        d
+    }
+
+    fn memory_bytes(&self) -> usize {
+        let n = self.model.x.len();
+        // Positions, reference data (as the explicit model's estimate) and the factor.
+        self.model.diagnostics().memory_bytes + self.tangent.memory_bytes() + n * 16 * 3 + self.quads.len() * std::mem::size_of::<QuadNodes>()
+    }
+
+    /// The deformed mesh for drawing.
+    pub fn mesh_view(&self) -> MeshView<'_> {
+        self.model.mesh_view()
+    }
+}
+
+/// Half the reference interface length on either side of column `i`, µm.
+fn interface_share(m: &PlaqueSolid, i: usize, ji: usize) -> f64 {
+    let at = |k: usize| m.mesh.x_ref[m.mesh.node(k, ji)];
+    let left = if i > 0 { len(sub(at(i), at(i - 1))) } else { 0.0 };
+    let right = if i + 1 < m.mesh.cols { len(sub(at(i + 1), at(i))) } else { 0.0 };
+    0.5 * (left + right)
+}
+
+/// B' = R_aᵀ B R_b with R = [t n] (the block in the two nodes' frames), constrained unknowns zeroed.
+fn rotate(b: [[f64; 2]; 2], fa: Frame, fb: Frame) -> [[f64; 2]; 2] {
+    let ra = [fa.t, fa.n];
+    let rb = [fb.t, fb.n];
+    let mut out = [[0.0; 2]; 2];
+    for e in 0..2 {
+        for d in 0..2 {
+            if !(fa.active[e] && fb.active[d]) {
+                continue;
+            }
+            // (R_aᵀ B R_b)_ed = ra[e]ᵀ B rb[d].
+            let bv = [b[0][0] * rb[d][0] + b[0][1] * rb[d][1], b[1][0] * rb[d][0] + b[1][1] * rb[d][1]];
+            out[e][d] = ra[e][0] * bv[0] + ra[e][1] * bv[1];
+        }
+    }
+    out
+}
+
+/// A node's unknowns `u` (along t, n) as a vector.
+fn to_global(f: &Frame, u: [f64; 2]) -> V2 {
+    add(scale(f.t, u[0]), scale(f.n, u[1]))
+}
+
+/// Every node's neighbours (nodes sharing a quad, itself included), sorted.
+fn neighbours(nodes: usize, quads: &[QuadNodes]) -> Vec<Vec<usize>> {
+    let mut nb: Vec<Vec<usize>> = (0..nodes).map(|k| vec![k]).collect();
+    for qn in quads {
+        for a in qn.nodes {
+            for b in qn.nodes {
+                nb[a].push(b);
+            }
+        }
+    }
+    for l in &mut nb {
+        l.sort_unstable();
+        l.dedup();
+    }
+    nb
+}
+
+/// The window's supports as constraints; a block on rollers with free ends gets its middle bottom
+/// node pinned (the free translation along the wall).
+fn supports_of(model: &PlaqueSolid, window: &LayerWindow) -> Vec<Support> {
+    let mut s: Vec<Support> = model.pinned.iter().map(|p| if *p { Support::Pinned } else { Support::Free }).collect();
+    for &(k, t) in &model.slide {
+        s[k] = Support::Roller(t);
+    }
+    if window.bottom == BottomSupport::Rollers && window.ends == EndSupport::Free {
+        let mid = model.mesh.node(model.mesh.cols / 2, 0);
+        s[mid] = Support::Pinned;
+    }
+    s
+}
+
+impl super::TissueSolver for QuasiStaticSolid {
+    fn name(&self) -> &'static str {
+        "quasi-static"
+    }
+    fn step(&mut self, tools: &[Tool]) -> Result<StepReport, PlaqueError> {
+        QuasiStaticSolid::step(self, tools)
+    }
+    fn energies(&self) -> SolidEnergies {
+        QuasiStaticSolid::energies(self)
+    }
+    fn diagnostics(&self) -> SolidDiagnostics {
+        QuasiStaticSolid::diagnostics(self)
+    }
+    fn finish_cut(&mut self) -> Vec<DebrisPiece> {
+        Vec::new()
+    }
+    fn mesh_view(&self) -> MeshView<'_> {
+        QuasiStaticSolid::mesh_view(self)
+    }
+    fn time_us(&self) -> f64 {
+        self.time_us
+    }
+}

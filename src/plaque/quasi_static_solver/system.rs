@@ -1,0 +1,139 @@
+//! The assembled tangent and its sparse Cholesky factor (faer: AMD ordering, supernodal LLᵀ).
+//!
+//! The pattern is the mesh's node adjacency (every node pair that shares a quad, a full 2×2 block
+//! each), fixed while the mesh is: constraints never change it, because each node's two unknowns
+//! are rotated into its own frame (tangent, normal) and a constrained one keeps its row and column
+//! with a zero coupling and a unit-scaled diagonal. So the symbolic analysis (the ordering and the
+//! elimination tree) is done once, and each refactor is numeric only.
+
+use faer::linalg::solvers::SolveCore;
+use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use faer::{Conj, MatMut, Side};
+
+/// Why a factorisation failed.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum FactorError {
+    /// A pivot was not positive: the tangent is not positive definite (an unstable state, or a
+    /// part of the tissue that nothing holds). `dof` is the unknown where it showed.
+    NotPositive { dof: usize },
+    /// faer's own failure (memory, index overflow).
+    Other(String),
+}
+
+/// The tangent K (lower triangle used) over 2 unknowns per node, and its factor.
+#[derive(Debug, Clone)]
+pub(crate) struct Tangent {
+    n: usize,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    /// Values of the full pattern (only entries with row ≥ column are filled).
+    pub(crate) values: Vec<f64>,
+    symbolic: SymbolicLlt<usize>,
+    factor: Option<Llt<usize, f64>>,
+    /// Values of the factor L (its structural non-zeros).
+    factor_len: usize,
+    /// Numeric factorisations done.
+    pub(crate) factorisations: usize,
+}
+
+impl Tangent {
+    /// The pattern of `nodes` nodes whose neighbours (nodes sharing a quad, itself included) are
+    /// `neighbours`, each list sorted.
+    pub(crate) fn new(neighbours: &[Vec<usize>]) -> Result<Self, FactorError> {
+        let nodes = neighbours.len();
+        let n = 2 * nodes;
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        let mut row_idx = Vec::new();
+        col_ptr.push(0);
+        for nb in neighbours {
+            for _ in 0..2 {
+                for &k in nb {
+                    row_idx.push(2 * k);
+                    row_idx.push(2 * k + 1);
+                }
+                col_ptr.push(row_idx.len());
+            }
+        }
+        let pattern = SymbolicSparseColMat::new_checked(n, n, col_ptr.clone(), None, row_idx.clone());
+        let symbolic = SymbolicLlt::try_new(pattern.as_ref(), Side::Lower).map_err(|e| FactorError::Other(format!("{e:?}")))?;
+        let factor_len = faer::sparse::linalg::cholesky::factorize_symbolic_cholesky(pattern.as_ref(), Side::Lower, Default::default(), Default::default())
+            .map_err(|e| FactorError::Other(format!("{e:?}")))?
+            .len_val();
+        let values = vec![0.0; row_idx.len()];
+        Ok(Self { n, col_ptr, row_idx, values, symbolic, factor: None, factor_len, factorisations: 0 })
+    }
+
+    /// Zeroes the values.
+    pub(crate) fn clear(&mut self) {
+        self.values.iter_mut().for_each(|v| *v = 0.0);
+    }
+
+    /// Index of entry (row, col) in `values`, if in the pattern.
+    #[inline]
+    fn position(&self, row: usize, col: usize) -> Option<usize> {
+        let (a, b) = (self.col_ptr[col], self.col_ptr[col + 1]);
+        let rows = &self.row_idx[a..b];
+        rows.binary_search(&row).ok().map(|p| a + p)
+    }
+
+    /// Adds the 2×2 block `b` (b[e][d]: row dof 2k + e, column dof 2l + d) of the node pair (k, l),
+    /// lower triangle only.
+    #[inline]
+    pub(crate) fn add_block(&mut self, k: usize, l: usize, b: [[f64; 2]; 2]) {
+        for d in 0..2 {
+            let col = 2 * l + d;
+            let Some(base) = self.position(2 * k, col) else { continue };
+            for (e, row) in b.iter().enumerate() {
+                if 2 * k + e >= col {
+                    self.values[base + e] += row[d];
+                }
+            }
+        }
+    }
+
+    /// Sets the diagonal entry of unknown `dof`.
+    pub(crate) fn set_diagonal(&mut self, dof: usize, v: f64) {
+        if let Some(p) = self.position(dof, dof) {
+            self.values[p] = v;
+        }
+    }
+
+    /// Factors the current values.
+    pub(crate) fn factor(&mut self) -> Result<(), FactorError> {
+        let pattern = unsafe { faer::sparse::SymbolicSparseColMatRef::new_unchecked(self.n, self.n, &self.col_ptr, None, &self.row_idx) };
+        let mat = SparseColMatRef::new(pattern, &self.values);
+        self.factor = None;
+        self.factorisations += 1;
+        match Llt::try_new_with_symbolic(self.symbolic.clone(), mat, Side::Lower) {
+            Ok(f) => {
+                self.factor = Some(f);
+                Ok(())
+            }
+            Err(faer::sparse::linalg::LltError::Numeric(faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index })) => Err(FactorError::NotPositive { dof: index }),
+            Err(e) => Err(FactorError::Other(format!("{e:?}"))),
+        }
+    }
+
+    /// Whether a factor is held.
+    pub(crate) fn has_factor(&self) -> bool {
+        self.factor.is_some()
+    }
+
+    /// Solves K y = b in place with the held factor; false when none is held.
+    pub(crate) fn solve(&self, b: &mut [f64]) -> bool {
+        let Some(f) = &self.factor else { return false };
+        f.solve_in_place_with_conj(Conj::No, MatMut::from_column_major_slice_mut(b, self.n, 1));
+        true
+    }
+
+    /// Bytes held by the pattern, the values and the factor (estimated from its value count).
+    pub(crate) fn memory_bytes(&self) -> usize {
+        self.col_ptr.len() * 8 + self.row_idx.len() * 8 + self.values.len() * 8 + self.factor_len * 8
+    }
+
+    /// Structural non-zeros of the factor L.
+    pub(crate) fn factor_nonzeros(&self) -> usize {
+        self.factor_len
+    }
+}
