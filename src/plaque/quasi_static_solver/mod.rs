@@ -65,9 +65,9 @@ const MAX_ACTIVE_SET_ROUNDS: usize = 40;
 /// Times a failed load step is split in halves before the solver gives up.
 pub const MAX_SPLITS: usize = 6;
 /// A held factor is kept while each iteration shrinks the residual at least this much.
-pub const REFACTOR_RATIO: f64 = 0.25;
+pub const REFACTOR_RATIO: f64 = 0.5;
 /// Residual tolerance relative to the force scale E h t of the stiffest material.
-const RESIDUAL_TOL: f64 = 1e-9;
+const RESIDUAL_TOL: f64 = 1e-8;
 /// Backtracking halvings of one Newton step.
 const MAX_HALVINGS: usize = 12;
 
@@ -420,7 +420,6 @@ impl QuasiStaticSolid {
     fn load_step(&mut self, tools: &[PosedTool], start: &[Pose], end: &[Pose]) -> Result<(), Failure> {
         let x_start = self.model.x.clone();
         let forces_start: Vec<(usize, u32, V2)> = self.contacts.iter().map(|c| (c.node, c.tool, c.force)).collect();
-        let energy_start = self.strain_energy();
         let contacts_before: Vec<(usize, u32)> = self.contacts.iter().map(|c| (c.node, c.tool)).collect();
         if let Some(motion) = &self.last_motion {
             for (x, d) in self.model.x.iter_mut().zip(motion) {
@@ -445,7 +444,7 @@ impl QuasiStaticSolid {
         if !settled {
             return Err(Failure { problem: format!("the contact set did not settle in {MAX_ACTIVE_SET_ROUNDS} rounds"), node: self.contacts.first().map(|c| c.node) });
         }
-        self.book_energy(tools, start, end, &x_start, &forces_start, energy_start);
+        self.book_energy(tools, start, end, &x_start, &forces_start);
         let contacts_after: Vec<(usize, u32)> = self.contacts.iter().map(|c| (c.node, c.tool)).collect();
         let moved = tools.iter().zip(start.iter().zip(end)).any(|(_, (a, b))| a != b);
         self.last_motion = (contacts_after == contacts_before && moved && !self.contacts.is_empty()).then(|| self.model.x.iter().zip(&x_start).map(|(a, b)| sub(*a, *b)).collect());
@@ -513,7 +512,7 @@ impl QuasiStaticSolid {
 
     /// Books the load step's tool work and friction by the trapezoid rule on the reactions at its
     /// start and end, and resets the contacts' new-this-step flags.
-    fn book_energy(&mut self, tools: &[PosedTool], start: &[Pose], end: &[Pose], x_start: &[V2], forces_start: &[(usize, u32, V2)], _energy_start: f64) {
+    fn book_energy(&mut self, tools: &[PosedTool], start: &[Pose], end: &[Pose], x_start: &[V2], forces_start: &[(usize, u32, V2)]) {
         let mut nodes: Vec<(usize, u32)> = forces_start.iter().map(|(k, t, _)| (*k, *t)).collect();
         for c in &self.contacts {
             if !nodes.contains(&(c.node, c.tool)) {
