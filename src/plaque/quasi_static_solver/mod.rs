@@ -7,7 +7,7 @@
 //! substep rule and no damping:
 //!
 //! - **Energy**: the explicit solver's own (Stable Neo-Hookean in plane strain, the quad's mean
-//!   dilatation, [`tangent`]), minimised by Newton with its exact tangent. A tangent that does not
+//!   dilatation, `tangent.rs`), minimised by Newton with its exact tangent. A tangent that does not
 //!   factor (an unstable state) is retried once with each element's Hessian projected to its
 //!   positive part (the step is then a descent step, not Newton's).
 //! - **Supports**: the window's own (pinned, rollers). A block on rollers with free ends has a free
@@ -23,12 +23,12 @@
 //!   along the friction force sticks again.
 //! - **Linear algebra**: each node's two unknowns in its own frame (tangent, normal), constrained
 //!   ones decoupled, so the pattern never changes and faer's symbolic analysis (AMD, supernodal
-//!   LLᵀ) is done once ([`system`]). The numeric factor is reused across Newton iterations and
-//!   steps while the iteration contracts by at least [`REFACTOR_RATIO`] per iteration, and
+//!   LLᵀ) is done once (`system.rs`). The numeric factor is reused across Newton iterations and
+//!   steps while the iteration contracts by at least `REFACTOR_RATIO` per iteration, and
 //!   refactored when it does not.
 //! - **Load steps**: one per caller step, started from the linear predictor (the last step's
 //!   motion again) when the contacts did not change; a step that fails is split in halves, up to
-//!   [`MAX_SPLITS`] times, before the solver returns [`PlaqueError::NoEquilibrium`] naming the
+//!   `MAX_SPLITS` times, before the solver returns [`PlaqueError::NoEquilibrium`] naming the
 //!   event, the material and what to change. No pivot is ever clamped.
 //! - **Energy account**: tool work (the trapezoid rule on the converged reactions along each
 //!   contact's tool point) = Δ elastic + friction (the trapezoid rule on the tangential reactions
@@ -63,9 +63,9 @@ const MAX_NEWTON: usize = 40;
 /// Largest active-set rounds of one load step.
 const MAX_ACTIVE_SET_ROUNDS: usize = 40;
 /// Times a failed load step is split in halves before the solver gives up.
-pub const MAX_SPLITS: usize = 6;
+pub(crate) const MAX_SPLITS: usize = 6;
 /// A held factor is kept while each iteration shrinks the residual at least this much.
-pub const REFACTOR_RATIO: f64 = 0.5;
+pub(crate) const REFACTOR_RATIO: f64 = 0.5;
 /// Residual tolerance relative to the force scale E h t of the stiffest material.
 const RESIDUAL_TOL: f64 = 1e-8;
 /// Backtracking halvings of one Newton step.
@@ -593,7 +593,7 @@ impl QuasiStaticSolid {
     ///
     /// # Errors
     /// [`PlaqueError`] for an invalid tool or a cutting tool (not yet supported here), and
-    /// [`PlaqueError::NoEquilibrium`] when no equilibrium is found after [`MAX_SPLITS`] splits;
+    /// [`PlaqueError::NoEquilibrium`] when no equilibrium is found after six splits in halves;
     /// the state is then left as it was before the step.
     pub fn step(&mut self, tools: &[Tool]) -> Result<StepReport, PlaqueError> {
         for t in tools {
