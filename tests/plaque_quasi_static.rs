@@ -160,10 +160,11 @@ fn quasi_static_press_and_slide_balances_the_tool_work_and_slides_at_coulombs_fo
     let last = &reports[reports.len() - 1].tools[0];
     let ratio = -last.force_un[0] / last.force_un[1].abs();
     println!(
-        "tool work {:.6e} nJ, elastic {:.6e} nJ, friction {:.6e} nJ, residual {:.3e} nJ ({:.2e} of the tool work, {:.2e} of the friction); F_t/F_n = {ratio:.6} (μ = {mu}), {} contacts; {:?}",
+        "tool work {:.6e} nJ, elastic {:.6e} nJ, friction {:.6e} nJ, contact {:.3e} nJ, residual {:.3e} nJ ({:.2e} of the tool work, {:.2e} of the friction); F_t/F_n = {ratio:.6} (μ = {mu}), {} contacts; {:?}",
         e.tool_work_nj,
         e.elastic_nj,
         e.friction_nj,
+        e.contact_nj,
         e.residual_nj,
         e.residual_rel,
         e.residual_nj.abs() / e.friction_nj,
@@ -172,6 +173,7 @@ fn quasi_static_press_and_slide_balances_the_tool_work_and_slides_at_coulombs_fo
     );
     assert!(e.friction_nj > 0.0 && e.elastic_nj > 0.0);
     assert!(e.residual_nj.abs() < ENERGY_TOL * e.friction_nj, "residual {} nJ against friction {} nJ", e.residual_nj, e.friction_nj);
+    assert!(e.contact_nj.abs() < CONTACT_TOL * e.friction_nj, "contact term {} nJ against friction {} nJ", e.contact_nj, e.friction_nj);
     assert!((ratio / mu - 1.0).abs() < COULOMB_TOL, "sliding force ratio {ratio} against μ = {mu}");
 }
 
@@ -179,21 +181,24 @@ fn quasi_static_press_and_slide_balances_the_tool_work_and_slides_at_coulombs_fo
 /// (the trapezoid rule's error where nodes enter and leave the contact); F_t/F_n = 0.29966, −0.11 %.
 const ENERGY_TOL: f64 = 5e-3;
 const COULOMB_TOL: f64 = 5e-3;
+const CONTACT_TOL: f64 = 0.05;
 
 /// The largest resident set of this process so far, MB (Linux; 0 elsewhere).
 fn peak_rss_mb() -> f64 {
     std::fs::read_to_string("/proc/self/status").ok().and_then(|s| s.lines().find(|l| l.starts_with("VmHWM")).and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())).map_or(0.0, |kb| kb / 1e3)
 }
 
-/// Times one caller step of both solvers on a window shaped as the default scene's (200 µm of
-/// lipid over 200 µm of media, 550 µm long, the fine zone 88 µm wide and max(10, 5h) deep) under
-/// the default tip (a 2 µm disc, friction 0.2) pressed 0.5 µm and slid at the default stroke's
-/// rate (0.024 µm per 2.5 µs step). Prints; asserts nothing about time.
+/// Times one stroke of 2000 caller steps of both solvers on a window shaped as the default scene's
+/// (200 µm of lipid over 200 µm of media, 550 µm long, the fine zone 88 µm wide and max(10, 5h)
+/// deep) under the default tip (a 2 µm disc, friction 0.2): pressed 0.5 µm in 20 steps, held 100,
+/// slid 45.6 µm at the default stroke's rate (0.024 µm per 2.5 µs step). Prints; asserts nothing
+/// about time.
 #[test]
-#[ignore = "measurement (about 2 min): `cargo test --test integration -- --ignored --nocapture quasi_static_step_time`"]
+#[ignore = "measurement (about 5 min): `cargo test --test integration -- --ignored --nocapture quasi_static_step_time`"]
 fn quasi_static_step_time() {
     use microlancet::plaque::{PlaqueSolid, TimeSpec, TissueSolver};
-    for h in [1.0_f64, 0.5] {
+    let hs: Vec<f64> = std::env::var("MICROLANCET_QS_H_UM").ok().and_then(|v| v.split(',').map(|x| x.trim().parse().ok()).collect()).unwrap_or(vec![1.0, 0.5]);
+    for h in hs {
         let lipid = microlancet::plaque::SolidMaterial { youngs_modulus_mpa: 0.28, poisson_ratio: 0.45, density_kg_per_m3: 1000.0, fracture_energy_j_per_m2: 1.0, failure_strain: 0.25 };
         let media = microlancet::plaque::SolidMaterial { youngs_modulus_mpa: 1.0, poisson_ratio: 0.45, density_kg_per_m3: 1060.0, fracture_energy_j_per_m2: 290.0, failure_strain: 0.21 };
         let (width, c) = (550.0, 275.0);
@@ -201,38 +206,63 @@ fn quasi_static_step_time() {
         let mesh = MeshSpec { growth: 1.3, ..MeshSpec::new(h) };
         let dt = 2.5;
         let ball = ToolShape::Ball { radius_um: 2.0 };
-        let (press_steps, slide_steps, rate) = (20, 180, 0.024);
+        let (press_steps, hold_steps, slide_steps, rate) = (20, 100, 1880, 0.024);
         let at = |k: usize| -> [f64; 2] {
             let y0 = 200.0 + 2.0;
             if k <= press_steps {
                 [c + 20.0, y0 - 0.5 * k as f64 / press_steps as f64]
+            } else if k <= press_steps + hold_steps {
+                [c + 20.0, y0 - 0.5]
             } else {
-                [c + 20.0 - rate * (k - press_steps) as f64, y0 - 0.5]
+                [c + 20.0 - rate * (k - press_steps - hold_steps) as f64, y0 - 0.5]
             }
         };
         let rss0 = peak_rss_mb();
         let mut qs = QuasiStaticSolid::new(&layer.window(), &mesh, &QuasiStaticSpec { dt_us: dt }, THICKNESS).expect("window");
         let rss_qs = peak_rss_mb();
         let mut ex = PlaqueSolid::new(&layer.window(), &mesh, &TimeSpec { max_mach: 0.05, ..TimeSpec::new(dt, rate / dt) }, THICKNESS).expect("window");
-        let run = |solid: &mut dyn TissueSolver| -> (f64, [f64; 2]) {
+        let run = |solid: &mut dyn TissueSolver| -> (f64, [f64; 2], [f64; 2]) {
             let t0 = std::time::Instant::now();
             let mut last = None;
-            for k in 0..press_steps + slide_steps {
-                last = Some(solid.step(&[tool(1, &ball, at(k), at(k + 1), 0.2, false)]).expect("step"));
+            let mut held = [0.0; 2];
+            for k in 0..press_steps + hold_steps + slide_steps {
+                let r = solid.step(&[tool(1, &ball, at(k), at(k + 1), 0.2, false)]).expect("step");
+                if k + 1 == press_steps + hold_steps {
+                    held = r.tools[0].force_un;
+                }
+                last = Some(r);
             }
-            (t0.elapsed().as_secs_f64() / (press_steps + slide_steps) as f64, last.expect("steps").tools[0].force_un)
+            (t0.elapsed().as_secs_f64(), held, last.expect("steps").tools[0].force_un)
         };
-        let (t_qs, f_qs) = run(&mut qs);
-        let (t_ex, f_ex) = run(&mut ex);
+        let (t_qs, h_qs, f_qs) = run(&mut qs);
+        let (t_ex, h_ex, f_ex) = run(&mut ex);
+        println!("h = {h} µm: held tip force quasi-static ({:.4}, {:.4}) µN, explicit ({:.4}, {:.4}) µN", h_qs[0], h_qs[1], h_ex[0], h_ex[1]);
         let (times, forces) = ([t_qs, t_ex], [f_qs, f_ex]);
         let d = qs.diagnostics();
+        let (eq, ee) = (qs.energies(), TissueSolver::energies(&ex));
         println!(
-            "h = {h} µm: {} nodes; quasi-static {:.2} ms/step (stroke of 2000 steps ≈ {:.1} s), explicit {:.2} ms/step ({:.1} s); tip force quasi-static ({:.4}, {:.4}) µN, explicit ({:.4}, {:.4}) µN; quasi-static memory estimate {:.1} MB, peak RSS {rss0:.0} → {rss_qs:.0} MB after building it, {:.0} MB at the end; {:?}",
+            "h = {h} µm: energy, quasi-static: tool work {:.5e} nJ = elastic {:.5e} + friction {:.5e} + contact {:.3e} + residual {:.2e} ({:.2e} of the friction); explicit: tool work {:.5e} nJ, elastic {:.5e}, kinetic {:.2e}, friction {:.5e}, damping {:.3e}, contact {:.3e}, residual {:.2e}",
+            eq.tool_work_nj,
+            eq.elastic_nj,
+            eq.friction_nj,
+            eq.contact_nj,
+            eq.residual_nj,
+            eq.residual_nj.abs() / eq.friction_nj.max(1e-300),
+            ee.tool_work_nj,
+            ee.elastic_nj,
+            ee.kinetic_nj,
+            ee.friction_nj,
+            ee.damping_nj,
+            ee.contact_nj,
+            ee.residual_nj
+        );
+        println!(
+            "h = {h} µm: {} nodes; one stroke quasi-static {:.1} s ({:.2} ms/step), explicit {:.1} s ({:.2} ms/step); tip force quasi-static ({:.4}, {:.4}) µN, explicit ({:.4}, {:.4}) µN; quasi-static memory estimate {:.1} MB, peak RSS {rss0:.0} → {rss_qs:.0} MB after building it, {:.0} MB at the end; {:?}",
             d.nodes,
-            1e3 * times[0],
-            2000.0 * times[0],
-            1e3 * times[1],
-            2000.0 * times[1],
+            times[0],
+            times[0] / 2.0,
+            times[1],
+            times[1] / 2.0,
             forces[0][0],
             forces[0][1],
             forces[1][0],

@@ -68,6 +68,13 @@ pub(crate) const MAX_SPLITS: usize = 6;
 pub(crate) const REFACTOR_RATIO: f64 = 0.5;
 /// Residual tolerance relative to the force scale E h t of the stiffest material.
 const RESIDUAL_TOL: f64 = 1e-8;
+/// A slipping node sticks again when it slips along its friction force by more than this many h
+/// over a load step (a reversal; below it is the solve's own noise).
+const SLIP_REVERSAL: f64 = 1e-6;
+/// Status changes of one node in one load step after which it keeps its status.
+const MAX_FLIPS: u8 = 3;
+/// The tolerance of the active-set rounds before the last, over the full one.
+const LOOSE_FACTOR: f64 = 1e3;
 /// Backtracking halvings of one Newton step.
 const MAX_HALVINGS: usize = 12;
 
@@ -101,6 +108,14 @@ pub struct QuasiStaticStats {
     pub factor_nonzeros: usize,
     /// Load steps started from the linear predictor.
     pub predicted_steps: usize,
+    /// Active-set changes: contacts added, released, stick → slip, slip → stick.
+    pub contacts_added: usize,
+    /// Contacts released (pulled).
+    pub contacts_released: usize,
+    /// Sticking contacts that slipped.
+    pub stick_to_slip: usize,
+    /// Slipping contacts that stuck.
+    pub slip_to_stick: usize,
 }
 
 /// How a node is held apart from the contacts.
@@ -128,6 +143,10 @@ const FREE_FRAME: Frame = Frame { t: [1.0, 0.0], n: [0.0, 1.0], active: [true, t
 struct Ledger {
     tool_work: f64,
     friction: f64,
+    /// The normal contact forces' work on the nodes' motion relative to the tool: zero for a node
+    /// that stays on a flat face, second order in the step where it slides over a curved one or
+    /// snaps onto the outline as it enters.
+    contact: f64,
 }
 
 /// Why one load step failed (the caller splits it or reports it).
@@ -162,6 +181,9 @@ pub struct QuasiStaticSolid {
     refactor_needed: bool,
     /// Work of each tool over the current caller step, µN·µm.
     step_work: Vec<(u32, f64)>,
+    /// Status changes of each node in the current load step (a node that changed three times keeps its
+    /// status: it sits at the contact's edge, where either status is within the tolerance).
+    flips: Vec<u8>,
 }
 
 impl QuasiStaticSolid {
@@ -208,6 +230,7 @@ impl QuasiStaticSolid {
             max_stretch: 1.0,
             refactor_needed: true,
             step_work: Vec::new(),
+            flips: Vec::new(),
         })
     }
 
@@ -337,14 +360,14 @@ impl QuasiStaticSolid {
     }
 
     /// Newton on the current contact set: returns the gradient at the solution.
-    fn newton(&mut self, tools: &[PosedTool], poses: &[Pose]) -> Result<Vec<V2>, Failure> {
+    fn newton(&mut self, tools: &[PosedTool], poses: &[Pose], tol: f64) -> Result<Vec<V2>, Failure> {
         let Some((mut e, mut g)) = self.energy_gradient(&self.model.x) else {
             return Err(Failure { problem: "a cell is inverted at the start of the load step".into(), node: None });
         };
         let mut frames = self.frames();
         let (mut r, mut worst) = self.residual(&g, &frames);
         for _ in 0..MAX_NEWTON {
-            if worst <= self.tol_un {
+            if worst <= tol {
                 return Ok(g);
             }
             self.stats.newton_iterations += 1;
@@ -431,12 +454,22 @@ impl QuasiStaticSolid {
             }
         }
         self.stats.load_steps += 1;
+        self.flips.clear();
+        self.flips.resize(self.model.x.len(), 0);
         let mut settled = false;
+        // The active set is found at a loose tolerance, then the equilibrium at the full one (and
+        // the set checked again there).
+        let mut loose = true;
         for _ in 0..MAX_ACTIVE_SET_ROUNDS {
             self.stats.active_set_rounds += 1;
             self.place_contacts(tools, end);
-            let g = self.newton(tools, end)?;
+            let tol = if loose { LOOSE_FACTOR * self.tol_un } else { self.tol_un };
+            let g = self.newton(tools, end, tol)?;
             if !self.update_active_set(tools, start, end, &g, &x_start) {
+                if loose {
+                    loose = false;
+                    continue;
+                }
                 settled = true;
                 break;
             }
@@ -466,7 +499,10 @@ impl QuasiStaticSolid {
             };
             let f = g[c.node];
             let lambda = dot(f, c.normal);
-            if lambda < -tol {
+            let frozen = self.flips[c.node] >= MAX_FLIPS;
+            if lambda < -tol && !frozen {
+                self.flips[c.node] += 1;
+                self.stats.contacts_released += 1;
                 changed = true;
                 continue;
             }
@@ -475,8 +511,10 @@ impl QuasiStaticSolid {
             match c.mode {
                 Mode::Stick { .. } => {
                     let mu = tools[ti].friction;
-                    if len(ft) > mu * lambda.max(0.0) + tol {
+                    if len(ft) > mu * lambda.max(0.0) + tol && !frozen {
+                        self.flips[c.node] += 1;
                         c.mode = Mode::Slip { dir: dot(ft, t).signum(), mu };
+                        self.stats.stick_to_slip += 1;
                         changed = true;
                     }
                 }
@@ -484,8 +522,10 @@ impl QuasiStaticSolid {
                     // The node's motion relative to the tool over the step, along the tangent.
                     let traced = contact::from_local(&end[ti], contact::to_local(&start[ti], x_start[c.node]));
                     let slip = dot(sub(self.model.x[c.node], traced), t);
-                    if mu > 0.0 && !c.new_this_step && dir * slip > self.model.mesh.h * 1e-9 {
+                    if mu > 0.0 && !c.new_this_step && dir * slip > SLIP_REVERSAL * self.model.mesh.h && !frozen {
+                        self.flips[c.node] += 1;
                         c.mode = Mode::Stick { local: contact::to_local(&end[ti], self.model.x[c.node]) };
+                        self.stats.slip_to_stick += 1;
                         changed = true;
                     }
                 }
@@ -498,12 +538,14 @@ impl QuasiStaticSolid {
         for (ti, tool) in tools.iter().enumerate() {
             for i in 0..self.model.mesh.cols {
                 let k = self.model.mesh.node(i, top);
-                if self.supports[k] == Support::Pinned || self.contacts.iter().any(|c| c.node == k) {
+                if self.supports[k] == Support::Pinned || self.flips[k] >= MAX_FLIPS || self.contacts.iter().any(|c| c.node == k) {
                     continue;
                 }
                 let Some(pen) = tool.penetration(&end[ti], self.model.x[k]) else { continue };
                 let mode = if tool.friction > 0.0 { Mode::Stick { local: contact::to_local(&end[ti], pen.surface) } } else { Mode::Slip { dir: 0.0, mu: 0.0 } };
                 self.contacts.push(Contact { node: k, tool: tool.id, mode, normal: pen.normal, force: [0.0; 2], new_this_step: true });
+                self.stats.contacts_added += 1;
+                self.flips[k] += 1;
                 changed = true;
             }
         }
@@ -536,12 +578,15 @@ impl QuasiStaticSolid {
                 Some(e) => e.1 += w,
                 None => self.step_work.push((id, w)),
             }
-            if let Some(c) = now {
-                if let Mode::Slip { .. } = c.mode {
-                    let ft = sub(fm, scale(c.normal, dot(fm, c.normal)));
-                    self.ledger.friction += dot(ft, sub(dp, dx));
-                }
-            }
+            // The contact forces' work on the motion relative to the tool: friction (the tangential
+            // part on a slipping node) and the rest (normal, and a node entering or leaving).
+            let relative = dot(fm, sub(dp, dx));
+            let friction = match now {
+                Some(c) if matches!(c.mode, Mode::Slip { .. }) => dot(sub(fm, scale(c.normal, dot(fm, c.normal))), sub(dp, dx)),
+                _ => 0.0,
+            };
+            self.ledger.friction += friction;
+            self.ledger.contact += relative - friction;
         }
         for c in &mut self.contacts {
             c.new_this_step = false;
@@ -753,16 +798,18 @@ impl QuasiStaticSolid {
         Some(WallPressure { peak_kpa: units::un_per_um2_to_kpa(best.peak_kpa.max(0.0)), ..best })
     }
 
-    /// The energy account now, nJ: tool work = elastic + friction + residual.
+    /// The energy account now, nJ: tool work = elastic + friction + contact + residual (the
+    /// residual is the trapezoid rule's error on the elastic energy along the path).
     pub fn energies(&self) -> SolidEnergies {
         let se = self.strain_energy();
         let l = self.ledger;
-        let residual = l.tool_work - se - l.friction;
+        let residual = l.tool_work - se - l.friction - l.contact;
         let nj = units::un_um_to_nj;
         SolidEnergies {
             elastic_nj: nj(se),
             tool_work_nj: nj(l.tool_work),
             friction_nj: nj(l.friction),
+            contact_nj: nj(l.contact),
             residual_nj: nj(residual),
             residual_rel: residual.abs() / l.tool_work.abs().max(1e-30),
             ..SolidEnergies::default()
