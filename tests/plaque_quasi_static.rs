@@ -177,11 +177,13 @@ fn quasi_static_press_and_slide_balances_the_tool_work_and_slides_at_coulombs_fo
     assert!((ratio / mu - 1.0).abs() < COULOMB_TOL, "sliding force ratio {ratio} against μ = {mu}");
 }
 
-/// Measured: residual −5.5e-7 nJ, 1.3e-3 of the friction (4.28e-4 nJ) and 1.2e-3 of the tool work
-/// (the trapezoid rule's error where nodes enter and leave the contact); F_t/F_n = 0.29966, −0.11 %.
-const ENERGY_TOL: f64 = 5e-3;
+/// Measured: residual 3.8e-11 nJ, 8.9e-8 of the friction (4.28e-4 nJ): the trapezoid rule's error
+/// on the elastic energy; the contact term (the normal forces' work on the motion relative to the
+/// tool, where nodes enter and leave the contact) −6.9e-7 nJ, −1.6e-3 of the friction;
+/// F_t/F_n = 0.29966, −0.11 %.
+const ENERGY_TOL: f64 = 1e-6;
 const COULOMB_TOL: f64 = 5e-3;
-const CONTACT_TOL: f64 = 0.05;
+const CONTACT_TOL: f64 = 0.01;
 
 /// The largest resident set of this process so far, MB (Linux; 0 elsewhere).
 fn peak_rss_mb() -> f64 {

@@ -31,8 +31,13 @@
 //!   `MAX_SPLITS` times, before the solver returns [`PlaqueError::NoEquilibrium`] naming the
 //!   event, the material and what to change. No pivot is ever clamped.
 //! - **Energy account**: tool work (the trapezoid rule on the converged reactions along each
-//!   contact's tool point) = Δ elastic + friction (the trapezoid rule on the tangential reactions
-//!   along the slip). Nothing else dissipates.
+//!   contact's tool point) = Δ elastic + friction (the tangential reactions on a slipping node's
+//!   slip) + contact (the rest of the reactions' work on the nodes' motion relative to the tool,
+//!   where a node enters or leaves the contact within a step). Nothing else dissipates: the
+//!   residual is the trapezoid rule's error on the elastic energy.
+//! - **Active set**: found at 1e3 × the tolerance, then checked at the full one; a node that
+//!   changed status three times in one load step keeps its status (it sits at the contact's edge,
+//!   where both statuses are within the tolerance), so the set cannot cycle.
 //! - **Wall pressure**: the consistent traction of the plaque's bottom row of cells on the
 //!   interface nodes at the equilibrium itself (the same rule of which columns are read as the
 //!   explicit solver's separate linear solve).
