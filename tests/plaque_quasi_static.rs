@@ -275,3 +275,23 @@ fn quasi_static_step_time() {
         );
     }
 }
+
+/// A plate driven below the block's pinned bottom has no equilibrium (every column would invert):
+/// the step fails with one line naming the event, the material and what to change, and leaves the
+/// state as it was. (The plate is tall and wide enough that the surface nodes' nearest face is its
+/// bottom: node-to-surface contact sees only the surface nodes inside the tool at the end pose.)
+#[test]
+fn quasi_static_no_equilibrium_is_an_error_that_names_the_event_and_changes_nothing() {
+    let m = material(1.0, 0.45, 0.0);
+    let layer = Layer { width: 40.0, t_um: 12.0, media_um: 8.0, plaque: m, media: m, fine_x: [0.0, 40.0], fine_depth: 4.0, bottom: BottomSupport::Pinned, ends: EndSupport::Pinned };
+    let mut solid = solver(&layer, 2.0);
+    let plate = rectangle(-100.0, 100.0, 0.0, 100.0);
+    let before = solid.energies();
+    let err = solid.step(&[tool(1, &plate, [20.0, 12.0], [20.0, -10.0], 0.0, false)]).expect_err("no equilibrium through the whole block");
+    let msg = err.to_string();
+    println!("{msg}");
+    assert!(matches!(err, microlancet::plaque::PlaqueError::NoEquilibrium { .. }), "{err:?}");
+    assert!(!msg.contains('\n') && msg.contains(" of 64 of the caller step") && msg.contains("plaque") && msg.contains("hint:") && msg.contains("mesh.h_um"), "{msg}");
+    assert_eq!(solid.energies(), before, "a failed step changed the state");
+    assert_eq!(microlancet::plaque::TissueSolver::time_us(&solid), 0.0);
+}

@@ -159,6 +159,8 @@ struct Ledger {
 struct Failure {
     problem: String,
     node: Option<usize>,
+    /// Which load step of how many failed (set by the caller step).
+    part: Option<(usize, usize)>,
 }
 
 /// The tissue of one wall window in equilibrium under rigid tools.
@@ -367,7 +369,7 @@ impl QuasiStaticSolid {
     /// Newton on the current contact set: returns the gradient at the solution.
     fn newton(&mut self, tools: &[PosedTool], poses: &[Pose], tol: f64) -> Result<Vec<V2>, Failure> {
         let Some((mut e, mut g)) = self.energy_gradient(&self.model.x) else {
-            return Err(Failure { problem: "a cell is inverted at the start of the load step".into(), node: None });
+            return Err(Failure { problem: "a cell is inverted at the start of the load step".into(), node: None, part: None });
         };
         let mut frames = self.frames();
         let (mut r, mut worst) = self.residual(&g, &frames);
@@ -419,10 +421,10 @@ impl QuasiStaticSolid {
                 fresh = true;
             }
             if !accepted {
-                return Err(Failure { problem: format!("the Newton step found no decrease (residual {worst:.3e} µN against the tolerance {:.1e} µN)", self.tol_un), node: None });
+                return Err(Failure { problem: format!("the Newton step found no decrease (residual {worst:.3e} µN against the tolerance {:.1e} µN)", self.tol_un), node: None, part: None });
             }
         }
-        Err(Failure { problem: format!("Newton did not converge in {MAX_NEWTON} iterations (residual {worst:.3e} µN against the tolerance {:.1e} µN)", self.tol_un), node: None })
+        Err(Failure { problem: format!("Newton did not converge in {MAX_NEWTON} iterations (residual {worst:.3e} µN against the tolerance {:.1e} µN)", self.tol_un), node: None, part: None })
     }
 
     /// Factors the tangent at the current positions (the projected one if the exact one will not
@@ -439,8 +441,8 @@ impl QuasiStaticSolid {
         };
         self.refactor_needed = result.is_err();
         result.map_err(|e| match e {
-            FactorError::NotPositive { dof } => Failure { problem: format!("the tangent is singular at unknown {dof} (a part of the tissue that nothing holds, or an unstable state)"), node: Some(dof / 2) },
-            FactorError::Other(s) => Failure { problem: format!("the sparse factorisation failed: {s}"), node: None },
+            FactorError::NotPositive { dof } => Failure { problem: format!("the tangent is singular at unknown {dof} (a part of the tissue that nothing holds, or an unstable state)"), node: Some(dof / 2), part: None },
+            FactorError::Other(s) => Failure { problem: format!("the sparse factorisation failed: {s}"), node: None, part: None },
         })
     }
 
@@ -480,7 +482,7 @@ impl QuasiStaticSolid {
             }
         }
         if !settled {
-            return Err(Failure { problem: format!("the contact set did not settle in {MAX_ACTIVE_SET_ROUNDS} rounds"), node: self.contacts.first().map(|c| c.node) });
+            return Err(Failure { problem: format!("the contact set did not settle in {MAX_ACTIVE_SET_ROUNDS} rounds"), node: self.contacts.first().map(|c| c.node), part: None });
         }
         self.book_energy(tools, start, end, &x_start, &forces_start);
         let contacts_after: Vec<(usize, u32)> = self.contacts.iter().map(|c| (c.node, c.tool)).collect();
@@ -614,7 +616,7 @@ impl QuasiStaticSolid {
             let (a0, a1) = (p as f64 / parts as f64, (p + 1) as f64 / parts as f64);
             let start: Vec<Pose> = tools.iter().map(|t| t.pose_at(a0)).collect();
             let end: Vec<Pose> = tools.iter().map(|t| t.pose_at(a1)).collect();
-            self.load_step(tools, &start, &end)?;
+            self.load_step(tools, &start, &end).map_err(|f| Failure { part: Some((p + 1, parts)), ..f })?;
         }
         Ok(())
     }
@@ -692,7 +694,10 @@ impl QuasiStaticSolid {
         if let Some(f) = last {
             self.time_us -= self.dt_us;
             return Err(PlaqueError::NoEquilibrium {
-                event: format!("the caller step ending at {:.3} µs, split into {parts} load steps", self.time_us + self.dt_us),
+                event: match f.part {
+                    Some((k, n)) => format!("load step {k} of {n} of the caller step ending at {:.3} µs", self.time_us + self.dt_us),
+                    None => format!("the caller step ending at {:.3} µs", self.time_us + self.dt_us),
+                },
                 time_us: self.time_us + self.dt_us,
                 material: f.node.map_or("plaque", |k| self.material_of(k)),
                 problem: f.problem,
