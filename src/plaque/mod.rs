@@ -145,8 +145,11 @@ mod material;
 mod measure;
 mod mesh;
 mod quasi_static;
+#[cfg(feature = "quasi-static")]
+mod quasi_static_solver;
 mod remap;
 mod solid;
+mod solver;
 mod surface;
 mod tool;
 mod vec2;
@@ -156,6 +159,9 @@ pub use error::PlaqueError;
 pub use material::{cauchy, largest_stretch, SnhParams, SolidMaterial, MAX_POISSON_RATIO};
 pub use measure::{ContactPoint, DebrisPiece, MeshView, SolidDiagnostics, SolidEnergies, StepReport, ToolLoad, WallPressure};
 pub use solid::PlaqueSolid;
+#[cfg(feature = "quasi-static")]
+pub use quasi_static_solver::{QuasiStaticSolid, QuasiStaticSpec, QuasiStaticStats};
+pub use solver::TissueSolver;
 pub use tool::{Tool, ToolShape};
 
 /// Largest principal stretch (away from cut tips) the model is reported valid for: beyond it the
