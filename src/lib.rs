@@ -63,6 +63,7 @@
 //!   `arrow` crates).
 //! * `study` (enabled by `cli`): design studies, cases in parallel, Parquet tables, shards and
 //!   their merge (needs `parallel` and `parquet`).
+//! * `json` (enabled by `cli`): [`json_keys`], the one JSON convention of every report (serde_json).
 //! * `cli` (default): the `microlancet` command line (clap, anyhow, serde_json, indicatif; needs
 //!   `record`, `parallel` and `parquet`).
 //!
@@ -102,6 +103,8 @@ pub mod design;
 pub mod energy;
 pub mod error;
 pub mod input;
+#[cfg(feature = "json")]
+pub mod json_keys;
 pub mod kinematics;
 pub mod plaque;
 pub mod progress;

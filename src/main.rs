@@ -3,7 +3,6 @@
 //! Exit codes: 0 success; 1 a check failed (verification tolerance, clearance margin);
 //! 2 bad input or usage.
 
-mod json_keys;
 mod temporaries;
 
 use std::io::Write as _;
@@ -17,6 +16,7 @@ use microlancet::analysis::{self, AnalyzeOptions};
 use microlancet::kinematics::Linkage;
 use microlancet::record::{self, RecordTarget, Recorder, RecordingObserver};
 use microlancet::scene::Scene;
+use microlancet::json_keys;
 use microlancet::units;
 use microlancet::{clearance, cutting};
 
@@ -576,31 +576,15 @@ fn clearance(scene_path: Option<&Path>, min_margin: Option<f64>, dynamic: bool, 
         None => None,
     };
     let passed = analytic.passed && dynamic_report.as_ref().is_none_or(|d| d.passed);
-    // One JSON object (the binding report's fields at top level, the others beside them) or
-    // one table with the optional sections appended.
-    let mut json = match &dynamic_report {
-        Some(d) => {
-            let worst = if d.min_margin_um < analytic.min_margin_um { d } else { &analytic };
-            let mut v = serde_json::to_value(worst)?;
-            v["passed"] = passed.into();
-            v["analytic"] = serde_json::to_value(&analytic)?;
-            v["dynamic"] = serde_json::to_value(d)?;
-            // The analytic sweep is the PRBM's closed form; the dynamic run steps the scene's model.
-            v["model"] = scene.device.model.name().into();
-            v
-        }
-        None => serde_json::to_value(&analytic)?,
-    };
+    let json = clearance::report_json(&analytic, dynamic_report.as_ref(), sweep_report.as_ref(), tolerance.as_ref(), scene.device.model.name())?;
     let mut table = clearance::side_by_side(&analytic, dynamic_report.as_ref());
     if dynamic_report.is_some() {
         table.push_str(&format!("(analytic: the PRBM closed form; dynamic: the {} model in Rapier)\n", scene.device.model.name()));
     }
     if let Some(r) = &sweep_report {
-        json["sweep"] = serde_json::to_value(r)?;
         table.push_str(&format!("\n{}", r.table()));
     }
     if let Some(t) = &tolerance {
-        json["monte_carlo"] = serde_json::to_value(t)?;
         table.push_str(&format!("\n{}", t.table()));
     }
     let text = match format {
@@ -632,28 +616,9 @@ fn clearance(scene_path: Option<&Path>, min_margin: Option<f64>, dynamic: bool, 
     Ok(if passed { Ok(()) } else { Err(CheckFailed) })
 }
 
-/// The default verification, scaled to the design's stiffness: the force-driven tension in
-/// proportion to k (1.2 mN at the seed's 5.65e-7 N·m/rad), the step by √(k_seed/k) when stiffer
-/// (the first mode's period shrinks as 1/√k), the stroke lengthened by k_seed/k when softer.
-fn verify_config(linkage: &Linkage) -> microlancet::sim::VerifyConfig {
-    let mut cfg = microlancet::sim::VerifyConfig::default();
-    let ratio = linkage.design.hinges.k_mn_um_per_rad / units::nm_per_rad_to_mn_um(SEED_K_NM_PER_RAD);
-    cfg.force_driven_mn *= ratio;
-    if ratio > 1.0 {
-        cfg.step.dt_s /= ratio.sqrt();
-    } else {
-        // Inertia and the one-step force lag both weigh more against softer springs.
-        cfg.stroke_period_s /= ratio;
-    }
-    cfg
-}
-
-/// The seed's eq. (1) hinge stiffness (Table 4), N·m/rad.
-const SEED_K_NM_PER_RAD: f64 = 5.65e-7;
-
 fn verify(design: Option<&Path>, k: Option<f64>, format: ReportFormat) -> anyhow::Result<Result<(), CheckFailed>> {
     let linkage = load_linkage(design, k)?;
-    let report = microlancet::sim::verify(&linkage, &verify_config(&linkage))?;
+    let report = microlancet::sim::verify(&linkage, &microlancet::sim::VerifyConfig::scaled_to(&linkage))?;
     let text = match format {
         ReportFormat::Json => json_keys::to_text(&report)?,
         ReportFormat::Table => report.table(),
@@ -672,19 +637,11 @@ fn reject_k_for_cm(model: Model, k: Option<f64>) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The CM's verification, scaled to the design's beams as [`verify_config`] scales the PRBM's.
+/// The CM's verification, scaled to the design's beams as the PRBM's is.
 fn verify_cm(design: Option<&Path>, format: ReportFormat) -> anyhow::Result<Result<(), CheckFailed>> {
     let linkage = load_linkage(design, None)?;
     let flexures = &linkage.design.flexures;
-    let k_mean = flexures.hinges.iter().map(|f| f.eq1_stiffness_mn_um_per_rad()).sum::<f64>() / 6.0;
-    let ratio = k_mean / units::nm_per_rad_to_mn_um(SEED_K_NM_PER_RAD);
-    let mut cfg = microlancet::cm::CmVerifyConfig::default();
-    cfg.force_driven_mn *= ratio;
-    if ratio > 1.0 {
-        cfg.step.dt_s /= ratio.sqrt();
-    } else {
-        cfg.stroke_period_s /= ratio;
-    }
+    let cfg = microlancet::cm::CmVerifyConfig::scaled_to(flexures);
     let report = microlancet::cm::verify_cm(&linkage, flexures, &cfg)?;
     let text = match format {
         ReportFormat::Json => json_keys::to_text(&report)?,

@@ -35,6 +35,44 @@ use crate::scene::{Lumen, Placement, Scene, WallSide};
 pub use sweep::{stroke_cap, sweep, sweep_with_progress, LargestSafeStroke, StrokeCap, StrokeLimit, SweepReport, SweepRow, SweepSpec};
 pub use tolerance::{monte_carlo, monte_carlo_with_progress, DeviceSample, Percentiles, ToleranceReport, ToleranceSpec};
 
+/// `microlancet clearance`'s JSON, before the key convention of [`crate::json_keys`]: the binding
+/// report's fields at top level (the analytic sweep's, or with a dynamic run the one of smaller
+/// margin, `passed` for both), `analytic`, `dynamic` and `model` beside them when there is a
+/// dynamic run, then `sweep` and `monte_carlo` when computed. `model` names the scene's model the
+/// dynamic run stepped (the analytic sweep is the PRBM's closed form).
+///
+/// # Errors
+/// A report that does not serialise (a defect).
+#[cfg(feature = "json")]
+pub fn report_json(
+    analytic: &ClearanceReport,
+    dynamic: Option<&ClearanceReport>,
+    sweep: Option<&SweepReport>,
+    monte_carlo: Option<&ToleranceReport>,
+    model: &str,
+) -> Result<serde_json::Value, serde_json::Error> {
+    let passed = analytic.passed && dynamic.is_none_or(|d| d.passed);
+    let mut json = match dynamic {
+        Some(d) => {
+            let worst = if d.min_margin_um < analytic.min_margin_um { d } else { analytic };
+            let mut v = serde_json::to_value(worst)?;
+            v["passed"] = passed.into();
+            v["analytic"] = serde_json::to_value(analytic)?;
+            v["dynamic"] = serde_json::to_value(d)?;
+            v["model"] = model.into();
+            v
+        }
+        None => serde_json::to_value(analytic)?,
+    };
+    if let Some(r) = sweep {
+        json["sweep"] = serde_json::to_value(r)?;
+    }
+    if let Some(t) = monte_carlo {
+        json["monte_carlo"] = serde_json::to_value(t)?;
+    }
+    Ok(json)
+}
+
 /// Errors of the clearance analyses.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ClearanceError {

@@ -92,6 +92,24 @@ impl Default for CmVerifyConfig {
     }
 }
 
+impl CmVerifyConfig {
+    /// The CM's default verification scaled to the design's beams, as
+    /// [`crate::sim::VerifyConfig::scaled_to`] scales the PRBM's, by the mean eq. (1) stiffness of
+    /// the six flexures (what `microlancet verify --model cm` runs).
+    pub fn scaled_to(flexures: &Flexures) -> CmVerifyConfig {
+        let k_mean = flexures.hinges.iter().map(|f| f.eq1_stiffness_mn_um_per_rad()).sum::<f64>() / 6.0;
+        let ratio = k_mean / crate::units::nm_per_rad_to_mn_um(crate::sim::verify::SEED_K_NM_PER_RAD);
+        let mut cfg = CmVerifyConfig::default();
+        cfg.force_driven_mn *= ratio;
+        if ratio > 1.0 {
+            cfg.step.dt_s /= ratio.sqrt();
+        } else {
+            cfg.stroke_period_s /= ratio;
+        }
+        cfg
+    }
+}
+
 /// One sample of the stroke.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct CmVerifySample {

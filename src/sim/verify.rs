@@ -87,6 +87,29 @@ impl Default for VerifyConfig {
     }
 }
 
+/// The seed's eq. (1) hinge stiffness (Table 4), N·m/rad: the stiffness the default
+/// verification's tension, step and stroke time were chosen for.
+pub const SEED_K_NM_PER_RAD: f64 = 5.65e-7;
+
+impl VerifyConfig {
+    /// The default verification, scaled to the design's stiffness (what `microlancet verify`
+    /// runs): the force-driven tension in proportion to k (1.2 mN at the seed's 5.65e-7 N·m/rad),
+    /// the step by √(k_seed/k) when stiffer (the first mode's period shrinks as 1/√k), the stroke
+    /// lengthened by k_seed/k when softer.
+    pub fn scaled_to(linkage: &Linkage) -> VerifyConfig {
+        let mut cfg = VerifyConfig::default();
+        let ratio = linkage.design.hinges.k_mn_um_per_rad / crate::units::nm_per_rad_to_mn_um(SEED_K_NM_PER_RAD);
+        cfg.force_driven_mn *= ratio;
+        if ratio > 1.0 {
+            cfg.step.dt_s /= ratio.sqrt();
+        } else {
+            // Inertia and the one-step force lag both weigh more against softer springs.
+            cfg.stroke_period_s /= ratio;
+        }
+        cfg
+    }
+}
+
 /// One sample of the stroke.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct VerifySample {
