@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import subprocess
+import tempfile
 
 import numpy as np
 import pyarrow.parquet as pq
@@ -13,7 +14,8 @@ import microlancet as ml
 
 
 def run_cli(cli, *args, ok=(0, 1)):
-    p = subprocess.run([str(cli), *map(str, args)], capture_output=True, text=True)
+    # In a scratch folder: a scene's [output] paths (the default's summary JSON) are relative.
+    p = subprocess.run([str(cli), *map(str, args)], capture_output=True, text=True, cwd=tempfile.mkdtemp())
     assert p.returncode in ok, p.stderr
     return p
 
