@@ -706,6 +706,24 @@ fn batch_seconds(py: Python<'_>, linkage: &PyLinkage, du_um: PyBuffer<f64>, repe
     }))
 }
 
+/// Wall time (s) of the run alone, as the CLI runs it (`Recorder` on no target, the recording
+/// observer, every 20th step): what `simulate` adds over the CLI is its time minus this one.
+#[pyfunction]
+fn simulate_core_seconds(py: Python<'_>, scene: &PyScene) -> PyResult<f64> {
+    let scene = &scene.scene;
+    py.detach(|| {
+        let started = Instant::now();
+        let mut rec = Recorder::open(&RecordTarget::None, &scene.name).map_err(|e| one_line(&e))?.with_every_n_steps(20);
+        let mut samples = Vec::new();
+        {
+            let mut observer = RecordingObserver::new(&mut rec, None);
+            cutting::simulate(scene, &mut observer, &mut samples).map_err(|e| one_line(&e))?;
+        }
+        Ok::<f64, String>(started.elapsed().as_secs_f64())
+    })
+    .map_err(|e| run_error(py, e))
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyLinkage>()?;
@@ -716,5 +734,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(verify_json, m)?)?;
     m.add_function(wrap_pyfunction!(study_parquet, m)?)?;
     m.add_function(wrap_pyfunction!(batch_seconds, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_core_seconds, m)?)?;
     Ok(())
 }
