@@ -13,10 +13,10 @@ use anyhow::{anyhow, Context as _};
 use clap::{Parser, Subcommand, ValueEnum};
 
 use microlancet::analysis::{self, AnalyzeOptions};
+use microlancet::json_keys;
 use microlancet::kinematics::Linkage;
 use microlancet::record::{self, RecordTarget, Recorder, RecordingObserver};
 use microlancet::scene::Scene;
-use microlancet::json_keys;
 use microlancet::units;
 use microlancet::{clearance, cutting};
 

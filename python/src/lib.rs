@@ -474,7 +474,13 @@ impl SimObserver for PythonObserver<'_> {
         self.inner.start(scene, path)?;
         self.poll(true)
     }
-    fn step(&mut self, sample: &cutting::StepSample, joints: &microlancet::kinematics::JointPoints, contacts: &[cutting::Contact], clearance: Option<([f64; 2], [f64; 2])>) -> Result<(), SimError> {
+    fn step(
+        &mut self,
+        sample: &cutting::StepSample,
+        joints: &microlancet::kinematics::JointPoints,
+        contacts: &[cutting::Contact],
+        clearance: Option<([f64; 2], [f64; 2])>,
+    ) -> Result<(), SimError> {
         self.inner.step(sample, joints, contacts, clearance)?;
         self.poll(false)
     }
@@ -588,10 +594,8 @@ fn clearance_json(
     }
     let required = min_margin_um.unwrap_or(scene.clearance.min_margin_um);
     scene.clearance.min_margin_um = required;
-    let analytic = py
-        .detach(|| clearance::analytic_sweep(&scene, &scene.device.linkage, scene.clearance.samples))
-        .map_err(|e| run_error(py, one_line(&e)))?
-        .with_required_margin(required);
+    let analytic =
+        py.detach(|| clearance::analytic_sweep(&scene, &scene.device.linkage, scene.clearance.samples)).map_err(|e| run_error(py, one_line(&e)))?.with_required_margin(required);
     let dynamic_report = if dynamic {
         let mut none = cutting::NoObserver;
         let (summary, _) = run_scene(py, &scene, &mut none, None)?;
@@ -612,7 +616,8 @@ fn clearance_json(
         }
         None => None,
     };
-    let json = clearance::report_json(&analytic, dynamic_report.as_ref(), sweep_report.as_ref(), tolerance.as_ref(), scene.device.model.name()).map_err(|e| run_error(py, e.to_string()))?;
+    let json = clearance::report_json(&analytic, dynamic_report.as_ref(), sweep_report.as_ref(), tolerance.as_ref(), scene.device.model.name())
+        .map_err(|e| run_error(py, e.to_string()))?;
     json_text(py, &json)
 }
 
@@ -657,10 +662,21 @@ fn verify_json(py: Python<'_>, linkage: &PyLinkage, model: &str) -> PyResult<Str
 /// (the columns `microlancet study` writes).
 #[pyfunction]
 #[pyo3(signature = (path, shard, threads, allow_large, progress))]
-fn study_parquet<'py>(py: Python<'py>, path: PathBuf, shard: Option<String>, threads: Option<usize>, allow_large: bool, progress: Option<Py<PyAny>>) -> PyResult<Bound<'py, PyBytes>> {
+fn study_parquet<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    shard: Option<String>,
+    threads: Option<usize>,
+    allow_large: bool,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<Bound<'py, PyBytes>> {
     use microlancet::study::{self, Shard, Study};
     if !path.exists() {
-        return Err(PyFileNotFoundError::new_err((2, format!("{}: cannot read; hint: check the path and that the file exists and is readable", path.display()), path.display().to_string())));
+        return Err(PyFileNotFoundError::new_err((
+            2,
+            format!("{}: cannot read; hint: check the path and that the file exists and is readable", path.display()),
+            path.display().to_string(),
+        )));
     }
     let spec = Study::from_path(&path).map_err(|e| study_error(py, &e))?;
     spec.check_size(allow_large).map_err(|e| study_error(py, &e))?;
