@@ -27,7 +27,8 @@ fn drive(solid: &mut QuasiStaticSolid, steps: usize, mut tools_at: impl FnMut(us
 fn plate_force(nu: f64, strain: f64) -> (f64, f64) {
     let m = material(1.0, nu, 0.0);
     let (width, t_plaque, t_media) = (40.0, 12.0, 8.0);
-    let layer = Layer { width, t_um: t_plaque, media_um: t_media, plaque: m, media: m, fine_x: [0.0, width], fine_depth: 4.0, bottom: BottomSupport::Rollers, ends: EndSupport::Free };
+    let layer =
+        Layer { width, t_um: t_plaque, media_um: t_media, plaque: m, media: m, fine_x: [0.0, width], fine_depth: 4.0, bottom: BottomSupport::Rollers, ends: EndSupport::Free };
     let height = t_plaque + t_media;
     let delta = strain * height;
     let mut solid = solver(&layer, 1.0);
@@ -115,7 +116,8 @@ fn quasi_static_wall_pressure_is_flamants_half_plane_stress() {
     let (d, width, below) = (50.0, 1600.0, 750.0);
     let m = material(0.5, 0.45, 0.0);
     let c = 0.5 * width;
-    let layer = Layer { width, t_um: d, media_um: below, plaque: m, media: m, fine_x: [c - 20.0, c + 20.0], fine_depth: 5.0, bottom: BottomSupport::Pinned, ends: EndSupport::Pinned };
+    let layer =
+        Layer { width, t_um: d, media_um: below, plaque: m, media: m, fine_x: [c - 20.0, c + 20.0], fine_depth: 5.0, bottom: BottomSupport::Pinned, ends: EndSupport::Pinned };
     let mut solid = solver(&layer, 1.0);
     let ball = ToolShape::Ball { radius_um: 20.0 };
     let steps = 2;
@@ -126,7 +128,13 @@ fn quasi_static_wall_pressure_is_flamants_half_plane_stress() {
     let wall = last.wall_pressure.expect("a media layer");
     let flamant_kpa = 1e3 * 2.0 * p_un / THICKNESS / (std::f64::consts::PI * d);
     let rel = wall.peak_kpa / flamant_kpa - 1.0;
-    println!("P = {p_un:.5} µN, {} contact nodes, peak {:.5} kPa at s = {:.2} µm, Flamant {flamant_kpa:.5} kPa ({:+.3} %)", last.tools[0].contacts.len(), wall.peak_kpa, wall.s_um, 100.0 * rel);
+    println!(
+        "P = {p_un:.5} µN, {} contact nodes, peak {:.5} kPa at s = {:.2} µm, Flamant {flamant_kpa:.5} kPa ({:+.3} %)",
+        last.tools[0].contacts.len(),
+        wall.peak_kpa,
+        wall.s_um,
+        100.0 * rel
+    );
     assert!(rel.abs() < FLAMANT_TOL, "peak {} kPa against Flamant's {flamant_kpa} kPa ({rel:+.4})", wall.peak_kpa);
 }
 
@@ -141,7 +149,8 @@ const FLAMANT_TOL: f64 = 7.5e-3;
 #[test]
 fn quasi_static_press_and_slide_balances_the_tool_work_and_slides_at_coulombs_force() {
     let m = material(0.3, 0.45, 0.0);
-    let layer = Layer { width: 120.0, t_um: 30.0, media_um: 20.0, plaque: m, media: m, fine_x: [45.0, 75.0], fine_depth: 3.0, bottom: BottomSupport::Pinned, ends: EndSupport::Pinned };
+    let layer =
+        Layer { width: 120.0, t_um: 30.0, media_um: 20.0, plaque: m, media: m, fine_x: [45.0, 75.0], fine_depth: 3.0, bottom: BottomSupport::Pinned, ends: EndSupport::Pinned };
     let mut solid = solver(&layer, 0.5);
     let r = 50.0;
     let ball = ToolShape::Ball { radius_um: r };
@@ -187,7 +196,10 @@ const CONTACT_TOL: f64 = 0.01;
 
 /// The largest resident set of this process so far, MB (Linux; 0 elsewhere).
 fn peak_rss_mb() -> f64 {
-    std::fs::read_to_string("/proc/self/status").ok().and_then(|s| s.lines().find(|l| l.starts_with("VmHWM")).and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())).map_or(0.0, |kb| kb / 1e3)
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| s.lines().find(|l| l.starts_with("VmHWM")).and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok()))
+        .map_or(0.0, |kb| kb / 1e3)
 }
 
 /// Times one stroke of 2000 caller steps of both solvers on a window shaped as the default scene's
@@ -201,10 +213,22 @@ fn quasi_static_step_time() {
     use microlancet::plaque::{PlaqueSolid, TimeSpec, TissueSolver};
     let hs: Vec<f64> = std::env::var("MICROLANCET_QS_H_UM").ok().and_then(|v| v.split(',').map(|x| x.trim().parse().ok()).collect()).unwrap_or(vec![1.0, 0.5]);
     for h in hs {
-        let lipid = microlancet::plaque::SolidMaterial { youngs_modulus_mpa: 0.28, poisson_ratio: 0.45, density_kg_per_m3: 1000.0, fracture_energy_j_per_m2: 1.0, failure_strain: 0.25 };
-        let media = microlancet::plaque::SolidMaterial { youngs_modulus_mpa: 1.0, poisson_ratio: 0.45, density_kg_per_m3: 1060.0, fracture_energy_j_per_m2: 290.0, failure_strain: 0.21 };
+        let lipid =
+            microlancet::plaque::SolidMaterial { youngs_modulus_mpa: 0.28, poisson_ratio: 0.45, density_kg_per_m3: 1000.0, fracture_energy_j_per_m2: 1.0, failure_strain: 0.25 };
+        let media =
+            microlancet::plaque::SolidMaterial { youngs_modulus_mpa: 1.0, poisson_ratio: 0.45, density_kg_per_m3: 1060.0, fracture_energy_j_per_m2: 290.0, failure_strain: 0.21 };
         let (width, c) = (550.0, 275.0);
-        let layer = Layer { width, t_um: 200.0, media_um: 200.0, plaque: lipid, media, fine_x: [c - 44.0, c + 44.0], fine_depth: (5.0 * h).max(10.0), bottom: BottomSupport::Pinned, ends: EndSupport::Pinned };
+        let layer = Layer {
+            width,
+            t_um: 200.0,
+            media_um: 200.0,
+            plaque: lipid,
+            media,
+            fine_x: [c - 44.0, c + 44.0],
+            fine_depth: (5.0 * h).max(10.0),
+            bottom: BottomSupport::Pinned,
+            ends: EndSupport::Pinned,
+        };
         let mesh = MeshSpec { growth: 1.3, ..MeshSpec::new(h) };
         let dt = 2.5;
         let ball = ToolShape::Ball { radius_um: 2.0 };
@@ -283,7 +307,8 @@ fn quasi_static_step_time() {
 #[test]
 fn quasi_static_no_equilibrium_is_an_error_that_names_the_event_and_changes_nothing() {
     let m = material(1.0, 0.45, 0.0);
-    let layer = Layer { width: 40.0, t_um: 12.0, media_um: 8.0, plaque: m, media: m, fine_x: [0.0, 40.0], fine_depth: 4.0, bottom: BottomSupport::Pinned, ends: EndSupport::Pinned };
+    let layer =
+        Layer { width: 40.0, t_um: 12.0, media_um: 8.0, plaque: m, media: m, fine_x: [0.0, 40.0], fine_depth: 4.0, bottom: BottomSupport::Pinned, ends: EndSupport::Pinned };
     let mut solid = solver(&layer, 2.0);
     let plate = rectangle(-100.0, 100.0, 0.0, 100.0);
     let before = solid.energies();

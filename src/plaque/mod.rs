@@ -158,9 +158,9 @@ mod wall;
 pub use error::PlaqueError;
 pub use material::{cauchy, largest_stretch, SnhParams, SolidMaterial, MAX_POISSON_RATIO};
 pub use measure::{ContactPoint, DebrisPiece, MeshView, SolidDiagnostics, SolidEnergies, StepReport, ToolLoad, WallPressure};
-pub use solid::PlaqueSolid;
 #[cfg(feature = "quasi-static")]
 pub use quasi_static_solver::{QuasiStaticSolid, QuasiStaticSpec, QuasiStaticStats};
+pub use solid::PlaqueSolid;
 pub use solver::TissueSolver;
 pub use tool::{Tool, ToolShape};
 

@@ -387,7 +387,8 @@ impl QuasiStaticSolid {
             loop {
                 let mut d: Vec<f64> = r.iter().map(|v| -v).collect();
                 self.tangent.solve(&mut d);
-                let step: Vec<V2> = frames.iter().enumerate().map(|(k, fr)| to_global(fr, [if fr.active[0] { d[2 * k] } else { 0.0 }, if fr.active[1] { d[2 * k + 1] } else { 0.0 }])).collect();
+                let step: Vec<V2> =
+                    frames.iter().enumerate().map(|(k, fr)| to_global(fr, [if fr.active[0] { d[2 * k] } else { 0.0 }, if fr.active[1] { d[2 * k + 1] } else { 0.0 }])).collect();
                 let x0 = self.model.x.clone();
                 let mut alpha = 1.0;
                 for _ in 0..MAX_HALVINGS {
@@ -421,10 +422,18 @@ impl QuasiStaticSolid {
                 fresh = true;
             }
             if !accepted {
-                return Err(Failure { problem: format!("the Newton step found no decrease (residual {worst:.3e} µN against the tolerance {:.1e} µN)", self.tol_un), node: None, part: None });
+                return Err(Failure {
+                    problem: format!("the Newton step found no decrease (residual {worst:.3e} µN against the tolerance {:.1e} µN)", self.tol_un),
+                    node: None,
+                    part: None,
+                });
             }
         }
-        Err(Failure { problem: format!("Newton did not converge in {MAX_NEWTON} iterations (residual {worst:.3e} µN against the tolerance {:.1e} µN)", self.tol_un), node: None, part: None })
+        Err(Failure {
+            problem: format!("Newton did not converge in {MAX_NEWTON} iterations (residual {worst:.3e} µN against the tolerance {:.1e} µN)", self.tol_un),
+            node: None,
+            part: None,
+        })
     }
 
     /// Factors the tangent at the current positions (the projected one if the exact one will not
@@ -441,7 +450,11 @@ impl QuasiStaticSolid {
         };
         self.refactor_needed = result.is_err();
         result.map_err(|e| match e {
-            FactorError::NotPositive { dof } => Failure { problem: format!("the tangent is singular at unknown {dof} (a part of the tissue that nothing holds, or an unstable state)"), node: Some(dof / 2), part: None },
+            FactorError::NotPositive { dof } => Failure {
+                problem: format!("the tangent is singular at unknown {dof} (a part of the tissue that nothing holds, or an unstable state)"),
+                node: Some(dof / 2),
+                part: None,
+            },
             FactorError::Other(s) => Failure { problem: format!("the sparse factorisation failed: {s}"), node: None, part: None },
         })
     }
