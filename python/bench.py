@@ -8,6 +8,7 @@
    extension as the CLI runs it (same scene: one stroke of the default scene on a 2 µm mesh).
 """
 
+import sys
 import time
 
 import numpy as np
@@ -32,13 +33,15 @@ best_py = best_of(lambda: link.tip_path(du))
 best_rs = _native.batch_seconds(link._native, du, 7)
 print(f"tip_path, 1e6 samples: Python {best_py * 1e3:.2f} ms ({1e6 / best_py / 1e6:.1f} million Δu/s), Rust batch {best_rs * 1e3:.2f} ms ({1e6 / best_rs / 1e6:.1f} million Δu/s): ratio {best_py / best_rs:.2f}")
 
-scene = ml.Scene.default().with_values({"cutting.mesh_um": 2.0, "stroke.strokes": 1})
+mesh_um = float(sys.argv[1]) if len(sys.argv) > 1 else 2.0
+runs = int(sys.argv[2]) if len(sys.argv) > 2 else 3
+scene = ml.Scene.default().with_values({"cutting.mesh_um": mesh_um, "stroke.strokes": 1})
 over = []
-for _ in range(3):
+for _ in range(runs):
     core = _native.simulate_core_seconds(scene._native)
     t0 = time.perf_counter()
     run = ml.simulate(scene)
     total = time.perf_counter() - t0
     over.append(total - core)
     print(f"simulate: {total:.3f} s, the run alone {core:.3f} s: Python adds {1e3 * (total - core):.1f} ms ({run.steps.num_rows} steps)")
-print(f"median overhead {1e3 * sorted(over)[1]:.1f} ms")
+print(f"median overhead {1e3 * sorted(over)[len(over) // 2]:.1f} ms")
