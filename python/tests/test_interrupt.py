@@ -8,8 +8,13 @@ import subprocess
 import sys
 import time
 
+# The child restores Python's own Ctrl-C handler first, as an interactive Python has it: a child of
+# a background job of a non-interactive shell (CI runs pytest beside the fast tier) inherits SIGINT
+# ignored, and Python then installs no handler at all.
 SCRIPT = r"""
-import sys, microlancet as ml
+import signal, sys
+signal.signal(signal.SIGINT, signal.default_int_handler)
+import microlancet as ml
 scene = ml.Scene.default().with_values({"cutting.mesh_um": 4.0, "stroke.strokes": 3})
 print("started", flush=True)
 try:
