@@ -63,7 +63,7 @@
 //!   `arrow` crates).
 //! * `study` (enabled by `cli`): design studies, cases in parallel, Parquet tables, shards and
 //!   their merge (needs `parallel` and `parquet`).
-//! * `json` (enabled by `cli`): [`json_keys`], the one JSON convention of every report (serde_json).
+//! * `json` (enabled by `cli`): `json_keys`, the one JSON convention of every report (serde_json).
 //! * `cli` (default): the `microlancet` command line (clap, anyhow, serde_json, indicatif; needs
 //!   `record`, `parallel` and `parquet`).
 //!
