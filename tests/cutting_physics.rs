@@ -102,7 +102,14 @@ fn ledgers_close(s: &SimulationSummary) {
     for st in &s.per_stroke {
         let a = &st.energy_audit;
         let tissue = a.tool_work_on_tissue_nj
-            - (a.tissue_elastic_change_nj + a.tissue_kinetic_change_nj + a.fracture_nj + a.friction_nj + a.tissue_damping_nj + a.contact_projection_nj + a.removed_elastic_nj);
+            - (a.tissue_elastic_change_nj
+                + a.tissue_kinetic_change_nj
+                + a.fracture_nj
+                + a.friction_nj
+                + a.tissue_damping_nj
+                + a.contact_projection_nj
+                + a.tissue_release_nj
+                + a.removed_elastic_nj);
         let device = a.actuator_work_nj + a.feed_spring_work_nj - (a.hinge_energy_change_nj + a.device_kinetic_change_nj + a.device_damping_nj + a.device_work_on_tissue_nj);
         let cut = a.fracture_nj + a.friction_nj;
         println!(
@@ -191,7 +198,8 @@ fn halving_the_mach_setting_does_not_change_the_cut() {
     // negligible: halving it (51 substeps instead of 26) moves the removed area by 1.0 % and the
     // peak tip force by 0.5 % (doubling it moves them by 3.8 % and 11 %).
     let default = one_stroke_at(1);
-    let at_mach = |m: f64| run(&edited(&[("strokes =", "strokes = 1".into()), ("cut_law =", format!("cut_law = \"fracture-energy\"\nmax_tool_mach = {m}"))])).0;
+    let at_mach =
+        |m: f64| run(&edited(&[("strokes =", "strokes = 1".into()), ("cut_law =", format!("cut_law = \"fracture-energy\"\n\n[cutting.explicit]\nmax_tool_mach = {m}"))])).0;
     let (halved, doubled) = (at_mach(0.025), at_mach(0.1));
     assert!(rel(halved.removed_area_um2, default.removed_area_um2) < 0.02, "{} vs {} µm²", halved.removed_area_um2, default.removed_area_um2);
     assert!(rel(halved.peak_tip_force_mn, default.peak_tip_force_mn) < 0.02, "{} vs {} mN", halved.peak_tip_force_mn, default.peak_tip_force_mn);

@@ -28,7 +28,7 @@ fn scene_quantities_outside_their_plausible_ranges_are_refused_by_key() {
     let cases = [
         ("advance_per_stroke_um = 1.0", "advance_per_stroke_um = 1e308", "feed.advance_per_stroke_um", "0–1000 µm"),
         ("advance_per_stroke_um = 1.0", "advance_per_stroke_um = 1.0\npreload_ramp_ms = -2.0", "feed.preload_ramp_ms", "0–1000 ms"),
-        ("cut_law = \"fracture-energy\"", "cut_law = \"fracture-energy\"\nmax_tool_mach = 0.5", "cutting.max_tool_mach", "0.005–0.2 ("),
+        ("cut_law = \"fracture-energy\"", "cut_law = \"fracture-energy\"\n\n[cutting.explicit]\nmax_tool_mach = 0.5", "cutting.explicit.max_tool_mach", "0.005–0.2 ("),
         ("advance_per_stroke_um = 1.0", "advance_per_stroke_um = 1.0\npreload_ramp_ms = 1e308", "feed.preload_ramp_ms", "0–1000 ms"),
         ("offset_y_um = 0.0", "offset_y_um = 1e308", "device.offset_y_um", "µm"),
         ("rotation_deg = 0.0", "rotation_deg = 1e308", "device.rotation_deg", "-360–360 deg"),
@@ -193,4 +193,26 @@ fn a_stroke_that_stops_short_of_its_amplitude_says_why_and_fails_the_equilibrium
     let fine = clear_stroke(17.0, 5.4);
     assert_eq!(fine.per_stroke[0].stopped_short_reason, None, "{:?}", fine.per_stroke[0]);
     assert!(fine.checks.equilibrium_passed, "{:?}", fine.per_stroke[0]);
+}
+
+/// `[cutting] solver` names one of the two tissue solvers; the explicit solver's own setting lives
+/// in `[cutting.explicit]`, is refused in `[cutting]` (where it used to be) with the table to move
+/// it to, and is refused under the quasi-static solver, which has no substeps to set.
+#[test]
+fn the_tissue_solver_and_its_own_keys_are_checked_by_table() {
+    let law = "cut_law = \"fracture-energy\"";
+    let msg = scene_error(law, &format!("{law}\nsolver = \"implicit\""));
+    assert!(msg.contains("mutant.toml:") && msg.contains("cutting.solver") && msg.contains("explicit or quasi-static"), "{msg}");
+    let msg = scene_error(law, &format!("{law}\nmax_tool_mach = 0.05"));
+    assert!(msg.contains("cutting.max_tool_mach") && msg.contains("[cutting.explicit]"), "{msg}");
+    let msg = scene_error(law, &format!("{law}\nsolver = \"quasi-static\"\n\n[cutting.explicit]\nmax_tool_mach = 0.05"));
+    assert!(msg.contains("cutting.explicit.max_tool_mach") && msg.contains("quasi-static") && msg.contains("remove it"), "{msg}");
+    assert_eq!(msg.lines().count(), 1, "{msg}");
+    for solver in ["explicit", "quasi-static"] {
+        let text = SCENE.replacen(law, &format!("{law}\nsolver = \"{solver}\""), 1);
+        let scene = Scene::from_toml_str(&text, Path::new("ok.toml")).unwrap_or_else(|e| panic!("{solver}: {e}"));
+        assert_eq!(scene.cutting.solver.name(), solver);
+    }
+    let text = SCENE.replacen(law, &format!("{law}\n\n[cutting.explicit]\nmax_tool_mach = 0.025"), 1);
+    assert_eq!(Scene::from_toml_str(&text, Path::new("ok.toml")).expect("explicit keys under the explicit solver").cutting.max_tool_mach, 0.025);
 }

@@ -32,6 +32,8 @@ mod cm_prbm_limit;
 mod cm_seed_table;
 mod cm_static_vs_rapier;
 mod cutting_physics;
+#[cfg(feature = "quasi-static")]
+mod cutting_quasi_static;
 mod host_settings;
 mod input_ranges;
 mod kinematics;

@@ -8,7 +8,7 @@
 
 use crate::plaque_support;
 
-use microlancet::plaque::{BottomSupport, EndSupport, MeshSpec, QuasiStaticSolid, QuasiStaticSpec, StepReport, Tool, ToolShape};
+use microlancet::plaque::{BottomSupport, EndSupport, MeshSpec, QuasiStaticSolid, QuasiStaticSpec, StepReport, TissueSolver, Tool, ToolShape};
 use plaque_support::{material, rectangle, tool, Layer};
 
 const THICKNESS: f64 = 30.0;
@@ -319,4 +319,71 @@ fn quasi_static_no_equilibrium_is_an_error_that_names_the_event_and_changes_noth
     assert!(!msg.contains('\n') && msg.contains(" of 64 of the caller step") && msg.contains("plaque") && msg.contains("hint:") && msg.contains("mesh.h_um"), "{msg}");
     assert_eq!(solid.energies(), before, "a failed step changed the state");
     assert_eq!(microlancet::plaque::TissueSolver::time_us(&solid), 0.0);
+}
+
+/// Steady cutting, quasi-static: the explicit solver's steady cut (`plaque_cutting.rs`: a 2 µm
+/// ball, its cutting point diving from 0.3 µm above a 20 µm layer of E = 1 MPa, ν = 0.3,
+/// G_c = 1 J/m² to 2 µm below it over 6 µm, then along +x at 0.05 µm per step), each step an
+/// equilibrium. Atkins' sharp-blade law: the force along the motion is G_c t; the groove follows the
+/// cutting point, so the area removed is the area between the surface and its path less the
+/// elastic compression under the edge; the tissue's energy account (tool work = Δ elastic +
+/// fracture + friction + contact + the chip's unspent energy + release) closes on the fracture
+/// energy.
+#[test]
+fn quasi_static_ball_cuts_at_g_c_per_unit_thickness() {
+    let (gc, depth, speed, x0, dive, t_plaque) = (1.0, 2.0, 0.05, 30.0, 6.0, 20.0);
+    let m = material(1.0, 0.3, gc);
+    let layer = Layer {
+        width: 120.0,
+        t_um: t_plaque,
+        media_um: 20.0,
+        plaque: m,
+        media: m,
+        fine_x: [20.0, 100.0],
+        fine_depth: 6.0,
+        bottom: BottomSupport::Pinned,
+        ends: EndSupport::Pinned,
+    };
+    let edge = |x: f64| t_plaque + 0.3 - (depth + 0.3) * plaque_support::ramp((x - x0) / dive);
+    let ball = ToolShape::Ball { radius_um: 2.0 };
+    let mut solid = solver(&layer, 1.0);
+    let steps = (56.0 / speed) as usize;
+    let t0 = std::time::Instant::now();
+    let mut along = Vec::new();
+    let mut reports = Vec::new();
+    for k in 0..steps {
+        let x = x0 + speed * k as f64;
+        let r = solid.step(&[tool(1, &ball, [x, edge(x) + 2.0], [x + speed, edge(x + speed) + 2.0], 0.0, true)]).expect("equilibrium");
+        if x + speed >= 45.0 && x + speed <= 85.0 {
+            along.push(-r.tools[0].force_un[0]);
+        }
+        reports.push(r);
+    }
+    let f = along.iter().sum::<f64>() / along.len() as f64;
+    let debris = TissueSolver::finish_cut(&mut solid);
+    let removed: f64 = debris.iter().map(|d| d.area_um2).sum();
+    let e = solid.energies();
+    println!(
+        "quasi-static steady cut: F/t = {:.5} J/m² (G_c = {gc}), removed {removed:.3} µm², fracture {:.4e} nJ, release {:.3e} nJ, residual {:.3e} nJ ({:.2e} of the fracture), {:.1} s, {:?}",
+        f / THICKNESS,
+        e.fracture_nj,
+        e.release_nj,
+        e.residual_nj,
+        e.residual_nj.abs() / e.fracture_nj,
+        t0.elapsed().as_secs_f64(),
+        solid.stats()
+    );
+    // Measured F/t = 1.0000 J/m²: in steady cutting the crack tip keeps up with the edge, so the
+    // tool pays G_c t per unit advance, and the ball's flanks touch nothing that would add to it.
+    // 1e-3 is the explicit solver's tolerance halved; a crack booked twice is 100 %.
+    assert!((f / THICKNESS / gc - 1.0).abs() < 1e-3, "F/t = {} vs G_c = {gc}", f / THICKNESS);
+    // The groove is the cutting point's path, less the elastic compression under the edge.
+    let x_end = x0 + speed * steps as f64;
+    let n = 20_000;
+    let dx = (x_end - x0) / n as f64;
+    let path: f64 = (0..n).map(|k| (t_plaque - edge(x0 + (k as f64 + 0.5) * dx)).max(0.0) * dx).sum();
+    assert!(removed <= path * 1.005 && removed > 0.9 * path, "removed {removed} µm² against the path's {path} µm²");
+    // Measured 1.9e-4 of the fracture energy (the trapezoid rule on the contacts' work); 2e-3 is
+    // the 2 % tightened to what is measured, and a missed cell of crack is 1/56.
+    assert!(e.residual_nj.abs() < 2e-3 * e.fracture_nj, "residual {} nJ against the fracture {} nJ", e.residual_nj, e.fracture_nj);
 }

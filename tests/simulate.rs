@@ -95,7 +95,14 @@ fn device_unbooked_nj(a: &cutting::EnergyAudit) -> f64 {
 /// the contact projection and the chips' unspent energy.
 fn tissue_unbooked_nj(a: &cutting::EnergyAudit) -> f64 {
     a.tool_work_on_tissue_nj
-        - (a.tissue_elastic_change_nj + a.tissue_kinetic_change_nj + a.fracture_nj + a.friction_nj + a.tissue_damping_nj + a.contact_projection_nj + a.removed_elastic_nj)
+        - (a.tissue_elastic_change_nj
+            + a.tissue_kinetic_change_nj
+            + a.fracture_nj
+            + a.friction_nj
+            + a.tissue_damping_nj
+            + a.contact_projection_nj
+            + a.tissue_release_nj
+            + a.removed_elastic_nj)
 }
 
 #[test]

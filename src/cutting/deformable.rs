@@ -14,7 +14,7 @@ use crate::cutting::contacts::{Contact, ContactTarget, DevicePart};
 use crate::cutting::cut_law::CutLaw;
 use crate::cutting::world::{SceneWorld, WindowSpan};
 use crate::plaque::{BottomSupport, EndSupport, LayerWindow, MeshSpec, PlaqueSolid, SolidEnergies, SolidMaterial, TimeSpec, TissueSolver, Tool, ToolShape};
-use crate::scene::{MaterialProperties, Scene, WallSide};
+use crate::scene::{MaterialProperties, Scene, TissueSolverKind, WallSide};
 use crate::sim::SimError;
 use crate::units;
 
@@ -205,6 +205,32 @@ fn window_geometry(scene: &Scene, side: WallSide, profile_um: &[[f64; 2]], s0: f
     (wall, normals, profile)
 }
 
+/// The scene's tissue solver for one window.
+fn tissue_solver(scene: &Scene, window: &LayerWindow, mesh: &MeshSpec) -> Result<Box<dyn TissueSolver>, crate::plaque::PlaqueError> {
+    let dt_us = units::s_to_us(scene.sim.dt_s);
+    match scene.cutting.solver {
+        TissueSolverKind::Explicit => {
+            let time = TimeSpec {
+                substeps: None,
+                max_mach: scene.cutting.max_tool_mach,
+                mass_scale: None,
+                damping_ratio: WINDOW_DAMPING_RATIO,
+                ..TimeSpec::new(dt_us, tool_speed_um_per_us(scene))
+            };
+            Ok(Box::new(PlaqueSolid::new(window, mesh, &time, units::DEVICE_THICKNESS_UM)?))
+        }
+        #[cfg(feature = "quasi-static")]
+        TissueSolverKind::QuasiStatic => Ok(Box::new(crate::plaque::QuasiStaticSolid::new(window, mesh, &crate::plaque::QuasiStaticSpec { dt_us }, units::DEVICE_THICKNESS_UM)?)),
+        // The loader refuses the key in a build without the solver.
+        #[cfg(not(feature = "quasi-static"))]
+        TissueSolverKind::QuasiStatic => Err(crate::plaque::PlaqueError::Invalid {
+            field: "cutting.solver".into(),
+            problem: "this build has no quasi-static solver".into(),
+            hint: "rebuild with `--features quasi-static`",
+        }),
+    }
+}
+
 /// The scene key a window's refusal names: a material out of the solid's range is the
 /// material's (the loader checks the same limits, so this is a guard), anything else the mesh's.
 fn window_error_field(e: &crate::plaque::PlaqueError) -> &'static str {
@@ -255,17 +281,8 @@ impl DeformableTissue {
                     ends: EndSupport::Pinned,
                 };
                 let mesh = MeshSpec { growth: MESH_GROWTH, ..MeshSpec::new(h) };
-                let time = TimeSpec {
-                    substeps: None,
-                    max_mach: scene.cutting.max_tool_mach,
-                    mass_scale: None,
-                    damping_ratio: WINDOW_DAMPING_RATIO,
-                    ..TimeSpec::new(units::s_to_us(scene.sim.dt_s), tool_speed_um_per_us(scene))
-                };
-                let solid: Box<dyn TissueSolver> = Box::new(
-                    PlaqueSolid::new(&window, &mesh, &time, units::DEVICE_THICKNESS_UM)
-                        .map_err(|e| SimError::InvalidConfig { field: window_error_field(&e), problem: format!("deposit {deposit} ({}): {e}", layer.side.name()) })?,
-                );
+                let solid = tissue_solver(scene, &window, &mesh)
+                    .map_err(|e| SimError::InvalidConfig { field: window_error_field(&e), problem: format!("deposit {deposit} ({}): {e}", layer.side.name()) })?;
                 let span = WindowSpan { side: layer.side, s_start_um: s0, s_end_um: s1, backstop_depth_um: scene.wall.media_thickness_um };
                 spans.push(span);
                 windows.push(Window {
@@ -343,6 +360,7 @@ impl DeformableTissue {
             contact_nj: a.contact_nj + e.contact_nj,
             chip_removed_nj: a.chip_removed_nj + e.chip_removed_nj,
             chip_unspent_nj: a.chip_unspent_nj + e.chip_unspent_nj,
+            release_nj: a.release_nj + e.release_nj,
             residual_nj: a.residual_nj + e.residual_nj,
             residual_rel: a.residual_rel.max(e.residual_rel),
         })

@@ -71,6 +71,8 @@ pub struct Ledger {
     pub tissue_damping: f64,
     /// The tissue's contact and tie projections beyond friction and fracture.
     pub contact_projection: f64,
+    /// The quasi-static solver's release after a chip's removal (its regularised snap).
+    pub tissue_release: f64,
 }
 
 impl Ledger {
@@ -93,6 +95,7 @@ impl Ledger {
             friction_nj: d(|l| l.friction),
             tissue_damping_nj: d(|l| l.tissue_damping),
             contact_projection_nj: d(|l| l.contact_projection),
+            tissue_release_nj: d(|l| l.tissue_release),
             ..EnergyAudit::default()
         }
         .closed()

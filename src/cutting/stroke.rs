@@ -273,6 +273,7 @@ impl<'a> Run<'a> {
         self.ledger.removed_elastic = energies.chip_unspent_nj;
         self.ledger.tissue_damping = energies.damping_nj;
         self.ledger.contact_projection = energies.contact_nj;
+        self.ledger.tissue_release = energies.release_nj;
         self.ledger.hinge_energy = mechanism.hinge_energy_nj;
         self.ledger.device_damping = self.mechanism_damping_nj;
         self.ledger.device_kinetic = self.mechanism_kinetic_nj + units::un_um_to_nj(self.head.kinetic_energy());
@@ -321,7 +322,7 @@ impl<'a> Run<'a> {
             tissue_elastic_nj: self.ledger.tissue_elastic,
             fracture_nj: self.ledger.fracture,
             friction_nj: self.ledger.friction,
-            damping_nj: self.ledger.device_damping + self.ledger.tissue_damping + self.ledger.contact_projection,
+            damping_nj: self.ledger.device_damping + self.ledger.tissue_damping + self.ledger.contact_projection + self.ledger.tissue_release,
             kinetic_nj: self.ledger.device_kinetic + self.ledger.tissue_kinetic,
             device_work_on_tissue_nj: self.ledger.device_work_on_tissue,
             tool_work_on_tissue_nj: self.ledger.tool_work_on_tissue,

@@ -156,6 +156,11 @@ pub struct EnergyAudit {
     /// found inside a tool included).
     #[serde(rename = "contact_projection_nJ")]
     pub contact_projection_nj: f64,
+    /// The quasi-static solver's release: the strain energy the tissue loses re-equilibrating,
+    /// the tools held, after a chip's removal (its regularisation of the snap; 0 for the explicit
+    /// solver, whose ringing after the same event its damping books).
+    #[serde(rename = "tissue_release_nJ")]
+    pub tissue_release_nj: f64,
     /// The tool work on the tissue minus everything the tissue ledger books.
     #[serde(rename = "tissue_residual_nJ")]
     pub tissue_residual_nj: f64,
@@ -170,7 +175,8 @@ pub struct EnergyAudit {
     /// the fracture energy is below [`CUT_DISSIPATION_FLOOR_NJ`] (nothing was cut).
     #[serde(rename = "residual_scale_nJ")]
     pub residual_scale_nj: f64,
-    /// Damping of the medium, the head, the tissue and its contact projections (the three terms above).
+    /// Damping of the medium, the head, the tissue, its contact projections and the quasi-static
+    /// release (the four terms above).
     #[serde(rename = "damping_nJ")]
     pub damping_nj: f64,
     /// Change of the kinetic energy of mechanism, head and tissue.
@@ -205,10 +211,11 @@ impl EnergyAudit {
             + self.friction_nj
             + self.tissue_damping_nj
             + self.contact_projection_nj
+            + self.tissue_release_nj
             + self.removed_elastic_nj;
         self.tissue_residual_nj = self.tool_work_on_tissue_nj - tissue_out;
         self.coupling_lag_nj = self.device_work_on_tissue_nj - self.tool_work_on_tissue_nj;
-        self.damping_nj = self.device_damping_nj + self.tissue_damping_nj + self.contact_projection_nj;
+        self.damping_nj = self.device_damping_nj + self.tissue_damping_nj + self.contact_projection_nj + self.tissue_release_nj;
         self.kinetic_change_nj = self.device_kinetic_change_nj + self.tissue_kinetic_change_nj;
         self.cut_dissipation_nj = self.fracture_nj + self.friction_nj;
         let outputs =
@@ -580,7 +587,7 @@ impl SimulationSummary {
         );
         let _ = writeln!(
             s,
-            "energy: tissue      tool work {:.3} = elastic {:.3} + kinetic {:.3} + fracture {:.3} + friction {:.3} + solver damping {:.3} + contact projection {:.3} + unspent chips {:.3} nJ (residual {:.2e} nJ)",
+            "energy: tissue      tool work {:.3} = elastic {:.3} + kinetic {:.3} + fracture {:.3} + friction {:.3} + solver damping {:.3} + contact projection {:.3} + release {:.3} + unspent chips {:.3} nJ (residual {:.2e} nJ)",
             e.tool_work_on_tissue_nj,
             e.tissue_elastic_change_nj,
             e.tissue_kinetic_change_nj,
@@ -588,6 +595,7 @@ impl SimulationSummary {
             e.friction_nj,
             e.tissue_damping_nj,
             e.contact_projection_nj,
+            e.tissue_release_nj,
             e.removed_elastic_nj,
             e.tissue_residual_nj
         );

@@ -72,9 +72,18 @@ pub(crate) struct ChipLine {
 impl ChipLine {
     /// True for a surface node at (s, n) above the groove line ahead of the last removal.
     pub(crate) fn holds(&self, s: f64, n: f64) -> bool {
+        self.holds_from(s, n, 1e-9)
+    }
+
+    /// [`Self::holds`] for a node `ahead` µm or more ahead of the last removal (negative: behind
+    /// it). The quasi-static solver counts a node at the last removal as chip (−h·1e-6): its
+    /// column is lowered only once the groove passes it, and a node held there until then would
+    /// be snapped onto the tool from deep inside it (the explicit solver pushes such a node out
+    /// over substeps instead).
+    pub(crate) fn holds_from(&self, s: f64, n: f64, ahead: f64) -> bool {
         let [ds, dn] = self.dir;
         if ds.abs() > 0.2 {
-            let ahead = (s - self.last_s) * ds.signum() > 1e-9;
+            let ahead = (s - self.last_s) * ds.signum() > ahead;
             ahead && n > self.tip[1] + dn / ds * (s - self.tip[0]) - 1e-9
         } else {
             (s - self.tip[0]).abs() < self.half_spacing && n > self.tip[1]
@@ -391,6 +400,17 @@ impl PlaqueSolid {
             // The tool left the material before the crack started.
             return false;
         }
+        let impulse = add(acc.normal_substep, acc.tangential_substep);
+        self.grip_push(c, tool, p0, p1, impulse, dt)
+    }
+
+    /// The stick phase's decision for cut `c` whose tool pushed the gripped material with `impulse`
+    /// (µN·µs on the material) while its poses went from `p0` to `p1` over `dt` µs: hold,
+    /// slip (false: release), or start the crack (Atkins: once the push along the cutting point's
+    /// motion reaches G_c t). Both solvers decide here: the explicit one with the substep's contact
+    /// impulses over the substep, the quasi-static one with its converged contact reactions over the
+    /// caller step.
+    pub(super) fn grip_push(&mut self, c: usize, tool: &PosedTool, p0: &Pose, p1: &Pose, impulse: V2, dt: f64) -> bool {
         let e1 = self.cutting_point(tool, p1);
         let motion = PosedTool::point_velocity(p0, p1, e1, dt);
         if len(motion) <= 1e-12 {
@@ -399,7 +419,7 @@ impl PlaqueSolid {
         let g = norm(motion);
         // A drive pushes at most its limit: a transient above it (the contact's inertia) is not a
         // push the tool can sustain.
-        let along = (dot(add(acc.normal_substep, acc.tangential_substep), g) / dt).min(tool.push_limit);
+        let along = (dot(impulse, g) / dt).min(tool.push_limit);
         let Some((t, w, tip)) = self.caught_point(e1) else { return true };
         if along < self.toughness_force(t) {
             let can_pay = tool.push_limit >= self.toughness_force(t);

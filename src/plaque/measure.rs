@@ -103,7 +103,13 @@ pub struct SolidEnergies {
     pub chip_removed_nj: f64,
     /// The part of `chip_removed_nj` not spent on fracture, nJ (a term of the balance).
     pub chip_unspent_nj: f64,
-    /// tool_work − (elastic + kinetic + fracture + friction + damping + contact + chip_unspent), nJ.
+    /// The quasi-static solver's release: the strain energy the tissue loses, with the tools held,
+    /// when it re-equilibrates after a chip's removal changed its shape (never negative: the
+    /// equilibrium minimises the energy), nJ. It is the dynamic solver's ringing after the same
+    /// event, damped out; zero for the explicit solver, which books that as `damping_nj`.
+    pub release_nj: f64,
+    /// tool_work − (elastic + kinetic + fracture + friction + damping + contact + chip_unspent +
+    /// release), nJ.
     pub residual_nj: f64,
     /// |residual| / max(tool work, 1e-30), dimensionless.
     pub residual_rel: f64,

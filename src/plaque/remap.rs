@@ -28,6 +28,7 @@ impl PlaqueSolid {
         let node_cols = i.saturating_sub(1)..(i + 2).min(cols);
         let before = strip_energy(&self.mesh, &self.el, &self.params, &self.x, strips.clone()) + self.columns_kinetic(node_cols.clone());
         self.remap_column(i, h_new);
+        self.remaps += 1;
         self.scratch.statics.mesh_changed();
         for strip in strips.clone() {
             for j in 0..self.mesh.nr - 1 {

@@ -102,7 +102,7 @@ pub(crate) struct ToolAcc {
 }
 
 impl ToolAcc {
-    fn new(cols: usize) -> Self {
+    pub(crate) fn new(cols: usize) -> Self {
         Self {
             impulse: [0.0; 2],
             torque: 0.0,
@@ -191,6 +191,8 @@ pub struct PlaqueSolid {
     pub(super) sleeping: bool,
     pub(super) max_stretch: f64,
     pub(super) scratch: Scratch,
+    /// Columns remapped so far (a solver that holds a factor of the tangent refactors after one).
+    pub(super) remaps: usize,
 }
 
 fn validate_inputs(w: &LayerWindow, m: &MeshSpec, t: &TimeSpec, thickness_um: f64) -> Result<(), PlaqueError> {
@@ -341,6 +343,7 @@ impl PlaqueSolid {
             sleeping: false,
             max_stretch: 1.0,
             scratch: Scratch::default(),
+            remaps: 0,
         };
         s.rho_q = (0..s.el.mat.len()).map(|q| s.cell_density(q)).collect();
         s.apply_supports(window.bottom, window.ends);
@@ -620,6 +623,7 @@ impl PlaqueSolid {
             contact_nj: nj(l.contact),
             chip_removed_nj: nj(l.chip_removed),
             chip_unspent_nj: nj(unspent),
+            release_nj: 0.0,
             residual_nj: nj(residual),
             residual_rel: residual.abs() / l.tool_work.abs().max(1e-30),
         }
@@ -739,7 +743,7 @@ impl PlaqueSolid {
         std::mem::take(&mut self.closed)
     }
 
-    fn close_cuts_of_absent_tools(&mut self, tools: &[PosedTool]) {
+    pub(super) fn close_cuts_of_absent_tools(&mut self, tools: &[PosedTool]) {
         let absent: Vec<u32> = self.cuts.iter().map(|c| c.tool_id).filter(|id| !tools.iter().any(|t| t.id == *id)).collect();
         for id in absent {
             self.release(id);

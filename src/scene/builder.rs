@@ -214,7 +214,7 @@ impl SceneBuilder {
 
     /// The plaque's mesh size (µm) and cut law.
     pub fn cutting(mut self, mesh_um: f64, cut_law: CutLawKind) -> Self {
-        self.file.cutting = Some(CuttingFile { mesh_um: Some(mesh_um), cut_law: Some(cut_law.name().into()), max_tool_mach: None });
+        self.file.cutting = Some(CuttingFile { mesh_um: Some(mesh_um), cut_law: Some(cut_law.name().into()), solver: None, max_tool_mach: None, explicit: None });
         self
     }
 

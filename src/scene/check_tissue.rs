@@ -7,7 +7,7 @@ use nalgebra::{Point2, Vector2};
 use super::file::{CuttingFile, FeedFile, FrictionFile, PlaqueFile, WallFile};
 use super::material::{Material, MaterialPreset, MaterialProperties, CUSTOM_MATERIAL_NAME, PROPERTY_KEYS};
 use super::plaque::profile_thickness_um;
-use super::tissue::{CutLawKind, Cutting, FeedProgram, Friction, WallLayer};
+use super::tissue::{CutLawKind, Cutting, FeedProgram, Friction, TissueSolverKind, WallLayer};
 use super::{Ctx, Scene};
 use crate::error::InputError;
 use crate::input::{Checker, Table};
@@ -57,8 +57,25 @@ impl Ctx<'_> {
         }
         let name = f.and_then(|f| f.cut_law.as_deref()).unwrap_or(CutLawKind::FractureEnergy.name());
         let cut_law = CutLawKind::parse(name).ok_or_else(|| c.invalid("cut_law", format!("unknown cut law `{name}`"), format!("use {}", CutLawKind::names_for_hint())))?;
-        let max_tool_mach = c.within("max_tool_mach", f.and_then(|f| f.max_tool_mach).unwrap_or(DEFAULT_MAX_TOOL_MACH), &ranges::MAX_TOOL_MACH)?;
-        Ok(Cutting { mesh_um, cut_law, max_tool_mach })
+        if f.is_some_and(|f| f.max_tool_mach.is_some()) {
+            return Err(c.invalid("max_tool_mach", "is a setting of the explicit solver alone", "move it to a `[cutting.explicit]` table"));
+        }
+        let solver_name = f.and_then(|f| f.solver.as_deref()).unwrap_or(TissueSolverKind::Explicit.name());
+        let solver = TissueSolverKind::parse(solver_name).ok_or_else(|| c.invalid("solver", format!("unknown tissue solver `{solver_name}`"), "use explicit or quasi-static"))?;
+        let explicit = f.and_then(|f| f.explicit.as_ref());
+        let e = self.at(Table::plain("cutting.explicit"));
+        if solver == TissueSolverKind::QuasiStatic && explicit.is_some_and(|x| x.max_tool_mach.is_some()) {
+            return Err(e.invalid(
+                "max_tool_mach",
+                "sets the explicit solver's substeps, but `[cutting] solver` is quasi-static (no substeps, no mass scaling)",
+                "remove it, or set `[cutting] solver = \"explicit\"`",
+            ));
+        }
+        if solver == TissueSolverKind::QuasiStatic && !cfg!(feature = "quasi-static") {
+            return Err(c.invalid("solver", "this build has no quasi-static solver", "rebuild with `--features quasi-static`, or use explicit"));
+        }
+        let max_tool_mach = e.within("max_tool_mach", explicit.and_then(|x| x.max_tool_mach).unwrap_or(DEFAULT_MAX_TOOL_MACH), &ranges::MAX_TOOL_MACH)?;
+        Ok(Cutting { mesh_um, cut_law, solver, max_tool_mach })
     }
 
     pub(super) fn plaque_material(&self, c: &Checker<'_>, f: &PlaqueFile) -> Result<Material, InputError> {

@@ -96,6 +96,22 @@ pub struct CuttingFile {
     /// How material separates: `fracture-energy` (default) or `none`.
     #[serde(default)]
     pub cut_law: Option<String>,
+    /// The tissue solver: `explicit` (default: mass-scaled dynamics, the reference) or
+    /// `quasi-static` (each step an equilibrium).
+    #[serde(default)]
+    pub solver: Option<String>,
+    /// Moved to `[cutting.explicit]`; kept here only to say so.
+    #[serde(default)]
+    pub max_tool_mach: Option<f64>,
+    /// `[cutting.explicit]`: the explicit solver's own settings.
+    #[serde(default)]
+    pub explicit: Option<ExplicitSolverFile>,
+}
+
+/// `[cutting.explicit]`: settings of the explicit tissue solver only.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExplicitSolverFile {
     /// Mach number of the tool's expected fastest speed against the plaque's slowest mass-scaled
     /// shear wave speed, which sets the plaque's substeps (default 0.05; for a sensitivity study).
     #[serde(default)]

@@ -46,7 +46,7 @@ pub use lumen::{Lumen, LumenShape, Wall, WallSide};
 pub use material::{Material, MaterialPreset, MaterialProperties};
 pub use outline::{device_outline, device_outline_of_links, JointPoints, LinkJoints, OutlinePart, Part};
 pub use plaque::{Deposit, DepositShape, Layer};
-pub use tissue::{CutLawKind, Cutting, FeedProgram, Friction, WallLayer};
+pub use tissue::{CutLawKind, Cutting, FeedProgram, Friction, TissueSolverKind, WallLayer};
 
 /// The bundled default scene: the paper's device in a distal coronary lumen with an eccentric
 /// fibrous plaque at the tip (`scenes/default.toml`).

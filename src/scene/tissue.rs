@@ -58,9 +58,37 @@ pub struct Cutting {
     pub mesh_um: f64,
     /// How material separates.
     pub cut_law: CutLawKind,
-    /// Mach number of the tool's expected fastest speed against the plaque's slowest mass-scaled
-    /// shear wave speed: the plaque solid's substeps follow from it.
+    /// The tissue solver.
+    pub solver: TissueSolverKind,
+    /// The explicit solver's Mach number of the tool's expected fastest speed against the
+    /// plaque's slowest mass-scaled shear wave speed: its substeps follow from it (unused by the
+    /// quasi-static solver).
     pub max_tool_mach: f64,
+}
+
+/// Which solver steps the tissue (`[cutting] solver`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TissueSolverKind {
+    /// Mass-scaled explicit dynamics ([`crate::plaque::PlaqueSolid`]): the reference.
+    Explicit,
+    /// Each step an equilibrium ([`crate::plaque::QuasiStaticSolid`], feature `quasi-static`).
+    QuasiStatic,
+}
+
+impl TissueSolverKind {
+    /// The name the scene file uses.
+    pub fn name(self) -> &'static str {
+        match self {
+            TissueSolverKind::Explicit => "explicit",
+            TissueSolverKind::QuasiStatic => "quasi-static",
+        }
+    }
+
+    /// The kind a scene names.
+    pub fn parse(name: &str) -> Option<Self> {
+        [TissueSolverKind::Explicit, TissueSolverKind::QuasiStatic].into_iter().find(|k| k.name() == name)
+    }
 }
 
 impl Cutting {

@@ -24,6 +24,12 @@ pub(crate) struct Contact {
     pub mode: Mode,
     /// The tool's outward normal at the node, vessel frame.
     pub normal: V2,
+    /// For a node slipping on a polygon: a point of the face's plane, vessel frame, fixed over an
+    /// active-set round (see `place_contacts`).
+    pub plane: Option<V2>,
+    /// For a slipping node: the normal reaction its friction force μ λ_n is taken at, frozen over
+    /// an active-set round (so that each Newton solve minimises a potential), µN.
+    pub lambda: f64,
     /// The tool's force on the node at the last converged state, µN.
     pub force: V2,
     /// True while the contact began in the current load step (its slip over the step includes
@@ -48,6 +54,8 @@ pub(crate) fn to_local(pose: &Pose, x: V2) -> V2 {
 pub(crate) struct OutlinePoint {
     pub point: V2,
     pub normal: V2,
+    /// True when the nearest point is a polygon's vertex and the point lies outside the tool.
+    pub at_corner: bool,
 }
 
 /// The outline point of `tool` at `pose` nearest to `x` (inside or outside).
@@ -58,16 +66,16 @@ pub(crate) fn closest_on_outline(tool: &PosedTool, pose: &Pose, x: V2) -> Outlin
             let d = sub(x, c);
             let l = len(d);
             let n = if l > 1e-12 { scale(d, 1.0 / l) } else { [0.0, 1.0] };
-            OutlinePoint { point: [c[0] + r * n[0], c[1] + r * n[1]], normal: n }
+            OutlinePoint { point: [c[0] + r * n[0], c[1] + r * n[1]], normal: n, at_corner: false }
         }
         Outline::Polygon { pts, nrm } => {
             let p = to_local(pose, x);
             let inside = pts.iter().zip(nrm).all(|(q, n)| dot(sub(p, *q), *n) < 0.0);
-            let (foot, n) = if inside {
+            let (foot, n, at_corner) = if inside {
                 let (k, sd) = pts.iter().zip(nrm).map(|(q, n)| dot(sub(p, *q), *n)).enumerate().fold((0, f64::NEG_INFINITY), |b, (k, sd)| if sd > b.1 { (k, sd) } else { b });
-                (sub(p, scale(nrm[k], sd)), nrm[k])
+                (sub(p, scale(nrm[k], sd)), nrm[k], false)
             } else {
-                let mut best = (f64::INFINITY, [0.0; 2], [0.0; 2]);
+                let mut best = (f64::INFINITY, [0.0; 2], [0.0; 2], false);
                 for k in 0..pts.len() {
                     let (a, b) = (pts[k], pts[(k + 1) % pts.len()]);
                     let ab = sub(b, a);
@@ -76,14 +84,15 @@ pub(crate) fn closest_on_outline(tool: &PosedTool, pose: &Pose, x: V2) -> Outlin
                     let d = len(sub(p, q));
                     if d < best.0 {
                         // On an edge's interior the face normal; at a corner the direction to the point.
-                        let n = if t > 0.0 && t < 1.0 || d < 1e-12 { nrm[k] } else { scale(sub(p, q), 1.0 / d) };
-                        best = (d, q, n);
+                        let on_face = t > 0.0 && t < 1.0 || d < 1e-12;
+                        let n = if on_face { nrm[k] } else { scale(sub(p, q), 1.0 / d) };
+                        best = (d, q, n, !on_face);
                     }
                 }
-                (best.1, best.2)
+                (best.1, best.2, best.3)
             };
             let n_w = pose.rotation.transform_vector(Vector::new(n[0], n[1]));
-            OutlinePoint { point: from_local(pose, foot), normal: [n_w.x, n_w.y] }
+            OutlinePoint { point: from_local(pose, foot), normal: [n_w.x, n_w.y], at_corner }
         }
     }
 }

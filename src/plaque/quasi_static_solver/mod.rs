@@ -46,6 +46,7 @@
 //! of the solver design note: the whole window is solved), implicit coupling to the mechanism.
 
 mod contact;
+mod cut;
 mod system;
 pub(crate) mod tangent;
 
@@ -58,13 +59,16 @@ use super::elastic::deformation_gradient;
 use super::error::PlaqueError;
 use super::material::det;
 use super::measure::{ContactPoint, DebrisPiece, MeshView, SolidDiagnostics, SolidEnergies, StepReport, ToolLoad, WallPressure};
+use super::solid::ToolAcc;
 use super::tool::{PosedTool, Tool};
 use super::vec2::{add, cross, dot, len, scale, sub, V2};
 use super::{BottomSupport, EndSupport, LayerWindow, MeshSpec, PlaqueSolid, TimeSpec, STRETCH_LIMIT};
 use crate::units;
 
-/// Largest Newton iterations of one active-set round.
-const MAX_NEWTON: usize = 40;
+/// Largest Newton iterations of one active-set round. A cell crushed to the edge of inversion
+/// between the edge and the crack slows Newton to linear convergence: the default stroke at h = 1 µm
+/// needed more than 40 at one step.
+const MAX_NEWTON: usize = 100;
 /// Largest active-set rounds of one load step.
 const MAX_ACTIVE_SET_ROUNDS: usize = 40;
 /// Times a failed load step is split in halves before the solver gives up.
@@ -80,6 +84,9 @@ const SLIP_REVERSAL: f64 = 1e-6;
 const MAX_FLIPS: u8 = 3;
 /// The tolerance of the active-set rounds before the last, over the full one.
 const LOOSE_FACTOR: f64 = 1e3;
+/// A slipping node this far from the outline (in h) after a round on its tangent plane is put back
+/// on it for another round.
+const OUTLINE_TOL: f64 = 1e-9;
 /// Backtracking halvings of one Newton step.
 const MAX_HALVINGS: usize = 12;
 
@@ -121,6 +128,8 @@ pub struct QuasiStaticStats {
     pub stick_to_slip: usize,
     /// Slipping contacts that stuck.
     pub slip_to_stick: usize,
+    /// The most inverted cells of any converged state.
+    pub inverted_cells_max: usize,
 }
 
 /// How a node is held apart from the contacts.
@@ -152,6 +161,8 @@ struct Ledger {
     /// that stays on a flat face, second order in the step where it slides over a curved one or
     /// snaps onto the outline as it enters.
     contact: f64,
+    /// The strain energy lost re-equilibrating, tools held, after a remap (see `cut.rs`).
+    release: f64,
 }
 
 /// Why one load step failed (the caller splits it or reports it).
@@ -186,6 +197,9 @@ pub struct QuasiStaticSolid {
     max_stretch: f64,
     /// True when the held factor should be replaced before the next solve.
     refactor_needed: bool,
+    /// True while the held factor is of the projected tangent (the exact one was not positive
+    /// definite: an unstable state, a snap under way).
+    factor_projected: bool,
     /// Work of each tool over the current caller step, µN·µm.
     step_work: Vec<(u32, f64)>,
     /// Status changes of each node in the current load step (a node that changed three times keeps its
@@ -236,6 +250,7 @@ impl QuasiStaticSolid {
             last_load_steps: 0,
             max_stretch: 1.0,
             refactor_needed: true,
+            factor_projected: false,
             step_work: Vec::new(),
             flips: Vec::new(),
         })
@@ -251,16 +266,23 @@ impl QuasiStaticSolid {
         super::elastic::add_forces::<true>(&self.model.mesh.tri, &self.model.el, &self.model.params, &self.model.x, &mut vec![[0.0; 2]; self.model.x.len()], &[]).energy
     }
 
-    /// Energy (µN·µm) and gradient ∂E/∂x (µN) at `x`; `None` when a cell is inverted or a value is
-    /// not finite.
-    fn energy_gradient(&self, x: &[V2]) -> Option<(f64, Vec<V2>)> {
+    /// Energy (µN·µm), gradient ∂E/∂x (µN) and the number of inverted cells at `x`; `None` when a
+    /// value is not finite.
+    ///
+    /// The Stable Neo-Hookean energy is smooth through inversion (Smith et al. 2018), so an
+    /// inverted cell has an energy and a gradient: a remap can leave one (it re-grades a column's
+    /// reference rows under a sheared surface), and a cell crushed between the edge and the crack
+    /// can sit at the edge of inversion, where a barrier on the count stalled the line search at
+    /// every step length. The count is reported (`QuasiStaticStats::inverted_cells_max`).
+    fn energy_gradient(&self, x: &[V2]) -> Option<(f64, Vec<V2>, usize)> {
         let m = &self.model;
         let mut g = vec![[0.0; 2]; x.len()];
         let mut e = 0.0;
+        let mut inverted = 0;
         for (q, qn) in self.quads.iter().enumerate() {
             for t in [2 * q, 2 * q + 1] {
                 if m.el.w[t] > 0.0 && det(deformation_gradient(m.mesh.tri[t], m.el.dm_inv[t], x)) <= 0.0 {
-                    return None;
+                    inverted += 1;
                 }
             }
             let (eq, gq, _) = quad_energy_gradient_hessian(&m.mesh.tri, &m.el, &m.params, x, q, false);
@@ -271,7 +293,47 @@ impl QuasiStaticSolid {
                 g[k][1] += gq[2 * a + 1];
             }
         }
-        (e.is_finite() && g.iter().all(|v| v[0].is_finite() && v[1].is_finite())).then_some((e, g))
+        (e.is_finite() && g.iter().all(|v| v[0].is_finite() && v[1].is_finite())).then_some((e, g, inverted))
+    }
+
+    /// The friction force on every slipping node: μ λ_n along its slip direction, λ_n its
+    /// normal reaction frozen for the active-set round.
+    fn friction_loads(&self) -> Vec<(usize, V2)> {
+        self.contacts
+            .iter()
+            .filter_map(|c| match c.mode {
+                Mode::Slip { dir, mu } if mu > 0.0 => Some((c.node, scale([c.normal[1], -c.normal[0]], mu * c.lambda * dir))),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// An equilibrium may hold an inverted cell only where the edge crushes the tissue: within two
+    /// cells of a crack tip or with a node on a tool. Anywhere else the tools drove the tissue
+    /// through itself, and there is no equilibrium.
+    fn check_inversions_at_the_edge(&self) -> Result<(), Failure> {
+        let m = &self.model;
+        let mut near_tip = Vec::new();
+        m.tip_quads(&mut near_tip);
+        let nr1 = m.mesh.nr - 1;
+        for q in 0..self.quads.len() {
+            let inverted = [2 * q, 2 * q + 1].iter().any(|&t| m.el.w[t] > 0.0 && det(deformation_gradient(m.mesh.tri[t], m.el.dm_inv[t], &m.x)) <= 0.0);
+            let at_edge = near_tip.contains(&q) || self.quads[q].nodes.iter().any(|k| self.contacts.iter().any(|c| c.node == *k));
+            if inverted && !at_edge {
+                return Err(Failure {
+                    problem: format!("a cell inverted away from the edge (column {}, row {} of {})", q / nr1, q % nr1, nr1),
+                    node: Some(self.quads[q].nodes[0]),
+                    part: None,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The number of inverted cells at `x`.
+    fn inverted_cells(&self, x: &[V2]) -> usize {
+        let m = &self.model;
+        (0..m.mesh.tri.len()).filter(|&t| m.el.w[t] > 0.0 && det(deformation_gradient(m.mesh.tri[t], m.el.dm_inv[t], x)) <= 0.0).count()
     }
 
     /// Each node's frame: supports, then contacts (a contact overrides a free node's frame; a
@@ -310,8 +372,7 @@ impl QuasiStaticSolid {
         }
         for c in &self.contacts {
             if let Mode::Slip { dir, mu } = c.mode {
-                let lambda = dot(g[c.node], c.normal).max(0.0);
-                r[2 * c.node] -= mu * lambda * dir;
+                r[2 * c.node] -= mu * c.lambda * dir;
             }
         }
         let worst = r.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
@@ -349,32 +410,50 @@ impl QuasiStaticSolid {
     }
 
     /// Places the constrained nodes for the tools at `poses` (end of the load step): a sticking
-    /// node at its point of the tool, a slipping one on the outline nearest to it.
-    fn place_contacts(&mut self, tools: &[PosedTool], poses: &[Pose]) {
+    /// node at its point of the tool, a slipping one on the outline nearest to it. With
+    /// `on_face_planes`, a slipping node stays on the tangent plane of the outline where it was
+    /// put at the start of the active-set round, so that every constraint of a Newton solve is
+    /// linear: a polygon's normal turns abruptly at a corner, and Newton on a constraint that
+    /// turns under it did not converge. The round's end puts the node back on the outline (the
+    /// gap is second order on a curved face), and a node that slid past a corner leaves the
+    /// contact.
+    fn place_contacts(&mut self, tools: &[PosedTool], poses: &[Pose], on_face_planes: bool) {
         for c in &mut self.contacts {
             let Some(ti) = tools.iter().position(|t| t.id == c.tool) else { continue };
             match c.mode {
                 Mode::Stick { local } => {
                     self.model.x[c.node] = contact::from_local(&poses[ti], local);
                 }
-                Mode::Slip { .. } => {
-                    let p = contact::closest_on_outline(&tools[ti], &poses[ti], self.model.x[c.node]);
-                    self.model.x[c.node] = p.point;
-                    c.normal = p.normal;
-                }
+                Mode::Slip { .. } => match c.plane {
+                    Some(q) if on_face_planes => {
+                        let x = self.model.x[c.node];
+                        self.model.x[c.node] = sub(x, scale(c.normal, dot(sub(x, q), c.normal)));
+                    }
+                    _ => {
+                        let p = contact::closest_on_outline(&tools[ti], &poses[ti], self.model.x[c.node]);
+                        self.model.x[c.node] = p.point;
+                        c.normal = p.normal;
+                        c.plane = Some(p.point);
+                    }
+                },
             }
         }
     }
 
     /// Newton on the current contact set: returns the gradient at the solution.
     fn newton(&mut self, tools: &[PosedTool], poses: &[Pose], tol: f64) -> Result<Vec<V2>, Failure> {
-        let Some((mut e, mut g)) = self.energy_gradient(&self.model.x) else {
-            return Err(Failure { problem: "a cell is inverted at the start of the load step".into(), node: None, part: None });
+        let Some((mut e, mut g, mut inverted)) = self.energy_gradient(&self.model.x) else {
+            return Err(Failure { problem: "the state is not finite at the start of the load step".into(), node: None, part: None });
         };
         let mut frames = self.frames();
         let (mut r, mut worst) = self.residual(&g, &frames);
+        let mut norm = norm2(&r);
         for _ in 0..MAX_NEWTON {
             if worst <= tol {
+                if inverted > 0 {
+                    self.check_inversions_at_the_edge()?;
+                }
+                self.stats.inverted_cells_max = self.stats.inverted_cells_max.max(inverted);
                 return Ok(g);
             }
             self.stats.newton_iterations += 1;
@@ -383,6 +462,11 @@ impl QuasiStaticSolid {
                 self.factor_now(&frames)?;
                 fresh = true;
             }
+            // Friction frozen for the round is a load: E − f·x is the round's potential, whose
+            // gradient is the residual, and the merit of the line search.
+            let friction_load = self.friction_loads();
+            let merit = |e: f64, x: &[V2]| e - friction_load.iter().map(|(k, f)| dot(*f, x[*k])).sum::<f64>();
+            let pi0 = merit(e, &self.model.x);
             let mut accepted = false;
             loop {
                 let mut d: Vec<f64> = r.iter().map(|v| -v).collect();
@@ -390,30 +474,40 @@ impl QuasiStaticSolid {
                 let step: Vec<V2> =
                     frames.iter().enumerate().map(|(k, fr)| to_global(fr, [if fr.active[0] { d[2 * k] } else { 0.0 }, if fr.active[1] { d[2 * k + 1] } else { 0.0 }])).collect();
                 let x0 = self.model.x.clone();
-                let mut alpha = 1.0;
-                for _ in 0..MAX_HALVINGS {
-                    for (k, s) in step.iter().enumerate() {
-                        self.model.x[k] = add(x0[k], scale(*s, alpha));
-                    }
-                    self.place_contacts(tools, poses);
-                    if let Some((e1, g1)) = self.energy_gradient(&self.model.x) {
-                        let f1 = self.frames();
-                        let (r1, w1) = self.residual(&g1, &f1);
-                        if w1 < worst || e1 < e {
-                            // A held factor that contracts too slowly is replaced at the next iteration.
-                            self.refactor_needed = w1 > REFACTOR_RATIO * worst;
-                            (e, g, frames, r, worst) = (e1, g1, f1, r1, w1);
-                            accepted = true;
-                            break;
+                // First without letting a cell invert; only if no step length will, with it.
+                for may_invert in [false, true] {
+                    let mut alpha = 1.0;
+                    for _ in 0..MAX_HALVINGS {
+                        for (k, s) in step.iter().enumerate() {
+                            self.model.x[k] = add(x0[k], scale(*s, alpha));
                         }
+                        self.place_contacts(tools, poses, true);
+                        if let Some((e1, g1, inv1)) = self.energy_gradient(&self.model.x).filter(|t| may_invert || t.2 <= inverted) {
+                            let f1 = self.frames();
+                            let (r1, w1) = self.residual(&g1, &f1);
+                            let n1 = norm2(&r1);
+                            // The potential falls, or (near the solution, where its change is below
+                            // round-off) the residual's 2-norm (Armijo, c = 1e-4).
+                            let descends = merit(e1, &self.model.x) < pi0 || n1 < (1.0 - 1e-4 * alpha) * norm;
+                            if descends {
+                                // A held factor that contracts too slowly is replaced at the next iteration.
+                                self.refactor_needed = w1 > REFACTOR_RATIO * worst || self.factor_projected;
+                                (e, g, frames, r, worst, norm, inverted) = (e1, g1, f1, r1, w1, n1, inv1);
+                                accepted = true;
+                                break;
+                            }
+                        }
+                        alpha *= 0.5;
                     }
-                    alpha *= 0.5;
+                    if accepted {
+                        break;
+                    }
                 }
                 if accepted {
                     break;
                 }
                 self.model.x = x0;
-                self.place_contacts(tools, poses);
+                self.place_contacts(tools, poses, true);
                 if fresh {
                     break;
                 }
@@ -423,14 +517,24 @@ impl QuasiStaticSolid {
             }
             if !accepted {
                 return Err(Failure {
-                    problem: format!("the Newton step found no decrease (residual {worst:.3e} µN against the tolerance {:.1e} µN)", self.tol_un),
+                    problem: format!(
+                        "the Newton step found no decrease (residual {worst:.3e} µN against the tolerance {:.1e} µN; {} contacts, {inverted} inverted cells{})",
+                        self.tol_un,
+                        self.contacts.len(),
+                        self.cut_state()
+                    ),
                     node: None,
                     part: None,
                 });
             }
         }
         Err(Failure {
-            problem: format!("Newton did not converge in {MAX_NEWTON} iterations (residual {worst:.3e} µN against the tolerance {:.1e} µN)", self.tol_un),
+            problem: format!(
+                "Newton did not converge in {MAX_NEWTON} iterations (residual {worst:.3e} µN against the tolerance {:.1e} µN; {} contacts, {inverted} inverted cells{})",
+                self.tol_un,
+                self.contacts.len(),
+                self.cut_state()
+            ),
             node: None,
             part: None,
         })
@@ -440,10 +544,12 @@ impl QuasiStaticSolid {
     /// factor).
     fn factor_now(&mut self, frames: &[Frame]) -> Result<(), Failure> {
         let x = self.model.x.clone();
+        self.factor_projected = false;
         let result = match self.factor_at(&x, frames, false) {
             Ok(()) => Ok(()),
             Err(FactorError::NotPositive { .. }) => {
                 self.stats.projected_factorisations += 1;
+                self.factor_projected = true;
                 self.factor_at(&x, frames, true)
             }
             Err(e) => Err(e),
@@ -465,11 +571,12 @@ impl QuasiStaticSolid {
         let forces_start: Vec<(usize, u32, V2)> = self.contacts.iter().map(|c| (c.node, c.tool, c.force)).collect();
         let contacts_before: Vec<(usize, u32)> = self.contacts.iter().map(|c| (c.node, c.tool)).collect();
         if let Some(motion) = &self.last_motion {
+            let inverted_before = self.inverted_cells(&self.model.x);
             for (x, d) in self.model.x.iter_mut().zip(motion) {
                 *x = add(*x, *d);
             }
             self.stats.predicted_steps += 1;
-            if self.energy_gradient(&self.model.x).is_none() {
+            if self.inverted_cells(&self.model.x) > inverted_before {
                 self.model.x.clone_from(&x_start);
             }
         }
@@ -482,7 +589,7 @@ impl QuasiStaticSolid {
         let mut loose = true;
         for _ in 0..MAX_ACTIVE_SET_ROUNDS {
             self.stats.active_set_rounds += 1;
-            self.place_contacts(tools, end);
+            self.place_contacts(tools, end, false);
             let tol = if loose { LOOSE_FACTOR * self.tol_un } else { self.tol_un };
             let g = self.newton(tools, end, tol)?;
             if !self.update_active_set(tools, start, end, &g, &x_start) {
@@ -517,9 +624,20 @@ impl QuasiStaticSolid {
                 changed = true;
                 continue;
             };
+            if self.is_chip(&tools[ti], c.node) {
+                changed = true;
+                continue;
+            }
             let f = g[c.node];
             let lambda = dot(f, c.normal);
             let frozen = self.flips[c.node] >= MAX_FLIPS;
+            if matches!(c.mode, Mode::Slip { .. }) && !frozen && contact::closest_on_outline(&tools[ti], &end[ti], self.model.x[c.node]).at_corner {
+                // Slid past the face's end on its plane: the node has left the tool.
+                self.flips[c.node] += 1;
+                self.stats.contacts_released += 1;
+                changed = true;
+                continue;
+            }
             if lambda < -tol && !frozen {
                 self.flips[c.node] += 1;
                 self.stats.contacts_released += 1;
@@ -530,15 +648,25 @@ impl QuasiStaticSolid {
             let t = [c.normal[1], -c.normal[0]];
             match c.mode {
                 Mode::Stick { .. } => {
-                    let mu = tools[ti].friction;
+                    // An edge that grips holds what it touches until the crack starts or the grip slips.
+                    let mu = if self.model.gripping(c.tool) { f64::INFINITY } else { tools[ti].friction };
                     if len(ft) > mu * lambda.max(0.0) + tol && !frozen {
                         self.flips[c.node] += 1;
                         c.mode = Mode::Slip { dir: dot(ft, t).signum(), mu };
+                        c.lambda = lambda.max(0.0);
                         self.stats.stick_to_slip += 1;
                         changed = true;
                     }
                 }
                 Mode::Slip { dir, mu } => {
+                    // The friction's normal reaction, frozen over the round, and the tangent plane
+                    // the node was held on: another round until both are the converged state's.
+                    let off_outline =
+                        len(sub(contact::closest_on_outline(&tools[ti], &end[ti], self.model.x[c.node]).point, self.model.x[c.node])) > OUTLINE_TOL * self.model.mesh.h;
+                    if (mu * (lambda.max(0.0) - c.lambda)).abs() > tol || off_outline {
+                        changed = true;
+                    }
+                    c.lambda = lambda.max(0.0);
                     // The node's motion relative to the tool over the step, along the tangent.
                     let traced = contact::from_local(&end[ti], contact::to_local(&start[ti], x_start[c.node]));
                     let slip = dot(sub(self.model.x[c.node], traced), t);
@@ -558,12 +686,16 @@ impl QuasiStaticSolid {
         for (ti, tool) in tools.iter().enumerate() {
             for i in 0..self.model.mesh.cols {
                 let k = self.model.mesh.node(i, top);
-                if self.supports[k] == Support::Pinned || self.flips[k] >= MAX_FLIPS || self.contacts.iter().any(|c| c.node == k) {
+                if self.supports[k] == Support::Pinned || self.flips[k] >= MAX_FLIPS || self.contacts.iter().any(|c| c.node == k) || self.is_chip(tool, k) {
                     continue;
                 }
                 let Some(pen) = tool.penetration(&end[ti], self.model.x[k]) else { continue };
-                let mode = if tool.friction > 0.0 { Mode::Stick { local: contact::to_local(&end[ti], pen.surface) } } else { Mode::Slip { dir: 0.0, mu: 0.0 } };
-                self.contacts.push(Contact { node: k, tool: tool.id, mode, normal: pen.normal, force: [0.0; 2], new_this_step: true });
+                let mode = if tool.friction > 0.0 || self.model.gripping(tool.id) {
+                    Mode::Stick { local: contact::to_local(&end[ti], pen.surface) }
+                } else {
+                    Mode::Slip { dir: 0.0, mu: 0.0 }
+                };
+                self.contacts.push(Contact { node: k, tool: tool.id, mode, normal: pen.normal, plane: None, lambda: 0.0, force: [0.0; 2], new_this_step: true });
                 self.stats.contacts_added += 1;
                 self.flips[k] += 1;
                 changed = true;
@@ -636,7 +768,7 @@ impl QuasiStaticSolid {
 
     /// True when no tool can reach the surface this step and nothing is in contact.
     fn can_skip(&self, tools: &[PosedTool]) -> bool {
-        if !self.contacts.is_empty() {
+        if !self.contacts.is_empty() || !self.model.cuts.is_empty() {
             return false;
         }
         let top = self.model.mesh.top_row();
@@ -663,23 +795,20 @@ impl QuasiStaticSolid {
     pub fn step(&mut self, tools: &[Tool]) -> Result<StepReport, PlaqueError> {
         for t in tools {
             t.validate()?;
-            if t.cuts {
-                return Err(PlaqueError::Invalid {
-                    field: format!("tool[{}].cuts", t.id),
-                    problem: "the quasi-static solver does not cut yet".into(),
-                    hint: "use the explicit solver (`PlaqueSolid`) for a cutting tool",
-                });
-            }
         }
         let posed: Vec<PosedTool> = tools.iter().filter_map(PosedTool::new).collect();
         self.contacts.retain(|c| posed.iter().any(|t| t.id == c.tool));
         self.stats.steps += 1;
         self.step_work.clear();
+        self.model.closed.clear();
+        self.model.removed_area_step = 0.0;
+        self.model.close_cuts_of_absent_tools(&posed);
+        let no_cut: Vec<ToolAcc> = posed.iter().map(|_| ToolAcc::new(self.model.mesh.cols)).collect();
         if self.can_skip(&posed) {
             self.stats.skipped_steps += 1;
             self.last_load_steps = 0;
             self.time_us += self.dt_us;
-            return Ok(self.report(&posed));
+            return Ok(self.report(&posed, &no_cut));
         }
         let saved = self.state_snapshot();
         let mut parts = 1;
@@ -703,35 +832,68 @@ impl QuasiStaticSolid {
                 }
             }
         }
-        self.time_us += self.dt_us;
         if let Some(f) = last {
-            self.time_us -= self.dt_us;
-            return Err(PlaqueError::NoEquilibrium {
-                event: match f.part {
-                    Some((k, n)) => format!("load step {k} of {n} of the caller step ending at {:.3} µs", self.time_us + self.dt_us),
-                    None => format!("the caller step ending at {:.3} µs", self.time_us + self.dt_us),
-                },
-                time_us: self.time_us + self.dt_us,
-                material: f.node.map_or("plaque", |k| self.material_of(k)),
-                problem: f.problem,
-                hint: "give the tools a shorter step (more caller steps over the same motion), or coarsen `mesh.h_um`; a tissue part that nothing holds needs `window.bottom`/`window.ends` supports",
-            });
+            return Err(self.no_equilibrium(f, self.time_us + self.dt_us));
         }
+        let x_before_cut = self.model.x.clone();
+        let (acc, remapped) = self.apply_cut_law(&posed);
+        if remapped {
+            self.release_after_remap(&posed, &x_before_cut)
+                .map_err(|f| self.no_equilibrium(Failure { problem: format!("after a chip's removal: {}", f.problem), ..f }, self.time_us + self.dt_us))?;
+        }
+        self.time_us += self.dt_us;
         self.last_load_steps = parts;
-        Ok(self.report(&posed))
+        Ok(self.report(&posed, &acc))
     }
 
-    fn report(&mut self, tools: &[PosedTool]) -> StepReport {
-        let loads: Vec<ToolLoad> = tools.iter().map(|t| self.tool_load(t)).collect();
+    /// The error of a failed load step at `time_us`.
+    fn no_equilibrium(&self, f: Failure, time_us: f64) -> PlaqueError {
+        PlaqueError::NoEquilibrium {
+            event: match f.part {
+                Some((k, n)) => format!("load step {k} of {n} of the caller step ending at {time_us:.3} µs"),
+                None => format!("the caller step ending at {time_us:.3} µs"),
+            },
+            time_us,
+            material: f.node.map_or("plaque", |k| self.material_of(k)),
+            problem: f.problem,
+            hint: "give the tools a shorter step (more caller steps over the same motion), or coarsen `mesh.h_um`; a tissue part that nothing holds needs `window.bottom`/`window.ends` supports",
+        }
+    }
+
+    /// Re-equilibrates the tissue with the tools held at their end poses after a remap, and books
+    /// the strain energy it loses beyond the friction and contact terms as the release.
+    fn release_after_remap(&mut self, tools: &[PosedTool], x_before: &[V2]) -> Result<(), Failure> {
+        self.refactor_needed = true;
+        self.last_motion = None;
+        // A node the remap moved (a lowered column's) no longer sits where its contact held it, and
+        // chip is not held: both leave the set, and the solve takes back what lies inside a tool.
+        let dropped: Vec<usize> =
+            self.contacts.iter().filter(|c| self.model.x[c.node] != x_before[c.node] || tools.iter().any(|t| t.id == c.tool && self.is_chip(t, c.node))).map(|c| c.node).collect();
+        self.contacts.retain(|c| !dropped.contains(&c.node));
+        let before = (self.strain_energy(), self.ledger);
+        let end: Vec<Pose> = tools.iter().map(|t| t.p1).collect();
+        let step_work = self.step_work.clone();
+        self.load_step(tools, &end, &end)?;
+        self.step_work = step_work;
+        let after = self.strain_energy();
+        let booked = (self.ledger.friction - before.1.friction) + (self.ledger.contact - before.1.contact);
+        self.ledger.release += before.0 - after - booked;
+        self.last_motion = None;
+        Ok(())
+    }
+
+    fn report(&mut self, tools: &[PosedTool], acc: &[ToolAcc]) -> StepReport {
+        let loads: Vec<ToolLoad> = tools.iter().zip(acc).map(|(t, a)| self.tool_load(t, a)).collect();
         self.max_stretch = self.largest_stretch();
+        let area = self.model.removed_area_step;
         StepReport {
             time_us: self.time_us,
             tools: loads,
-            removed_area_um2: 0.0,
-            removed_volume_um3: 0.0,
-            debris: Vec::new(),
-            depth_of_cut_um: 0.0,
-            cut_into_media: false,
+            removed_area_um2: area,
+            removed_volume_um3: area * self.model.thickness,
+            debris: std::mem::take(&mut self.model.closed),
+            depth_of_cut_um: self.model.depth_of_cut,
+            cut_into_media: self.model.cut_into_media,
             wall_pressure: self.wall_pressure(),
             energies: self.energies(),
             substeps: self.last_load_steps,
@@ -739,7 +901,7 @@ impl QuasiStaticSolid {
             mach: 0.0,
             max_stretch: self.max_stretch,
             stretch_warning: self.max_stretch > STRETCH_LIMIT,
-            grooves_um: Vec::new(),
+            grooves_um: self.model.grooves_deformed(),
         }
     }
 
@@ -748,8 +910,9 @@ impl QuasiStaticSolid {
         (0..m.mesh.tri.len()).filter(|t| m.el.w[*t] > 0.0).map(|t| super::material::largest_stretch(deformation_gradient(m.mesh.tri[t], m.el.dm_inv[t], &m.x))).fold(1.0, f64::max)
     }
 
-    /// The load on tool `t` (forces on the tool, the opposite of the contacts' on the nodes).
-    fn tool_load(&self, t: &PosedTool) -> ToolLoad {
+    /// The load on tool `t` (forces on the tool, the opposite of the contacts' on the nodes), with
+    /// the cut's resistance from `acc` (an impulse on the tissue's side over the step).
+    fn tool_load(&self, t: &PosedTool, acc: &ToolAcc) -> ToolLoad {
         let origin = [t.p1.translation.x, t.p1.translation.y];
         let (mut force, mut normal, mut tangential, mut torque, mut nmag) = ([0.0; 2], [0.0; 2], [0.0; 2], 0.0, 0.0);
         let mut contacts = Vec::new();
@@ -765,17 +928,18 @@ impl QuasiStaticSolid {
             torque += cross(sub(p, origin), on_tool);
             contacts.push(ContactPoint { point_um: p, force_un: on_tool });
         }
-        let work = self.step_work.iter().find(|(id, _)| *id == t.id).map_or(0.0, |e| e.1);
+        let work = self.step_work.iter().find(|(id, _)| *id == t.id).map_or(0.0, |e| e.1) + acc.work;
+        let cutting_force = scale(acc.tie, -1.0 / self.dt_us);
         ToolLoad {
             id: t.id,
-            force_un: force,
-            torque_un_um: torque,
+            force_un: add(force, cutting_force),
+            torque_un_um: torque + acc.torque / self.dt_us,
             normal_force_un: normal,
             normal_force_magnitude_un: nmag,
             tangential_force_un: tangential,
-            cutting_force_un: [0.0; 2],
+            cutting_force_un: cutting_force,
             contacts,
-            cutting: false,
+            cutting: self.model.cuts.iter().any(|c| c.tool_id == t.id),
             work_nj: units::un_um_to_nj(work),
         }
     }
@@ -821,20 +985,28 @@ impl QuasiStaticSolid {
         Some(WallPressure { peak_kpa: units::un_per_um2_to_kpa(best.peak_kpa.max(0.0)), ..best })
     }
 
-    /// The energy account now, nJ: tool work = elastic + friction + contact + residual (the
+    /// The energy account now, nJ: tool work (the contacts' and the cut's resistance) = elastic +
+    /// fracture + friction + contact + the chip's unspent energy + release + residual (the
     /// residual is the trapezoid rule's error on the elastic energy along the path).
     pub fn energies(&self) -> SolidEnergies {
         let se = self.strain_energy();
         let l = self.ledger;
-        let residual = l.tool_work - se - l.friction - l.contact;
+        let cut = &self.model.ledger;
+        let tool_work = l.tool_work + cut.tool_work;
+        let unspent = cut.chip_removed - cut.credit_spent;
+        let residual = tool_work - se - cut.fracture - l.friction - l.contact - unspent - l.release;
         let nj = units::un_um_to_nj;
         SolidEnergies {
             elastic_nj: nj(se),
-            tool_work_nj: nj(l.tool_work),
+            tool_work_nj: nj(tool_work),
+            fracture_nj: nj(cut.fracture),
             friction_nj: nj(l.friction),
             contact_nj: nj(l.contact),
+            chip_removed_nj: nj(cut.chip_removed),
+            chip_unspent_nj: nj(unspent),
+            release_nj: nj(l.release),
             residual_nj: nj(residual),
-            residual_rel: residual.abs() / l.tool_work.abs().max(1e-30),
+            residual_rel: residual.abs() / tool_work.abs().max(1e-30),
             ..SolidEnergies::default()
         }
     }
@@ -895,6 +1067,11 @@ fn rotate(b: [[f64; 2]; 2], fa: Frame, fb: Frame) -> [[f64; 2]; 2] {
     out
 }
 
+/// The 2-norm of `r`.
+fn norm2(r: &[f64]) -> f64 {
+    r.iter().map(|v| v * v).sum::<f64>().sqrt()
+}
+
 /// A node's unknowns `u` (along t, n) as a vector.
 fn to_global(f: &Frame, u: [f64; 2]) -> V2 {
     add(scale(f.t, u[0]), scale(f.n, u[1]))
@@ -945,7 +1122,13 @@ impl super::TissueSolver for QuasiStaticSolid {
         QuasiStaticSolid::diagnostics(self)
     }
     fn finish_cut(&mut self) -> Vec<DebrisPiece> {
-        Vec::new()
+        let remaps = self.model.remaps;
+        let pieces = self.model.finish_cut();
+        if self.model.remaps != remaps {
+            self.refactor_needed = true;
+            self.last_motion = None;
+        }
+        pieces
     }
     fn mesh_view(&self) -> MeshView<'_> {
         QuasiStaticSolid::mesh_view(self)

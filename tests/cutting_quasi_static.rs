@@ -1,0 +1,112 @@
+//! The default scene cut by the quasi-static tissue solver (`[cutting] solver = "quasi-static"`)
+//! against the explicit reference: the same stroke, each step an equilibrium instead of
+//! mass-scaled dynamics. The tissue's energy ledger closes on the cut's own dissipation (fracture +
+//! friction), with the release after each chip's removal booked; the two solvers do not yet agree
+//! on the area a stroke removes (open).
+
+use std::path::Path;
+
+use microlancet::cutting::{self, NoObserver, SimulationSummary};
+use microlancet::scene::{Scene, DEFAULT_SCENE_TOML};
+
+use crate::scene_support;
+use scene_support::edit_scene;
+
+/// One default stroke at plaque resolution `mesh_um` with the tissue solver `solver`.
+fn one_stroke(solver: &str, mesh_um: f64) -> (SimulationSummary, f64) {
+    let text = edit_scene(
+        DEFAULT_SCENE_TOML,
+        &[("strokes =", "strokes = 1".into()), ("mesh_um =", format!("mesh_um = {mesh_um}")), ("cut_law =", format!("cut_law = \"fracture-energy\"\nsolver = \"{solver}\""))],
+    );
+    let scene = Scene::from_toml_str(&text, Path::new("ab.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let t0 = std::time::Instant::now();
+    let s = cutting::simulate(&scene, &mut NoObserver, &mut Vec::new()).unwrap_or_else(|e| panic!("{solver} at h = {mesh_um}: {e}"));
+    (s, t0.elapsed().as_secs_f64())
+}
+
+/// Prints the A/B of one default stroke (`MICROLANCET_AB_H_UM`, default 2 and 1 µm).
+#[test]
+#[ignore = "measurement: `cargo test --features quasi-static -- --ignored --nocapture quasi_static_against_explicit_measurement`"]
+fn quasi_static_against_explicit_measurement() {
+    let hs: Vec<f64> = std::env::var("MICROLANCET_AB_H_UM").ok().and_then(|v| v.split(',').map(|x| x.trim().parse().ok()).collect()).unwrap_or(vec![2.0, 1.0]);
+    for h in hs {
+        for solver in ["quasi-static", "explicit"] {
+            let (s, t) = one_stroke(solver, h);
+            let e = &s.energy_audit;
+            println!(
+                "h = {h} µm, {solver}: {t:.1} s; removed {:.3} µm², peak tip {:.5} mN, wall {:.3} kPa; fracture {:.4} nJ, friction {:.4} nJ, release {:.4} nJ, tissue residual {:.3e} nJ ({:.2e} of the cut), device residual {:.3e} nJ ({:.2e}), lag {:.4} nJ; checks {:?}",
+                s.removed_area_um2,
+                s.peak_tip_force_mn,
+                s.wall_pressure_peak_kpa,
+                e.fracture_nj,
+                e.friction_nj,
+                e.tissue_release_nj,
+                e.tissue_residual_nj,
+                e.tissue_residual_rel,
+                e.device_residual_nj,
+                e.device_residual_rel,
+                e.coupling_lag_nj,
+                s.checks
+            );
+        }
+    }
+}
+
+/// The tissue ledger (tool work on the tissue = Δ elastic + fracture + friction + contact + the
+/// chip's unspent energy + release) closes on the cut's dissipation at h = 2 µm. Measured 3.8e-4
+/// of the cut (−1.1e-3 nJ of 3.02 nJ), with a release of 0.20 nJ; 2e-3 sits outside it and far
+/// inside the 23 % the explicit ledger missed before it was split in two. About 16 s.
+#[test]
+fn quasi_static_tissue_ledger_closes_on_the_cut_at_h_2() {
+    let (s, _) = one_stroke("quasi-static", 2.0);
+    let e = &s.energy_audit;
+    assert!(e.fracture_nj > 1.0, "the stroke cuts: fracture {} nJ", e.fracture_nj);
+    assert!(e.tissue_release_nj >= 0.0, "the release is a dissipation: {} nJ", e.tissue_release_nj);
+    assert!(e.tissue_residual_rel < 2e-3, "tissue residual {} nJ = {} of the cut {} nJ", e.tissue_residual_nj, e.tissue_residual_rel, e.cut_dissipation_nj);
+    assert!(s.checks.energy_audit_passed, "{:?}", s.checks);
+}
+
+/// The same at the default h = 1 µm: measured 0.61 % of the cut (1.80e-2 nJ of 2.97 nJ), with a
+/// release of 0.55 nJ (a fifth of the fracture energy: each remap under the sheared surface
+/// leaves the tissue out of equilibrium). The 2 %.
+#[test]
+#[ignore = "verification tier (one quasi-static stroke at h = 1 µm, about 42 s idle here): `cargo test -- --ignored quasi_static_tissue_ledger_closes_on_the_cut_at_h_1`"]
+fn quasi_static_tissue_ledger_closes_on_the_cut_at_h_1() {
+    let (s, _) = one_stroke("quasi-static", 1.0);
+    let e = &s.energy_audit;
+    assert!(e.tissue_release_nj >= 0.0, "the release is a dissipation: {} nJ", e.tissue_release_nj);
+    assert!(e.tissue_residual_rel < 0.02, "tissue residual {} nJ = {} of the cut {} nJ", e.tissue_residual_nj, e.tissue_residual_rel, e.cut_dissipation_nj);
+}
+
+/// The quasi-static stroke's removed area does not depend on the mesh where the explicit one's
+/// does: measured 151.26 / 151.21 µm² at h = 2 / 1 µm (0.03 %), where the explicit solver removes
+/// 106.2 / 119.2 µm² (its first skim unresolved below h = 0.5 µm). Peak tip force 0.06013 /
+/// 0.06095 mN (1.4 %). The 2 %.
+#[test]
+#[ignore = "verification tier (quasi-static strokes at h = 2 and 1 µm, about 1 min idle here): `cargo test -- --ignored quasi_static_removed_area_is_mesh_converged`"]
+fn quasi_static_removed_area_is_mesh_converged_from_h_2_to_1() {
+    let (coarse, _) = one_stroke("quasi-static", 2.0);
+    let (fine, _) = one_stroke("quasi-static", 1.0);
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+    assert!(rel(coarse.removed_area_um2, fine.removed_area_um2) < 0.02, "{} vs {} µm²", coarse.removed_area_um2, fine.removed_area_um2);
+    assert!(rel(coarse.peak_tip_force_mn, fine.peak_tip_force_mn) < 0.02, "{} vs {} mN", coarse.peak_tip_force_mn, fine.peak_tip_force_mn);
+}
+
+/// Open: the two solvers should agree on the default stroke within the explicit solver's
+/// measured Mach sensitivity (halving its Mach setting moves the area 1.0 % and the tip force
+/// 0.5 %; doubling it 3.8 % and 11 %). Measured at h = 1 µm: 151.21 against 119.17 µm² (+27 %;
+/// the explicit solver's converged area is 129.9 µm² at h = 0.5 µm, still 16 % below), 0.06095
+/// against 0.06126 mN (−0.5 %), wall pressure 1.403 against 1.291 kPa (+9 %). An earlier build
+/// of the quasi-static solver, whose line search refused any step that inverted a cell, removed
+/// 98.1 µm² at h = 1 µm: the area hangs on events (when a grip starts its crack, when a cut
+/// ends) that the two solvers decide differently, and that is what is open.
+#[test]
+#[ignore = "open: the quasi-static stroke removes 27 % more than the explicit one at h = 1 µm (151.21 against 119.17 µm²)"]
+fn open_quasi_static_and_explicit_agree_on_the_default_stroke() {
+    let (qs, _) = one_stroke("quasi-static", 1.0);
+    let (ex, _) = one_stroke("explicit", 1.0);
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+    assert!(rel(qs.removed_area_um2, ex.removed_area_um2) < 0.04, "{} vs {} µm²", qs.removed_area_um2, ex.removed_area_um2);
+    assert!(rel(qs.peak_tip_force_mn, ex.peak_tip_force_mn) < 0.04, "{} vs {} mN", qs.peak_tip_force_mn, ex.peak_tip_force_mn);
+    assert!(rel(qs.wall_pressure_peak_kpa, ex.wall_pressure_peak_kpa) < 0.04, "{} vs {} kPa", qs.wall_pressure_peak_kpa, ex.wall_pressure_peak_kpa);
+}
