@@ -12,8 +12,19 @@ pub fn line_of_offset(text: &str, offset: usize) -> usize {
 }
 
 /// Unit suffixes a key may carry, with what they mean (for hints).
-pub const UNIT_SUFFIXES: [(&str, &str); 9] =
-    [("_um", "µm"), ("_deg", "degrees"), ("_mN", "mN"), ("_MPa", "MPa"), ("_Hz", "Hz"), ("_s", "seconds"), ("_per_s", "1/s"), ("_J_per_m2", "J/m²"), ("_Nm_per_rad", "N·m/rad")];
+pub const UNIT_SUFFIXES: [(&str, &str); 11] = [
+    ("_um", "µm"),
+    ("_deg", "degrees"),
+    ("_mN", "mN"),
+    ("_MPa", "MPa"),
+    ("_Hz", "Hz"),
+    ("_s", "seconds"),
+    ("_per_s", "1/s"),
+    ("_J_per_m2", "J/m²"),
+    ("_Nm_per_rad", "N·m/rad"),
+    ("_mmHg", "mmHg"),
+    ("_bpm", "beats per minute"),
+];
 
 /// A table of the scene file: `[name]`, the `index`-th `[[name]]`, or the top level (`""`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -1,5 +1,6 @@
 //! The one JSON convention of every command: a key carries its unit spelt as in the files and
-//! the CLI (`_mN`, `_nJ`, `_MPa`, `_kPa`, `_GPa`, `_Hz`, `_N_per_m`, `_Nm_per_rad`, `_J_per_m2`),
+//! the CLI (`_mN`, `_nJ`, `_MPa`, `_kPa`, `_GPa`, `_Hz`, `_N_per_m`, `_Nm_per_rad`, `_J_per_m2`,
+//! `_mmHg`),
 //! and an undefined value is an absent key, never `null`.
 //!
 //! Rust field names are snake case (`force_mn`); this is the single place that spells them for
@@ -9,8 +10,9 @@ use serde::Serialize;
 use serde_json::{Map, Value};
 
 /// Lower-case unit suffixes as Rust spells them, and as the files do.
-const UNIT_SUFFIXES: [(&str, &str); 10] = [
+const UNIT_SUFFIXES: [(&str, &str); 11] = [
     ("_nm_per_rad", "_Nm_per_rad"),
+    ("_mmhg", "_mmHg"),
     ("_j_per_m2", "_J_per_m2"),
     ("_n_per_m", "_N_per_m"),
     ("_mn", "_mN"),
@@ -26,6 +28,18 @@ const UNIT_SUFFIXES: [(&str, &str); 10] = [
 pub fn to_text<T: Serialize>(value: &T) -> Result<String, serde_json::Error> {
     let v = conventional(serde_json::to_value(value)?);
     Ok(serde_json::to_string_pretty(&v)? + "\n")
+}
+
+/// `microlancet simulate`'s JSON: the run's summary with `pulsation` beside it (the wall through
+/// the cardiac cycle and each stroke's phase, [`crate::scene::RunPulsation`]), under the
+/// convention. The CLI and the Python bindings both call it.
+///
+/// # Errors
+/// A summary that does not serialise (a defect).
+pub fn simulate_json(summary: &crate::cutting::SimulationSummary, scene: &crate::scene::Scene) -> Result<String, serde_json::Error> {
+    let mut v = serde_json::to_value(summary)?;
+    v["pulsation"] = serde_json::to_value(crate::scene::RunPulsation::of(scene.pulsation.as_ref(), scene.stroke.strokes, scene.stroke.frequency_hz))?;
+    to_text(&v)
 }
 
 /// Renames every object key to its unit spelling and drops `null` entries, recursively.

@@ -463,6 +463,9 @@ fn simulate(scene_path: Option<&Path>, format: ReportFormat, outputs: SimulateOu
     let mut scene = load_scene(scene_path)?;
     if let Some(h) = mesh_um {
         scene.cutting = scene.cutting.with_mesh_um(h).map_err(|why| anyhow!("--mesh-um {h}: {why}"))?;
+        if h > scene.wall.media_thickness_um {
+            return Err(anyhow!("--mesh-um {h}: coarser than the wall layer is thick ({} µm, wall.media_thickness_um); hint: give --mesh-um ≤ {}", scene.wall.media_thickness_um, scene.wall.media_thickness_um));
+        }
     }
     let target = rec_args.target(Some(scene.outputs.recording.clone().map_or_else(|| RecordTarget::default_file(&scene.name), RecordTarget::File)));
     // 100 frames of geometry per 2000-step stroke; every step of the time series is kept.
@@ -493,7 +496,7 @@ fn simulate(scene_path: Option<&Path>, format: ReportFormat, outputs: SimulateOu
         let bytes = microlancet::columns::write_parquet(&cutting::samples_columns(&samples)).with_context(|| path.display().to_string())?;
         staged.push(Staged::write_bytes(path, &bytes)?);
     }
-    let json = json_keys::to_text(&summary)?;
+    let json = json_keys::simulate_json(&summary, &scene)?;
     if let Some(path) = &scene.outputs.summary {
         staged.push(Staged::write(path, &json)?);
     }
@@ -503,7 +506,7 @@ fn simulate(scene_path: Option<&Path>, format: ReportFormat, outputs: SimulateOu
     }
     emit(&match format {
         ReportFormat::Json => json,
-        ReportFormat::Table => summary.table(),
+        ReportFormat::Table => summary.table() + &microlancet::scene::RunPulsation::of(scene.pulsation.as_ref(), scene.stroke.strokes, scene.stroke.frequency_hz).table(),
     })?;
     if summary.checks.passed() {
         Ok(Ok(()))

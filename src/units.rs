@@ -50,6 +50,24 @@ pub const fn mpa_to_kpa(s_mpa: f64) -> f64 {
     s_mpa * 1e3
 }
 
+/// kPa per mmHg: 1 mmHg = 101.325 kPa / 760 (the conventional millimetre of mercury).
+pub const KPA_PER_MMHG: f64 = 101.325 / 760.0;
+
+/// mmHg → kPa.
+pub const fn mmhg_to_kpa(p_mmhg: f64) -> f64 {
+    p_mmhg * KPA_PER_MMHG
+}
+
+/// kPa → MPa.
+pub const fn kpa_to_mpa(s_kpa: f64) -> f64 {
+    s_kpa * 1e-3
+}
+
+/// Beats per minute → beats per second (Hz).
+pub const fn bpm_to_hz(rate_bpm: f64) -> f64 {
+    rate_bpm / 60.0
+}
+
 /// mg → ng.
 pub const fn mg_to_ng(m_mg: f64) -> f64 {
     m_mg * 1e6

@@ -48,6 +48,8 @@ const UNITS: &[&str] = &[
     "_per_s",
     "_mm3_per_min",
     "_mg",
+    "_mmHg",
+    "_bpm",
 ];
 
 /// Lower-case spellings the convention replaces.
@@ -119,6 +121,11 @@ const UNITLESS: &[&str] = &[
     "max_strain_error",
     "linear_speed_cap_fraction",
     "angular_speed_cap_fraction",
+    // the lumen through the cardiac cycle: phases are fractions of the R–R interval
+    "poisson_ratio",
+    "cardiac_phase",
+    "start_phase",
+    "cycle_fraction_per_stroke",
 ];
 
 /// Statistics of a quantity, under the key that carries its unit.

@@ -37,6 +37,10 @@ fn scene_quantities_outside_their_plausible_ranges_are_refused_by_key() {
         ("frequency_Hz = 200.0", "frequency_Hz = 1e308", "stroke.frequency_Hz", "Hz"),
         ("media_thickness_um = 200.0", "media_thickness_um = 1e308", "wall.media_thickness_um", "10–3000 µm"),
         ("link_width_um = 20.0", "link_width_um = 1e100", "device.link_width_um", "1–200 µm"),
+        ("pressure_mmHg = [80.0, 120.0]", "pressure_mmHg = [10.0, 120.0]", "lumen.pressure_mmHg", "20–300 mmHg"),
+        ("pressure_mmHg = [80.0, 120.0]", "pressure_mmHg = [80.0, 400.0]", "lumen.pressure_mmHg", "20–300 mmHg"),
+        ("heart_rate_bpm = 60.0", "heart_rate_bpm = 300.0", "lumen.heart_rate_bpm", "20–250 bpm"),
+        ("heart_rate_bpm = 60.0", "heart_rate_bpm = 10.0", "lumen.heart_rate_bpm", "20–250 bpm"),
     ];
     for (from, to, key, range) in cases {
         let msg = scene_error(from, to);
@@ -44,6 +48,40 @@ fn scene_quantities_outside_their_plausible_ranges_are_refused_by_key() {
         assert!(!msg.contains("00000000000"), "{to}: the number is shown in exponent form: {msg}");
         assert_eq!(msg.lines().count(), 1, "{msg}");
     }
+}
+
+#[test]
+fn a_pulsating_lumen_and_its_wall_are_refused_out_of_order_or_out_of_scale_by_key_and_line() {
+    // (from, to, key, what the message names); the line is the key's in the mutant.
+    let cases = [
+        ("pressure_mmHg = [80.0, 120.0]", "pressure_mmHg = [130.0, 120.0]", "lumen.pressure_mmHg", "diastolic pressure 130 mmHg is above the systolic 120 mmHg"),
+        ("pressure_mmHg = [80.0, 120.0]", "pressure_mmHg = [80.0]", "lumen.pressure_mmHg", "give [diastolic, systolic]"),
+        ("heart_rate_bpm = 60.0", "heart_rate_bpm = 60.0\nreference_pressure_mmHg = 130.0", "lumen.reference_pressure_mmHg", "outside the cycle's 80–120 mmHg"),
+        ("heart_rate_bpm = 60.0", "heart_rate_bpm = 60.0\ncardiac_phase = 1.0", "lumen.cardiac_phase", "outside [0, 1)"),
+        // One element of the cutting mesh (h = 20 µm) is thicker than a 15 µm wall.
+        ("media_thickness_um = 200.0", "media_thickness_um = 15.0", "wall.media_thickness_um", "thinner than one plaque element (cutting.mesh_um = 20 µm): the admissible range here is 20–3000 µm"),
+        // The lumen's radius is 950 µm.
+        ("media_thickness_um = 200.0", "media_thickness_um = 960.0", "wall.media_thickness_um", "thicker than the lumen's smallest radius, 950 µm: the admissible range here is 10–950 µm"),
+    ];
+    for (from, to, key, what) in cases {
+        let mut text = SCENE.replacen(from, to, 1);
+        if key == "wall.media_thickness_um" && what.contains("20 µm") {
+            text = text.replacen("mesh_um = 1.0", "mesh_um = 20.0", 1);
+        }
+        assert_ne!(text, SCENE);
+        let msg = Scene::from_toml_str(&text, Path::new("mutant.toml")).expect_err(to).to_string();
+        let line = text.lines().position(|l| l.starts_with(key.rsplit('.').next().unwrap_or(key))).map(|i| i + 1).expect("the key is in the mutant");
+        assert!(msg.starts_with(&format!("mutant.toml:{line}: key `{key}`:")) && msg.contains(what), "{to}: {msg}");
+        assert_eq!(msg.lines().count(), 1, "{msg}");
+    }
+    // Without pressures the wall is static, and the keys that only a pulsating lumen reads are refused.
+    let static_text = SCENE.replacen("pressure_mmHg = [80.0, 120.0]\nheart_rate_bpm = 60.0\n", "cardiac_phase = 0.5\n", 1);
+    let msg = Scene::from_toml_str(&static_text, Path::new("mutant.toml")).expect_err("phase of a static wall").to_string();
+    assert!(msg.contains("lumen.cardiac_phase") && msg.contains("static") && msg.contains("pressure_mmHg = [80.0, 120.0]"), "{msg}");
+    // A heart rate alone turns the pulsation on at the default 80/120 mmHg.
+    let rate_only = Scene::from_toml_str(&SCENE.replacen("pressure_mmHg = [80.0, 120.0]\n", "", 1), Path::new("rate.toml")).expect("valid");
+    let p = rate_only.pulsation.expect("pulsates");
+    assert_eq!((p.diastolic_mmhg, p.systolic_mmhg, p.reference_pressure_mmhg), (80.0, 120.0, 80.0));
 }
 
 #[test]

@@ -47,6 +47,7 @@ mod plaque_pushcut;
 mod plaque_quasi_static;
 mod plaque_scraping;
 mod plaque_validation;
+mod pulsation;
 mod readme_claims;
 #[cfg(feature = "record")]
 mod record_roundtrip;

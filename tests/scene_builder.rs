@@ -11,6 +11,7 @@ const DEFAULT_PROFILE_UM: [[f64; 2]; 4] = [[1500.0, 0.0], [1600.0, 200.0], [1950
 fn default_in_code() -> SceneBuilder {
     SceneBuilder::new("default")
         .straight_lumen([0.0, -1000.0], 3000.0, 1900.0)
+        .pulsation(80.0, 120.0, 60.0)
         .cutting(1.0, microlancet::scene::CutLawKind::FractureEnergy)
         .eccentric_deposit(WallSide::Right, &DEFAULT_PROFILE_UM, MaterialPreset::Lipid)
         .wall_layer(200.0, MaterialPreset::Media)

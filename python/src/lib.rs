@@ -550,7 +550,7 @@ fn simulate<'py>(py: Python<'py>, scene: &PyScene, record: Option<PathBuf>, prog
         summary.recording = Some(p.display().to_string());
     }
     let bytes = columns::write_parquet(&cutting::samples_columns(&samples)).map_err(|e| run_error(py, one_line(&e)))?;
-    let json = json_text(py, &summary)?;
+    let json = json_keys::simulate_json(&summary, scene).map_err(|e| run_error(py, e.to_string()))?;
     py.detach(|| rec.finish()).map_err(|e| run_error(py, one_line(&e)))?;
     Ok((json, PyBytes::new(py, &bytes)))
 }

@@ -30,7 +30,7 @@ use serde::Serialize;
 use crate::error::{KinematicsError, StaticsError};
 use crate::kinematics::Linkage;
 use crate::scene::outline::{device_outline_of_links, JointPoints, LinkJoints, OutlinePart, Part};
-use crate::scene::{Lumen, Placement, Scene, WallSide};
+use crate::scene::{Lumen, Placement, Scene, WallMotion, WallSide};
 
 pub use sweep::{stroke_cap, sweep, sweep_with_progress, LargestSafeStroke, StrokeCap, StrokeLimit, SweepReport, SweepRow, SweepSpec};
 pub use tolerance::{monte_carlo, monte_carlo_with_progress, DeviceSample, Percentiles, ToleranceReport, ToleranceSpec};
@@ -38,7 +38,9 @@ pub use tolerance::{monte_carlo, monte_carlo_with_progress, DeviceSample, Percen
 /// `microlancet clearance`'s JSON, before the key convention of [`crate::json_keys`]: the binding
 /// report's fields at top level (the analytic sweep's, or with a dynamic run the one of smaller
 /// margin, `passed` for both), `analytic`, `dynamic` and `model` beside them when there is a
-/// dynamic run, then `sweep` and `monte_carlo` when computed. `model` names the scene's model the
+/// dynamic run, then `sweep` and `monte_carlo` when computed. `pulsation` is always the analytic
+/// sweep's: the wall through the cardiac cycle, with the worst phase and its margin when the lumen
+/// pulsates ([`ClearancePulsation`]). `model` names the scene's model the
 /// dynamic run stepped (the analytic sweep is the PRBM's closed form).
 ///
 /// # Errors
@@ -60,6 +62,8 @@ pub fn report_json(
             v["analytic"] = serde_json::to_value(analytic)?;
             v["dynamic"] = serde_json::to_value(d)?;
             v["model"] = model.into();
+            // The wall through the cycle is the analytic sweep's (the dynamic run holds one phase).
+            v["pulsation"] = serde_json::to_value(&analytic.pulsation)?;
             v
         }
         None => serde_json::to_value(analytic)?,
@@ -338,6 +342,24 @@ pub struct ClearanceReport {
     pub violation: Option<String>,
     /// Poses observed.
     pub samples: usize,
+    /// The wall through the cardiac cycle and the phase the margin above was found at (the
+    /// analytic sweep's; `None` from a [`ClearanceTracker`] fed by a simulation, which holds one
+    /// phase).
+    pub pulsation: Option<ClearancePulsation>,
+}
+
+/// `clearance`'s `pulsation`: the wall model, and for a pulsating lumen the worst phase and the
+/// margin there (the report's `min_margin_um`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ClearancePulsation {
+    /// The wall and pressures.
+    #[serde(flatten)]
+    pub wall: WallMotion,
+    /// `diastole`: the narrowest lumen, where the margin is smallest (see
+    /// [`crate::scene::pulsation`]); `None` for a static wall.
+    pub worst_phase: Option<&'static str>,
+    /// The smallest margin over the cycle, at `worst_phase`, µm.
+    pub min_margin_um: Option<f64>,
 }
 
 /// Folds observations into a [`ClearanceReport`]; the dynamic simulation feeds it each step.
@@ -447,6 +469,7 @@ impl ClearanceTracker {
             passed: true,
             violation: None,
             samples: self.samples,
+            pulsation: None,
         };
         Ok(report.with_required_margin(required_margin_um))
     }
@@ -461,11 +484,11 @@ fn feed_strokes(scene: &Scene) -> u32 {
     }
 }
 
-/// Observation of the closed-form pose at Δu in stroke `stroke`.
-fn analytic_observation(scene: &Scene, linkage: &Linkage, placement: &Placement, du_um: f64, stroke: u32) -> Result<Option<Observation>, KinematicsError> {
+/// Observation of the closed-form pose at Δu in stroke `stroke` against `lumen`.
+fn analytic_observation(scene: &Scene, lumen: &Lumen, linkage: &Linkage, placement: &Placement, du_um: f64, stroke: u32) -> Result<Option<Observation>, KinematicsError> {
     let pose = linkage.pose(du_um)?;
     let joints = placement.place(&JointPoints::from(&pose));
-    let Some(clearance) = clearance_of_vessel_joints(&scene.lumen, &joints, scene.device.link_width_um, scene.device.tip_radius_um) else { return Ok(None) };
+    let Some(clearance) = clearance_of_vessel_joints(lumen, &joints, scene.device.link_width_um, scene.device.tip_radius_um) else { return Ok(None) };
     let velocity = linkage.tip_velocity(du_um, -1.0).ok().map(|v| placement.vector_to_vessel(v));
     Ok(Some(Observation {
         time_s: scene.stroke.first_time_at(du_um, stroke),
@@ -477,10 +500,20 @@ fn analytic_observation(scene: &Scene, linkage: &Linkage, placement: &Placement,
     }))
 }
 
+/// The lumen the analytic sweep measures against: a pulsating lumen's at its worst phase
+/// (diastole: the margin only grows with the radius, see [`crate::scene::pulsation`]), else the
+/// scene's.
+fn sweep_lumen(scene: &Scene) -> Result<std::borrow::Cow<'_, Lumen>, ClearanceError> {
+    match &scene.pulsation {
+        Some(p) => p.worst_lumen().map(std::borrow::Cow::Owned).map_err(|why| ClearanceError::InvalidSpec(format!("the lumen at {}: {why}", p.worst_phase().name()))),
+        None => Ok(std::borrow::Cow::Borrowed(&scene.lumen)),
+    }
+}
+
 /// The analytic sweep: closed-form poses of `linkage` at `samples` evenly spaced Δu from 0 to
-/// −amplitude, at the feed of every stroke, against the scene's lumen; parallel over samples (feature
-/// `parallel`),
-/// folded in a fixed order. Required margin: the scene's (see
+/// −amplitude, at the feed of every stroke, against the scene's lumen (a pulsating lumen's at its
+/// worst phase, diastole, named in the report's `pulsation`); parallel over samples (feature
+/// `parallel`), folded in a fixed order. Required margin: the scene's (see
 /// [`ClearanceReport::with_required_margin`] to override).
 ///
 /// # Errors
@@ -490,6 +523,8 @@ pub fn analytic_sweep(scene: &Scene, linkage: &Linkage, samples: usize) -> Resul
     if samples < 2 {
         return Err(ClearanceError::InvalidSpec(format!("the analytic sweep needs at least 2 samples, got {samples}")));
     }
+    let lumen = sweep_lumen(scene)?;
+    let lumen = lumen.as_ref();
     let strokes = feed_strokes(scene);
     let amplitude = scene.stroke.amplitude_um;
     let total = strokes as usize * samples;
@@ -498,11 +533,15 @@ pub fn analytic_sweep(scene: &Scene, linkage: &Linkage, samples: usize) -> Resul
         // `+ 0.0` turns the −0.0 of the first sample into 0.0 for printing.
         let du = -amplitude * (i % samples) as f64 / (samples - 1) as f64 + 0.0;
         let placement = scene.device.placement.fed(scene.feed.shaft_advance_um(stroke));
-        analytic_observation(scene, linkage, &placement, du, stroke)
+        analytic_observation(scene, lumen, linkage, &placement, du, stroke)
     })?;
     let mut tracker = ClearanceTracker::new(&scene.name, Method::Analytic);
     observations.into_iter().flatten().for_each(|o| tracker.push(o));
-    tracker.finish(scene.clearance.min_margin_um)
+    let mut report = tracker.finish(scene.clearance.min_margin_um)?;
+    let worst_phase = scene.pulsation.as_ref().map(|p| p.worst_phase().name());
+    report.pulsation = Some(ClearancePulsation { wall: scene.wall_motion(), worst_phase, min_margin_um: worst_phase.map(|_| report.min_margin_um) });
+    // The violation names the phase now that it is known.
+    Ok(report.with_required_margin(scene.clearance.min_margin_um))
 }
 
 fn fmt_opt_deg(a: Option<f64>) -> String {
@@ -515,9 +554,10 @@ impl ClearanceReport {
     pub fn with_required_margin(mut self, required_margin_um: f64) -> Self {
         self.required_margin_um = required_margin_um;
         self.passed = self.min_margin_um >= required_margin_um;
+        let phase = self.worst_phase().map_or(String::new(), |p| format!(" at {p}"));
         self.violation = (!self.passed).then(|| {
             format!(
-                "{} comes within {:.3} µm of the {} (required {:.3} µm) at Δu = {:.3} µm, stroke {}, t = {:.4} s; device point ({:.2}, {:.2}) µm, wall point ({:.2}, {:.2}) µm",
+                "{} comes within {:.3} µm of the {}{phase} (required {:.3} µm) at Δu = {:.3} µm, stroke {}, t = {:.4} s; device point ({:.2}, {:.2}) µm, wall point ({:.2}, {:.2}) µm",
                 self.location,
                 self.min_margin_um,
                 self.wall.name(),
@@ -532,6 +572,21 @@ impl ClearanceReport {
             )
         });
         self
+    }
+
+    /// The cardiac phase the margin was found at (`diastole`), for a pulsating lumen.
+    pub fn worst_phase(&self) -> Option<&'static str> {
+        self.pulsation.as_ref().and_then(|p| p.worst_phase)
+    }
+
+    /// The line that says which wall the margin was measured against: static, or pulsating with
+    /// its diameters and the worst phase.
+    pub fn wall_line(&self) -> Option<String> {
+        let p = self.pulsation.as_ref()?;
+        Some(match p.worst_phase {
+            Some(phase) => format!("{}; the minimum margin is at {phase}, the narrowest lumen", p.wall.line()),
+            None => p.wall.line(),
+        })
     }
 
     /// A human-readable table.
@@ -558,6 +613,9 @@ impl ClearanceReport {
         ];
         for (k, v) in rows {
             let _ = writeln!(s, "  {k:<22} {v}");
+        }
+        if let Some(w) = self.wall_line() {
+            let _ = writeln!(s, "  lumen wall: {w}");
         }
         if let Some(v) = &self.violation {
             let _ = writeln!(s, "  violation: {v}");
@@ -587,6 +645,9 @@ pub fn side_by_side(analytic: &ClearanceReport, dynamic: Option<&ClearanceReport
     ];
     for (k, f) in lines {
         let _ = writeln!(s, "{k:<22} {:>28} {:>28}", col(Some(analytic), f), col(dynamic, f));
+    }
+    if let Some(w) = analytic.wall_line() {
+        let _ = writeln!(s, "lumen wall: {w}");
     }
     s
 }

@@ -124,7 +124,7 @@ impl SweepSpec {
     /// cap itself), 201 samples. Should the cap not be computable the grid ends at the
     /// assembling limit less [`ASSEMBLY_MARGIN_UM`], and [`sweep()`] reports the error.
     pub fn around(scene: &Scene) -> SweepSpec {
-        let d0 = scene.lumen.nominal_diameter_um();
+        let d0 = scene.reference_diameter_um();
         let x0 = scene.device.placement.offset_x_um;
         let cap = stroke_cap(scene).map_or(-scene.device.linkage.range.du_min_um - ASSEMBLY_MARGIN_UM, |c| c.amplitude_um);
         SweepSpec {
@@ -214,8 +214,7 @@ pub struct SweepReport {
 
 /// The scene with another nominal diameter, offset and amplitude.
 fn variant(scene: &Scene, diameter_um: f64, offset_x_um: f64, amplitude_um: f64) -> Result<Scene, String> {
-    let mut s = scene.clone();
-    s.lumen = scene.lumen.scaled_diameter(diameter_um / scene.lumen.nominal_diameter_um())?;
+    let mut s = scene.with_reference_diameter_um(diameter_um)?;
     s.device.placement.offset_x_um = offset_x_um;
     s.stroke.amplitude_um = amplitude_um;
     Ok(s)

@@ -57,6 +57,10 @@ impl SceneBuilder {
             angle_deg: None,
             points_um: None,
             diameters_um: None,
+            pressure_mmhg: None,
+            heart_rate_bpm: None,
+            reference_pressure_mmhg: None,
+            cardiac_phase: None,
         };
         let device = DeviceFile {
             design: None,
@@ -109,6 +113,14 @@ impl SceneBuilder {
         l.shape = "tapered".into();
         (l.start_x_um, l.start_y_um, l.length_um) = (Some(start_um[0]), Some(start_um[1]), Some(length_um));
         (l.diameter_start_um, l.diameter_end_um) = (Some(diameter_start_um), Some(diameter_end_um));
+        self
+    }
+
+    /// The lumen pulsates between `diastolic_mmhg` and `systolic_mmhg` at `heart_rate_bpm`
+    /// (`[lumen] pressure_mmHg` and `heart_rate_bpm`; the diameters are the diastolic ones).
+    pub fn pulsation(mut self, diastolic_mmhg: f64, systolic_mmhg: f64, heart_rate_bpm: f64) -> Self {
+        self.file.lumen.pressure_mmhg = Some(vec![diastolic_mmhg, systolic_mmhg]);
+        self.file.lumen.heart_rate_bpm = Some(heart_rate_bpm);
         self
     }
 

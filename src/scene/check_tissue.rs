@@ -4,7 +4,9 @@
 use super::ranges;
 use nalgebra::{Point2, Vector2};
 
-use super::file::{CuttingFile, FeedFile, FrictionFile, PlaqueFile, WallFile};
+use super::file::{CuttingFile, FeedFile, FrictionFile, LumenFile, PlaqueFile, WallFile};
+use super::lumen::Lumen;
+use super::pulsation::{lame_inner_displacement_um, ElasticLayer, Pulsation, DEFAULT_HEART_RATE_BPM, DEFAULT_PRESSURE_MMHG};
 use super::material::{Material, MaterialPreset, MaterialProperties, CUSTOM_MATERIAL_NAME, PROPERTY_KEYS};
 use super::plaque::profile_thickness_um;
 use super::tissue::{CutLawKind, Cutting, FeedProgram, Friction, WallLayer};
@@ -66,15 +68,83 @@ impl Ctx<'_> {
         material(c, &f.material, given)
     }
 
-    pub(super) fn wall(&self, f: Option<&WallFile>) -> Result<WallLayer, InputError> {
+    /// `[wall]`: the media layer and its material. Its thickness must span at least one plaque
+    /// element (`cutting.mesh_um`) and at most the lumen's smallest radius (a wall-to-lumen ratio
+    /// above one is no artery the device can enter, and the pulsation's Lamé cylinder is built on it).
+    pub(super) fn wall(&self, f: Option<&WallFile>, lumen: &Lumen, cutting: &Cutting) -> Result<WallLayer, InputError> {
         let c = self.at(Table::plain("wall"));
         let thickness = match f.and_then(|f| f.media_thickness_um) {
             Some(t) => c.within("media_thickness_um", t, &ranges::MEDIA_THICKNESS_UM)?,
             None => DEFAULT_MEDIA_THICKNESS_UM,
         };
+        let given = if f.and_then(|f| f.media_thickness_um).is_some() { "" } else { " (the default)" };
+        if thickness < cutting.mesh_um {
+            return Err(c.invalid(
+                "media_thickness_um",
+                format!("{thickness} µm{given} is thinner than one plaque element (cutting.mesh_um = {} µm): the admissible range here is {}–{} µm", cutting.mesh_um, cutting.mesh_um, ranges::MEDIA_THICKNESS_UM.max),
+                format!("give media_thickness_um ≥ {} µm, or a finer cutting.mesh_um", cutting.mesh_um),
+            ));
+        }
+        let radius = 0.5 * lumen.min_diameter_um();
+        if thickness > radius {
+            return Err(c.invalid(
+                "media_thickness_um",
+                format!("{thickness} µm{given} is thicker than the lumen's smallest radius, {radius} µm: the admissible range here is {}–{radius} µm", cutting.mesh_um.max(ranges::MEDIA_THICKNESS_UM.min)),
+                format!("give media_thickness_um ≤ {radius} µm (a coronary media is about a tenth of the lumen's radius)"),
+            ));
+        }
         let name = f.and_then(|f| f.material.clone()).unwrap_or_else(|| MaterialPreset::Media.name().to_string());
         let given = f.map_or([None; 7], |f| [f.youngs_modulus_mpa, f.poisson_ratio, f.density_kg_per_m3, f.failure_strain, f.strength_kpa, f.fracture_energy_j_per_m2, f.friction]);
         Ok(WallLayer { media_thickness_um: thickness, material: material(&c, &name, given)? })
+    }
+
+    /// `[lumen] pressure_mmHg`, `heart_rate_bpm`, `reference_pressure_mmHg`, `cardiac_phase`:
+    /// the pulsation, on when either of the first two is given (the other then takes its default);
+    /// the last two are refused without them. The wall's layer gives the Lamé cylinder.
+    pub(super) fn pulsation(&self, f: &LumenFile, wall: &WallLayer, reference: Lumen) -> Result<Option<Pulsation>, InputError> {
+        let c = self.at(Table::plain("lumen"));
+        if f.pressure_mmhg.is_none() && f.heart_rate_bpm.is_none() {
+            let why = "without pressure_mmHg or heart_rate_bpm (the wall is static); add pressure_mmHg = [80.0, 120.0] to make the lumen pulsate";
+            c.unused("reference_pressure_mmHg", f.reference_pressure_mmhg.is_some(), why)?;
+            c.unused("cardiac_phase", f.cardiac_phase.is_some(), why)?;
+            return Ok(None);
+        }
+        let pressure = match f.pressure_mmhg.as_deref() {
+            None => DEFAULT_PRESSURE_MMHG,
+            Some(&[d, s]) => [c.within("pressure_mmHg", d, &ranges::PRESSURE_MMHG)?, c.within("pressure_mmHg", s, &ranges::PRESSURE_MMHG)?],
+            Some(other) => {
+                return Err(c.invalid("pressure_mmHg", format!("{} values given, not two", other.len()), "give [diastolic, systolic] in mmHg, e.g. [80.0, 120.0]"));
+            }
+        };
+        if pressure[0] > pressure[1] {
+            return Err(c.invalid(
+                "pressure_mmHg",
+                format!("the diastolic pressure {} mmHg is above the systolic {} mmHg", pressure[0], pressure[1]),
+                format!("give [diastolic, systolic], the lower first, each within {}–{} mmHg", ranges::PRESSURE_MMHG.min, ranges::PRESSURE_MMHG.max),
+            ));
+        }
+        let heart_rate = c.within("heart_rate_bpm", f.heart_rate_bpm.unwrap_or(DEFAULT_HEART_RATE_BPM), &ranges::HEART_RATE_BPM)?;
+        let reference = match f.reference_pressure_mmhg {
+            None => (pressure[0], reference),
+            Some(p) if p.is_finite() && p >= pressure[0] && p <= pressure[1] => (p, reference),
+            Some(p) => {
+                return Err(c.invalid(
+                    "reference_pressure_mmHg",
+                    format!("{} mmHg is outside the cycle's {}–{} mmHg (pressure_mmHg)", crate::input::show_number(p), pressure[0], pressure[1]),
+                    "give the pressure the diameters were measured at, between the diastolic and the systolic (the linear wall is expanded about a state of the cycle)",
+                ));
+            }
+        };
+        let phase = c.finite("cardiac_phase", f.cardiac_phase.unwrap_or(0.0), "")?;
+        if !(0.0..1.0).contains(&phase) {
+            return Err(c.invalid("cardiac_phase", format!("{phase} is outside [0, 1)"), "give the fraction of the R–R interval from the R wave (0 end-diastole, 0.5 peak systole)"));
+        }
+        let m = &wall.material.properties;
+        let layer = ElasticLayer { thickness_um: wall.media_thickness_um, youngs_modulus_mpa: m.youngs_modulus_mpa, poisson_ratio: m.poisson_ratio };
+        if lame_inner_displacement_um(0.5 * reference.1.min_diameter_um(), &[layer], 1.0).is_none() {
+            return Err(self.at(Table::plain("wall")).invalid("material", "the wall's E and ν give no thick-walled cylinder", "give youngs_modulus_MPa > 0 and poisson_ratio in [0, 0.5)"));
+        }
+        Ok(Some(Pulsation::new(reference.1, pressure, heart_rate, reference.0, phase, vec![layer])))
     }
 
     pub(super) fn friction(&self, f: Option<&FrictionFile>, wall: &WallLayer) -> Result<Friction, InputError> {

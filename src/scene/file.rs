@@ -1,7 +1,7 @@
 //! The scene file as it is written: serde types that mirror the TOML and only parse.
 //!
 //! Every quantity carries its unit in the key (`_um`, `_mN`, `_MPa`, `_Hz`, `_deg`, `_s`,
-//! `_per_s`, `_J_per_m2`, `_Nm_per_rad`); a key without its unit is an unknown key. Shapes and
+//! `_per_s`, `_J_per_m2`, `_Nm_per_rad`, `_mmHg`, `_bpm`); a key without its unit is an unknown key. Shapes and
 //! kinds are plain strings checked by [`crate::scene::Scene`], so that a misplaced key gets a
 //! message naming it rather than serde's "did not match any variant".
 
@@ -84,6 +84,20 @@ pub struct LumenFile {
     /// Per-vertex diameters, µm (polyline; instead of `diameter_um`).
     #[serde(default)]
     pub diameters_um: Option<Vec<f64>>,
+    /// Blood pressure `[diastolic, systolic]`, mmHg: the lumen pulsates (default `[80, 120]` when
+    /// `heart_rate_bpm` is given; neither: a static wall). See [`crate::scene::pulsation`].
+    #[serde(default, rename = "pressure_mmHg")]
+    pub pressure_mmhg: Option<Vec<f64>>,
+    /// Heart rate, bpm (default 60 when `pressure_mmHg` is given).
+    #[serde(default)]
+    pub heart_rate_bpm: Option<f64>,
+    /// Pressure at which the diameters above were measured, mmHg (default: the diastolic).
+    #[serde(default, rename = "reference_pressure_mmHg")]
+    pub reference_pressure_mmhg: Option<f64>,
+    /// Cardiac phase at the start of the run, fraction of the R–R interval in [0, 1) from the R
+    /// wave (end-diastole; default 0).
+    #[serde(default)]
+    pub cardiac_phase: Option<f64>,
 }
 
 /// `[cutting]`: the resolution of the deformable plaque and the cut law.

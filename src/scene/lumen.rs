@@ -221,15 +221,30 @@ impl Lumen {
     /// # Errors
     /// As [`Lumen::new`].
     pub fn scaled_diameter(&self, factor: f64) -> Result<Self, String> {
+        self.with_diameters(|d| d * factor)
+    }
+
+    /// The same centreline with every diameter of the shape `d` replaced by `new_diameter(d)`, µm
+    /// (the lumen at another blood pressure, [`crate::scene::pulsation`]).
+    ///
+    /// # Errors
+    /// As [`Lumen::new`].
+    pub fn with_diameters(&self, new_diameter: impl Fn(f64) -> f64) -> Result<Self, String> {
+        let f = &new_diameter;
         let shape = match self.shape.clone() {
-            LumenShape::Straight { start_um, length_um, diameter_um } => LumenShape::Straight { start_um, length_um, diameter_um: diameter_um * factor },
+            LumenShape::Straight { start_um, length_um, diameter_um } => LumenShape::Straight { start_um, length_um, diameter_um: f(diameter_um) },
             LumenShape::Tapered { start_um, length_um, diameter_start_um, diameter_end_um } => {
-                LumenShape::Tapered { start_um, length_um, diameter_start_um: diameter_start_um * factor, diameter_end_um: diameter_end_um * factor }
+                LumenShape::Tapered { start_um, length_um, diameter_start_um: f(diameter_start_um), diameter_end_um: f(diameter_end_um) }
             }
-            LumenShape::Arc { start_um, radius_um, angle_rad, diameter_um } => LumenShape::Arc { start_um, radius_um, angle_rad, diameter_um: diameter_um * factor },
-            LumenShape::Polyline { points_um, diameters_um } => LumenShape::Polyline { points_um, diameters_um: diameters_um.iter().map(|d| d * factor).collect() },
+            LumenShape::Arc { start_um, radius_um, angle_rad, diameter_um } => LumenShape::Arc { start_um, radius_um, angle_rad, diameter_um: f(diameter_um) },
+            LumenShape::Polyline { points_um, diameters_um } => LumenShape::Polyline { points_um, diameters_um: diameters_um.iter().map(|d| f(*d)).collect() },
         };
         Lumen::new(shape)
+    }
+
+    /// The smallest diameter along the centreline, µm (diameters are linear between vertices).
+    pub fn min_diameter_um(&self) -> f64 {
+        self.diameters_um.iter().copied().fold(f64::INFINITY, f64::min)
     }
 
     /// The diameter at the start of the centreline, µm (the "nominal" diameter of sweeps).

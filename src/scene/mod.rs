@@ -25,6 +25,7 @@ pub mod lumen;
 pub mod material;
 pub mod outline;
 pub mod plaque;
+pub mod pulsation;
 pub mod ranges;
 pub mod tissue;
 
@@ -46,6 +47,7 @@ pub use lumen::{Lumen, LumenShape, Wall, WallSide};
 pub use material::{Material, MaterialPreset, MaterialProperties};
 pub use outline::{device_outline, device_outline_of_links, JointPoints, LinkJoints, OutlinePart, Part};
 pub use plaque::{Deposit, DepositShape, Layer};
+pub use pulsation::{Pulsation, RunPulsation, WallMotion};
 pub use tissue::{CutLawKind, Cutting, FeedProgram, Friction, WallLayer};
 
 /// The bundled default scene: the paper's device in a distal coronary lumen with an eccentric
@@ -79,8 +81,12 @@ pub struct Scene {
     pub description: Option<String>,
     /// File it was read from (`<built-in …>` for the bundled one).
     pub source: PathBuf,
-    /// The lumen and its walls.
+    /// The lumen and its walls, at the run's start phase when the lumen pulsates (the walls the
+    /// simulation holds); the file's diameters otherwise.
     pub lumen: Lumen,
+    /// The lumen's pulsation through the cardiac cycle; `None`: a static wall (the file gives
+    /// neither `[lumen] pressure_mmHg` nor `heart_rate_bpm`).
+    pub pulsation: Option<Pulsation>,
     /// Plaque deposits, in file order.
     pub deposits: Vec<Deposit>,
     /// Plaque resolution and cut law.
@@ -141,10 +147,15 @@ impl Scene {
         if file.name.trim().is_empty() {
             return Err(ctx.at(Table::plain("")).invalid("name", "must not be empty", "give the scene a name"));
         }
-        let lumen = ctx.lumen(&file.lumen)?;
+        let reference_lumen = ctx.lumen(&file.lumen)?;
         let cutting = ctx.cutting(file.cutting.as_ref())?;
+        let wall = ctx.wall(file.wall.as_ref(), &reference_lumen, &cutting)?;
+        let pulsation = ctx.pulsation(&file.lumen, &wall, reference_lumen.clone())?;
+        let lumen = match &pulsation {
+            Some(p) => p.lumen_at_phase(p.start_phase).map_err(|why| ctx.at(Table::plain("lumen")).invalid("pressure_mmHg", format!("degenerate lumen at the start phase: {why}"), "check the pressures and the wall"))?,
+            None => reference_lumen,
+        };
         let deposits = file.plaque.iter().enumerate().map(|(i, p)| ctx.deposit(i, p, &lumen)).collect::<Result<Vec<_>, _>>()?;
-        let wall = ctx.wall(file.wall.as_ref())?;
         let friction = ctx.friction(file.friction.as_ref(), &wall)?;
         let device = ctx.device(&file.device)?;
         let stroke = ctx.stroke(&file.stroke, &device.linkage)?;
@@ -158,6 +169,7 @@ impl Scene {
             description: file.description.clone(),
             source: path.to_path_buf(),
             lumen,
+            pulsation,
             deposits,
             cutting,
             wall,
@@ -172,6 +184,37 @@ impl Scene {
         ctx.check_apposition(&scene)?;
         ctx.check_device_clear_of_plaque(&scene)?;
         Ok(scene)
+    }
+
+    /// The same scene with the lumen's diameters as the file gives them (at the reference
+    /// pressure when it pulsates) scaled so that the nominal one is `diameter_um` (the clearance
+    /// sweep's lumens); the run's lumen and the pulsation follow.
+    ///
+    /// # Errors
+    /// A degenerate lumen (see [`Lumen::new`]).
+    pub fn with_reference_diameter_um(&self, diameter_um: f64) -> Result<Scene, String> {
+        let mut s = self.clone();
+        match &self.pulsation {
+            Some(p) => {
+                let reference = p.reference_lumen();
+                let scaled = p.with_reference(reference.scaled_diameter(diameter_um / reference.nominal_diameter_um())?);
+                s.lumen = scaled.lumen_at_phase(scaled.start_phase)?;
+                s.pulsation = Some(scaled);
+            }
+            None => s.lumen = self.lumen.scaled_diameter(diameter_um / self.lumen.nominal_diameter_um())?,
+        }
+        Ok(s)
+    }
+
+    /// The nominal diameter as the file gives it (at the reference pressure when the lumen
+    /// pulsates), µm.
+    pub fn reference_diameter_um(&self) -> f64 {
+        self.pulsation.as_ref().map_or(self.lumen.nominal_diameter_um(), |p| p.reference_lumen().nominal_diameter_um())
+    }
+
+    /// What the reports say about the wall through the cardiac cycle.
+    pub fn wall_motion(&self) -> WallMotion {
+        WallMotion::of(self.pulsation.as_ref())
     }
 
     /// Steps of the whole program.

@@ -50,6 +50,11 @@ pub const ADVANCE_PER_STROKE_UM: Plausible = Plausible::new(0.0, 1000.0, "µm", 
 /// Thickness of the healthy wall layer (media) under the plaque, µm.
 pub const MEDIA_THICKNESS_UM: Plausible = Plausible::new(10.0, 3000.0, "µm", "arterial media from 10 µm arterioles to the 3 mm aorta");
 
+/// Blood pressures of the lumen's pulsation, mmHg (`[lumen] pressure_mmHg`, `reference_pressure_mmHg`).
+pub const PRESSURE_MMHG: Plausible = Plausible::new(20.0, 300.0, "mmHg", "arterial pressures from shock to a hypertensive crisis");
+/// Heart rate of the lumen's pulsation, bpm.
+pub const HEART_RATE_BPM: Plausible = Plausible::new(20.0, 250.0, "bpm", "from severe bradycardia to the fastest tachycardias");
+
 /// Largest number of strokes of one run.
 pub const MAX_STROKES: u64 = 1000;
 /// Largest number of Rapier steps per stroke period.

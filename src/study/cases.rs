@@ -203,6 +203,7 @@ fn apply(study: &Study, case: &Case, designs: &DesignVariants, t: &mut toml::Tab
     for (p, v) in &case.values {
         match (p, v) {
             (Parameter::LumenDiameterUm, ParamValue::Number(x)) => set(t, "lumen", "diameter_um", f(*x))?,
+            (Parameter::CardiacPhase, ParamValue::Number(x)) => set(t, "lumen", "cardiac_phase", f(*x))?,
             (Parameter::OffsetXUm, ParamValue::Number(x)) => set(t, "device", "offset_x_um", f(*x))?,
             (Parameter::OffsetYUm, ParamValue::Number(x)) => set(t, "device", "offset_y_um", f(*x))?,
             (Parameter::RotationDeg, ParamValue::Number(x)) => set(t, "device", "rotation_deg", f(*x))?,

@@ -32,6 +32,11 @@ pub const DEFAULT_MAX_CASES: u64 = 10_000;
 pub enum Parameter {
     /// `lumen.diameter_um`, µm.
     LumenDiameterUm,
+    /// `lumen.cardiac_phase`: the run's start in the cardiac cycle, fraction of the R–R interval
+    /// from the R wave (the base scene's lumen must pulsate, `[lumen] pressure_mmHg`). It sets the
+    /// radius the simulated outputs' walls are held at; the clearance is the worst phase's whatever
+    /// it says.
+    CardiacPhase,
     /// `plaque[*].material` of every deposit (a preset name).
     PlaqueMaterial,
     /// Peak thickness of every deposit's profile, µm (its profile scaled to it).
@@ -69,8 +74,9 @@ pub enum Parameter {
 
 impl Parameter {
     /// Every parameter, in the order cases vary them (the last fastest) and columns appear.
-    pub const ALL: [Parameter; 16] = [
+    pub const ALL: [Parameter; 17] = [
         Parameter::LumenDiameterUm,
+        Parameter::CardiacPhase,
         Parameter::PlaqueMaterial,
         Parameter::PlaqueThicknessUm,
         Parameter::Scale,
@@ -92,6 +98,7 @@ impl Parameter {
     pub const fn name(self) -> &'static str {
         match self {
             Parameter::LumenDiameterUm => "lumen_diameter_um",
+            Parameter::CardiacPhase => "cardiac_phase",
             Parameter::PlaqueMaterial => "plaque_material",
             Parameter::PlaqueThicknessUm => "plaque_thickness_um",
             Parameter::Scale => "scale",
@@ -118,7 +125,7 @@ impl Parameter {
     /// Whether it describes the vessel and its plaque (a scenario the design must cope with)
     /// rather than the design or how it is driven.
     pub const fn is_scenario(self) -> bool {
-        matches!(self, Parameter::LumenDiameterUm | Parameter::PlaqueMaterial | Parameter::PlaqueThicknessUm)
+        matches!(self, Parameter::LumenDiameterUm | Parameter::CardiacPhase | Parameter::PlaqueMaterial | Parameter::PlaqueThicknessUm)
     }
 
     /// The parameter of a `[parameters]` key.
