@@ -317,3 +317,26 @@ fn the_model_parameter_is_checked_at_load_and_reaches_each_case_scene() {
     let Some(Values::Text(names)) = t.column("model") else { panic!("no model column") };
     assert_eq!(names, &[Some("prbm".to_string()), Some("cm".to_string())]);
 }
+
+#[test]
+fn the_cardiac_phase_parameter_holds_each_cases_walls_at_its_phase_and_keeps_the_worst_phase_clearance() {
+    let dir = scratch("phase");
+    let s = Study::from_path(&write_study(&dir, "s.toml", "[parameters]\ncardiac_phase = [0.0, 0.5]\n")).expect("study");
+    let builder = study::cases::CaseBuilder::new(&s, &dir).expect("builder");
+    let diameters: Vec<f64> = (0..2).map(|i| study::cases::case_scene(&s, &study::cases::case_at(&s, i).unwrap(), &builder).expect("scene").lumen.nominal_diameter_um()).collect();
+    // Lamé, plane strain, the default wall (a = 950 µm, b = 1150 µm, E = 1 MPa, ν = 0.45) from 80
+    // to 120 mmHg: Δr = (1 + ν) Δp a ((1 − 2ν) a² + b²) / (E (b² − a²)) = 24.710 µm.
+    let (a, b, dp) = (950.0_f64, 1150.0_f64, 40.0 * 101.325 / 760.0 * 1e-3);
+    let dr = 1.45 * dp * a * (0.1 * a * a + b * b) / (b * b - a * a);
+    assert!((diameters[0] - 1900.0).abs() < 1e-9 && (diameters[1] - (1900.0 + 2.0 * dr)).abs() < 1e-9, "{diameters:?}");
+    let t = run(&s, &[0, 1], 1);
+    let clearance = f64s(&t, "min_clearance_um");
+    assert!(clearance[0].is_some() && clearance[0] == clearance[1], "the clearance is the worst phase's: {clearance:?}");
+    assert_eq!(f64s(&t, "cardiac_phase"), &[Some(0.0), Some(0.5)]);
+    // A base scene whose lumen does not pulsate refuses the parameter in every case.
+    let clear = write_study_over(&dir, "c.toml", &scenes_dir().join("clear-vessel.toml"), "[parameters]\ncardiac_phase = [0.5]\n");
+    let s = Study::from_path(&clear).expect("study");
+    let builder = study::cases::CaseBuilder::new(&s, &dir).expect("builder");
+    let e = study::cases::case_scene(&s, &study::cases::case_at(&s, 0).unwrap(), &builder).expect_err("static wall");
+    assert!(e.contains("lumen.cardiac_phase") && e.contains("static"), "{e}");
+}
