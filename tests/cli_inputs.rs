@@ -96,6 +96,15 @@ fn bad_pulsation_and_wall_inputs_exit_2_with_one_line_naming_file_line_key_and_r
         assert!(err.contains(&format!("{}:{line}: key `{key}`", path.display())) && err.contains(range), "{to}: {err}");
         assert!(!csv.exists(), "{to}: bad input wrote {}", csv.display());
     }
+    // `simulate --mesh-um` coarser than the wall layer is refused before anything runs or is written.
+    let thin = dir.join("thin-wall.toml");
+    std::fs::write(&thin, edit_scene(scene, &[("media_thickness_um =", "media_thickness_um = 15.0".into())])).expect("writes");
+    let csv = dir.join("thin.csv");
+    let out = microlancet(&dir, &["simulate", thin.to_str().expect("utf-8"), "--mesh-um", "16", "--no-record", "--csv", csv.to_str().expect("utf-8")]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.trim_end().lines().count() == 1 && err.contains("--mesh-um 16") && err.contains("wall.media_thickness_um") && err.contains("≤ 15"), "{err}");
+    assert!(!csv.exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
 

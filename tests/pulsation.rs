@@ -147,6 +147,13 @@ fn each_strokes_phase_is_its_start_time_times_the_heart_rate() {
     // Stroke 1 starts past the R wave: 0.999 + 0.00625 wraps to 0.00525.
     assert!((run.strokes[1].cardiac_phase - 0.00525).abs() < 1e-12);
     assert!((run.cycle_fraction_per_stroke.unwrap() - 75.0 / 60.0 / 200.0).abs() < 1e-15);
+    // The default's five strokes from the R wave at 60 bpm: the last starts at φ = 0.02, its
+    // diameter 2 Δr sin²(0.02π) = 0.19484 µm above the held diastolic one.
+    let default = Scene::default_scene();
+    let run = RunPulsation::of(default.pulsation.as_ref(), 5, 200.0);
+    let dr = closed_form_um(950.0, 200.0, 1.0, 0.45, 40.0);
+    let expected = 2.0 * dr * (0.02 * std::f64::consts::PI).sin().powi(2);
+    assert!((run.largest_diameter_difference_um.unwrap() - expected).abs() < 1e-9 && (expected - 0.19484).abs() < 1e-5, "{expected}");
     // A static wall reports no phases and says so.
     let static_run = RunPulsation::of(None, 5, 200.0);
     assert!(static_run.strokes.is_empty() && static_run.wall.model == "static" && static_run.wall.note.contains("static wall"));
