@@ -464,7 +464,11 @@ fn simulate(scene_path: Option<&Path>, format: ReportFormat, outputs: SimulateOu
     if let Some(h) = mesh_um {
         scene.cutting = scene.cutting.with_mesh_um(h).map_err(|why| anyhow!("--mesh-um {h}: {why}"))?;
         if h > scene.wall.media_thickness_um {
-            return Err(anyhow!("--mesh-um {h}: coarser than the wall layer is thick ({} µm, wall.media_thickness_um); hint: give --mesh-um ≤ {}", scene.wall.media_thickness_um, scene.wall.media_thickness_um));
+            return Err(anyhow!(
+                "--mesh-um {h}: coarser than the wall layer is thick ({} µm, wall.media_thickness_um); hint: give --mesh-um ≤ {}",
+                scene.wall.media_thickness_um,
+                scene.wall.media_thickness_um
+            ));
         }
     }
     let target = rec_args.target(Some(scene.outputs.recording.clone().map_or_else(|| RecordTarget::default_file(&scene.name), RecordTarget::File)));

@@ -59,9 +59,19 @@ fn a_pulsating_lumen_and_its_wall_are_refused_out_of_order_or_out_of_scale_by_ke
         ("heart_rate_bpm = 60.0", "heart_rate_bpm = 60.0\nreference_pressure_mmHg = 130.0", "lumen.reference_pressure_mmHg", "outside the cycle's 80–120 mmHg"),
         ("heart_rate_bpm = 60.0", "heart_rate_bpm = 60.0\ncardiac_phase = 1.0", "lumen.cardiac_phase", "outside [0, 1)"),
         // One element of the cutting mesh (h = 20 µm) is thicker than a 15 µm wall.
-        ("media_thickness_um = 200.0", "media_thickness_um = 15.0", "wall.media_thickness_um", "thinner than one plaque element (cutting.mesh_um = 20 µm): the admissible range here is 20–3000 µm"),
+        (
+            "media_thickness_um = 200.0",
+            "media_thickness_um = 15.0",
+            "wall.media_thickness_um",
+            "thinner than one plaque element (cutting.mesh_um = 20 µm): the admissible range here is 20–3000 µm",
+        ),
         // The lumen's radius is 950 µm.
-        ("media_thickness_um = 200.0", "media_thickness_um = 960.0", "wall.media_thickness_um", "thicker than the lumen's smallest radius, 950 µm: the admissible range here is 10–950 µm"),
+        (
+            "media_thickness_um = 200.0",
+            "media_thickness_um = 960.0",
+            "wall.media_thickness_um",
+            "thicker than the lumen's smallest radius, 950 µm: the admissible range here is 10–950 µm",
+        ),
     ];
     for (from, to, key, what) in cases {
         let mut text = SCENE.replacen(from, to, 1);

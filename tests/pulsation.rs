@@ -92,7 +92,8 @@ fn lame_displacement_matches_a_finite_difference_solve_of_radial_equilibrium() {
     assert!(((richardson - lame) / lame).abs() < 1e-6, "Lamé {lame} µm, extrapolated FD {richardson} µm");
     assert!((lame - 24.71).abs() < 0.01, "{lame}");
     // Two bonded layers (media on a softer adventitia), through the library's solver.
-    let layers = [ElasticLayer { thickness_um: 200.0, youngs_modulus_mpa: 1.0, poisson_ratio: 0.45 }, ElasticLayer { thickness_um: 300.0, youngs_modulus_mpa: 0.3, poisson_ratio: 0.4 }];
+    let layers =
+        [ElasticLayer { thickness_um: 200.0, youngs_modulus_mpa: 1.0, poisson_ratio: 0.45 }, ElasticLayer { thickness_um: 300.0, youngs_modulus_mpa: 0.3, poisson_ratio: 0.4 }];
     let two = lame_inner_displacement_um(950.0, &layers, 5.0).expect("solves");
     let fd_two = |m| fd_inner_displacement_um(950.0, &[(200.0, 1.0, 0.45), (300.0, 0.3, 0.4)], 5e-3, m);
     // Measured: 18.55844 / 18.55724 µm at 100 / 200 intervals a layer, extrapolated 18.55685 µm.

@@ -6,9 +6,9 @@ use nalgebra::{Point2, Vector2};
 
 use super::file::{CuttingFile, FeedFile, FrictionFile, LumenFile, PlaqueFile, WallFile};
 use super::lumen::Lumen;
-use super::pulsation::{lame_inner_displacement_um, ElasticLayer, Pulsation, DEFAULT_HEART_RATE_BPM, DEFAULT_PRESSURE_MMHG};
 use super::material::{Material, MaterialPreset, MaterialProperties, CUSTOM_MATERIAL_NAME, PROPERTY_KEYS};
 use super::plaque::profile_thickness_um;
+use super::pulsation::{lame_inner_displacement_um, ElasticLayer, Pulsation, DEFAULT_HEART_RATE_BPM, DEFAULT_PRESSURE_MMHG};
 use super::tissue::{CutLawKind, Cutting, FeedProgram, Friction, WallLayer};
 use super::{Ctx, Scene};
 use crate::error::InputError;
@@ -81,7 +81,12 @@ impl Ctx<'_> {
         if thickness < cutting.mesh_um {
             return Err(c.invalid(
                 "media_thickness_um",
-                format!("{thickness} µm{given} is thinner than one plaque element (cutting.mesh_um = {} µm): the admissible range here is {}–{} µm", cutting.mesh_um, cutting.mesh_um, ranges::MEDIA_THICKNESS_UM.max),
+                format!(
+                    "{thickness} µm{given} is thinner than one plaque element (cutting.mesh_um = {} µm): the admissible range here is {}–{} µm",
+                    cutting.mesh_um,
+                    cutting.mesh_um,
+                    ranges::MEDIA_THICKNESS_UM.max
+                ),
                 format!("give media_thickness_um ≥ {} µm, or a finer cutting.mesh_um", cutting.mesh_um),
             ));
         }
@@ -89,7 +94,10 @@ impl Ctx<'_> {
         if thickness > radius {
             return Err(c.invalid(
                 "media_thickness_um",
-                format!("{thickness} µm{given} is thicker than the lumen's smallest radius, {radius} µm: the admissible range here is {}–{radius} µm", cutting.mesh_um.max(ranges::MEDIA_THICKNESS_UM.min)),
+                format!(
+                    "{thickness} µm{given} is thicker than the lumen's smallest radius, {radius} µm: the admissible range here is {}–{radius} µm",
+                    cutting.mesh_um.max(ranges::MEDIA_THICKNESS_UM.min)
+                ),
                 format!("give media_thickness_um ≤ {radius} µm (a coronary media is about a tenth of the lumen's radius)"),
             ));
         }
@@ -137,12 +145,20 @@ impl Ctx<'_> {
         };
         let phase = c.finite("cardiac_phase", f.cardiac_phase.unwrap_or(0.0), "")?;
         if !(0.0..1.0).contains(&phase) {
-            return Err(c.invalid("cardiac_phase", format!("{phase} is outside [0, 1)"), "give the fraction of the R–R interval from the R wave (0 end-diastole, 0.5 peak systole)"));
+            return Err(c.invalid(
+                "cardiac_phase",
+                format!("{phase} is outside [0, 1)"),
+                "give the fraction of the R–R interval from the R wave (0 end-diastole, 0.5 peak systole)",
+            ));
         }
         let m = &wall.material.properties;
         let layer = ElasticLayer { thickness_um: wall.media_thickness_um, youngs_modulus_mpa: m.youngs_modulus_mpa, poisson_ratio: m.poisson_ratio };
         if lame_inner_displacement_um(0.5 * reference.1.min_diameter_um(), &[layer], 1.0).is_none() {
-            return Err(self.at(Table::plain("wall")).invalid("material", "the wall's E and ν give no thick-walled cylinder", "give youngs_modulus_MPa > 0 and poisson_ratio in [0, 0.5)"));
+            return Err(self.at(Table::plain("wall")).invalid(
+                "material",
+                "the wall's E and ν give no thick-walled cylinder",
+                "give youngs_modulus_MPa > 0 and poisson_ratio in [0, 0.5)",
+            ));
         }
         Ok(Some(Pulsation::new(reference.1, pressure, heart_rate, reference.0, phase, vec![layer])))
     }

@@ -152,7 +152,9 @@ impl Scene {
         let wall = ctx.wall(file.wall.as_ref(), &reference_lumen, &cutting)?;
         let pulsation = ctx.pulsation(&file.lumen, &wall, reference_lumen.clone())?;
         let lumen = match &pulsation {
-            Some(p) => p.lumen_at_phase(p.start_phase).map_err(|why| ctx.at(Table::plain("lumen")).invalid("pressure_mmHg", format!("degenerate lumen at the start phase: {why}"), "check the pressures and the wall"))?,
+            Some(p) => p
+                .lumen_at_phase(p.start_phase)
+                .map_err(|why| ctx.at(Table::plain("lumen")).invalid("pressure_mmHg", format!("degenerate lumen at the start phase: {why}"), "check the pressures and the wall"))?,
             None => reference_lumen,
         };
         let deposits = file.plaque.iter().enumerate().map(|(i, p)| ctx.deposit(i, p, &lumen)).collect::<Result<Vec<_>, _>>()?;
