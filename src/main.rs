@@ -590,6 +590,15 @@ fn clearance(scene_path: Option<&Path>, min_margin: Option<f64>, dynamic: bool, 
     let mut table = clearance::side_by_side(&analytic, dynamic_report.as_ref());
     if dynamic_report.is_some() {
         table.push_str(&format!("(analytic: the PRBM closed form; dynamic: the {} model in Rapier)\n", scene.device.model.name()));
+        if let Some(p) = &scene.pulsation {
+            // The dynamic run holds its walls at its start phase; the analytic sweep is the worst phase's.
+            table.push_str(&format!(
+                "(dynamic: the walls held at the run's start phase {:.3}, Ø {:.2} µm; analytic: at {})\n",
+                p.start_phase,
+                scene.lumen.nominal_diameter_um(),
+                p.worst_phase().name()
+            ));
+        }
     }
     if let Some(r) = &sweep_report {
         table.push_str(&format!("\n{}", r.table()));

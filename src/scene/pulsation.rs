@@ -2,6 +2,10 @@
 //! cylinder (Lamé) of the wall's layers, the pressure over the cycle, and the cardiac phase of
 //! each stroke.
 //!
+//! The scene is a longitudinal section through the vessel's axis: the hoop stress that carries
+//! the blood pressure acts out of its plane, so no plane solid of the section can give the radius.
+//! It comes from the axisymmetric cross-section instead, the thick-walled cylinder.
+//!
 //! The model, and why:
 //! - **Reference state.** The scene's diameters (`diameter_um`, `diameters_um`, …) are those at
 //!   `[lumen] reference_pressure_mmHg`, by default the diastolic pressure: angiographic (QCA) and
