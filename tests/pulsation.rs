@@ -173,3 +173,25 @@ fn the_run_holds_its_walls_at_the_start_phase_and_the_clearance_stays_at_diastol
     let at_default = analytic_sweep(&default, &default.device.linkage, 201).expect("sweep").min_margin_um;
     assert_eq!(at_systole, at_default, "the clearance is the worst phase's whatever phase the run starts at");
 }
+
+#[test]
+fn a_tapered_lumen_moves_each_end_by_its_own_lame_change_and_the_clearance_follows() {
+    // The calcified nodule's lumen tapers 2000 → 1700 µm under the default 200 µm media. Its
+    // diameters measured at systole: at diastole each end narrows by its own Lamé change (a = 1000
+    // and 850 µm), so the worst phase's lumen is the static one with those two diameters.
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/calcified-nodule.toml")).expect("bundled");
+    let pulsing =
+        edit_scene(&text, &[("diameter_end_um =", "diameter_end_um = 1700.0\npressure_mmHg = [80.0, 120.0]\nreference_pressure_mmHg = 120.0\ncardiac_phase = 0.5".into())]);
+    let pulsing = Scene::from_toml_str(&pulsing, Path::new("tapered.toml")).expect("valid");
+    let (d0, d1) = (2000.0 - 2.0 * closed_form_um(1000.0, 200.0, 1.0, 0.45, 40.0), 1700.0 - 2.0 * closed_form_um(850.0, 200.0, 1.0, 0.45, 40.0));
+    let diastolic = edit_scene(&text, &[("diameter_start_um =", format!("diameter_start_um = {d0}")), ("diameter_end_um =", format!("diameter_end_um = {d1}"))]);
+    let diastolic = Scene::from_toml_str(&diastolic, Path::new("diastolic.toml")).expect("valid");
+    let static_scene = Scene::from_toml_str(&text, Path::new("static.toml")).expect("valid");
+    let margin = |s: &Scene| analytic_sweep(s, &s.device.linkage, 201).expect("sweep").min_margin_um;
+    let (worst, at_diastole, as_measured) = (margin(&pulsing), margin(&diastolic), margin(&static_scene));
+    assert!((worst - at_diastole).abs() < 1e-9, "{worst} {at_diastole}");
+    // The ends move by different amounts (27.06 and 20.32 µm): the margin falls by between the two.
+    let (dr0, dr1) = ((2000.0 - d0) / 2.0, (1700.0 - d1) / 2.0);
+    assert!(dr0 > dr1 + 1.0, "{dr0} {dr1}");
+    assert!(as_measured - worst > dr1 - 0.5 && as_measured - worst < dr0 + 0.5, "{as_measured} − {worst} against {dr1}–{dr0}");
+}
