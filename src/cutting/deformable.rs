@@ -437,6 +437,17 @@ impl DeformableTissue {
 /// steps per stroke, cured by 8000): a shorter step, not a slower stroke at the same step count,
 /// whose longer step the loader refuses.
 fn step_error(w: &Window, e: &crate::plaque::PlaqueError, mesh_um: f64, steps_per_stroke: u32) -> SimError {
+    if let crate::plaque::PlaqueError::NoEquilibrium { event, time_us, problem, .. } = e {
+        // The solver's own hint names its library fields; the scene's keys are these.
+        return SimError::Measurement {
+            what: format!(
+                "the quasi-static {} of deposit {} found no equilibrium at t = {time_us:.1} µs ({event}): {problem}; raise `sim.steps_per_stroke` (now {steps_per_stroke}, e.g. {}) for shorter load steps, give a coarser `cutting.mesh_um` (now {mesh_um} µm), or set `[cutting] solver = \"explicit\"`",
+                w.material_name,
+                w.deposit,
+                (2 * u64::from(steps_per_stroke)).min(crate::scene::ranges::MAX_STEPS_PER_STROKE)
+            ),
+        };
+    }
     let crate::plaque::PlaqueError::NonFinite { time_us, max_stretch, mach, .. } = *e else {
         return SimError::Measurement { what: format!("deformable plaque of deposit {}: {e}", w.deposit) };
     };
