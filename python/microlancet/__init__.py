@@ -120,7 +120,8 @@ class Linkage:
         return self._native.p_um()
 
     def tip_path(self, du_um: Any) -> np.ndarray:
-        """The tip N's position over Δu, seed frame, µm: an (n, 2) float64 array of (x, y).
+        """The tip N's position over Δu, seed frame, µm: an (n, 2) float64 array of (x, y)
+        (column-major: ``tip[:, 0]`` and ``tip[:, 1]`` are contiguous).
 
         Args:
             du_um: slider displacements, µm, 1-D (n,), each within :attr:`du_range_um`.
@@ -130,9 +131,11 @@ class Linkage:
             message names the index), or a Δu outside the assembling range (the index and range).
         """
         du = _array(du_um, "du_um")
-        tip = np.empty((du.shape[0], 2))
+        # x and y as two rows, the batch path's own layout, returned transposed: (n, 2) without an
+        # interleaving copy (Fortran order: each column is contiguous).
+        tip = np.empty((2, du.shape[0]))
         self._native.evaluate(du, tip, None)
-        return tip
+        return tip.T
 
     def rho_k(self, du_um: Any) -> np.ndarray:
         """The kinematic mechanical advantage ρ_k = |u̇| / |v_N| (eq. 36), dimensionless, (n,).
@@ -281,6 +284,11 @@ class SimulationResult:
         return f"SimulationResult(steps={self.steps.num_rows} rows, passed={self.passed})"
 
 
+def _scene(scene: Any) -> None:
+    if not isinstance(scene, Scene):
+        raise TypeError(f"scene: expected microlancet.Scene, got {type(scene).__name__}")
+
+
 def _callback(progress: Callable | None, name: str = "progress") -> Callable | None:
     if progress is not None and not callable(progress):
         raise TypeError(f"{name}: expected a callable or None, got {type(progress).__name__}")
@@ -307,8 +315,7 @@ def simulate(scene: Scene, record: str | os.PathLike[str] | None = None, progres
     Raises:
         Error: the run failed (e.g. diverged; the message names the scene keys to change).
     """
-    if not isinstance(scene, Scene):
-        raise TypeError(f"scene: expected microlancet.Scene, got {type(scene).__name__}")
+    _scene(scene)
     rec = None if record is None else os.fspath(record)
     text, data = _native.simulate(scene._native, rec, _callback(progress))
     return SimulationResult(json.loads(text), _table(data))
@@ -337,12 +344,12 @@ def clearance(
         seed: the Monte Carlo's seed.
         length_tol_um: half-width of the uniform link-length tolerance, µm.
         width_tol_um: half-width of the uniform hinge-width tolerance, µm.
-        progress: called with (units done now, total) from the sweep's worker threads.
+        progress: called with (units done since the last call, total) every ~20 ms, on the
+            calling thread.
 
     A violated margin is ``passed: False``, not an exception.
     """
-    if not isinstance(scene, Scene):
-        raise TypeError(f"scene: expected microlancet.Scene, got {type(scene).__name__}")
+    _scene(scene)
     if monte_carlo is not None and (not isinstance(monte_carlo, int) or monte_carlo < 1):
         raise ValueError(f"monte_carlo: expected a number of devices >= 1, got {monte_carlo!r}")
     m = None if min_margin_um is None else float(min_margin_um)
@@ -350,7 +357,13 @@ def clearance(
     return json.loads(text)
 
 
-def _linkage(design: Linkage | str | os.PathLike[str] | None, k_Nm_per_rad: float | None) -> Linkage:
+def _design(design: Linkage | str | os.PathLike[str] | None, k_Nm_per_rad: float | None, model: str) -> Linkage:
+    """The design ``analyze`` and ``verify`` run, checked as the CLI checks its flags: the model
+    one of ``"prbm"``/``"cm"``, and no hinge stiffness with the CM (its beams set it)."""
+    if model not in ("prbm", "cm"):
+        raise ValueError(f"model: expected 'prbm' or 'cm', got {model!r}")
+    if model == "cm" and k_Nm_per_rad is not None:
+        raise ValueError("k_Nm_per_rad with model='cm': the compliant mechanism's stiffness follows from its beams (eq. 1, k = E I / L); hint: edit the design's [flexures] table instead")
     if design is None:
         link = Linkage.paper()
     elif isinstance(design, Linkage):
@@ -380,11 +393,7 @@ def analyze(
         isa: (force_mN, du_um) pairs; default [(1.2, -3.71)] (the seed's Table 3).
         model: ``"prbm"`` (ideal pivots) or ``"cm"`` (flexures as curved beams).
     """
-    if model not in ("prbm", "cm"):
-        raise ValueError(f"model: expected 'prbm' or 'cm', got {model!r}")
-    if model == "cm" and k_Nm_per_rad is not None:
-        raise ValueError("k_Nm_per_rad with model='cm': the compliant mechanism's stiffness follows from its beams (eq. 1, k = E I / L); hint: edit the design's [flexures] table instead")
-    link = _linkage(design, k_Nm_per_rad)
+    link = _design(design, k_Nm_per_rad, model)
     lo, hi = link.du_range_um
     du_min_um, du_max_um = float(du_min_um), float(du_max_um)
     if not (np.isfinite(du_min_um) and np.isfinite(du_max_um)) or du_min_um > du_max_um:
@@ -404,22 +413,25 @@ def analyze(
     return json.loads(_native.analyze_json(link._native, du_min_um, du_max_um, int(steps), pairs, model))
 
 
-def verify(design: Linkage | str | os.PathLike[str] | None = None, k_Nm_per_rad: float | None = None, model: str = "prbm") -> dict:
+def verify(
+    design: Linkage | str | os.PathLike[str] | None = None,
+    k_Nm_per_rad: float | None = None,
+    model: str = "prbm",
+    progress: Callable[[int, int], Any] | None = None,
+) -> dict:
     """The Rapier multibody against the closed form (``microlancet verify --format json``), as a
     dict: a slow 20 µm stroke and a force-driven run, scaled to the design's k as the CLI does.
-    A tolerance exceeded is ``passed: False``, not an exception. Takes seconds (GIL released).
+    A tolerance exceeded is ``passed: False``, not an exception. Takes seconds: the GIL is
+    released, and Ctrl-C raises KeyboardInterrupt within ~20 ms (it writes nothing).
 
     Args:
         design: a :class:`Linkage`, a design file, or ``None`` for the seed's Table 1.
         k_Nm_per_rad: hinge stiffness, N·m/rad (PRBM only).
         model: ``"prbm"`` against the closed form, ``"cm"`` against its static solve.
+        progress: called with (Rapier steps done since the last call, total) every ~20 ms.
     """
-    if model not in ("prbm", "cm"):
-        raise ValueError(f"model: expected 'prbm' or 'cm', got {model!r}")
-    if model == "cm" and k_Nm_per_rad is not None:
-        raise ValueError("k_Nm_per_rad with model='cm': the compliant mechanism's stiffness follows from its beams (eq. 1, k = E I / L); hint: edit the design's [flexures] table instead")
-    link = _linkage(design, k_Nm_per_rad)
-    return json.loads(_native.verify_json(link._native, model))
+    link = _design(design, k_Nm_per_rad, model)
+    return json.loads(_native.verify_json(link._native, model, _callback(progress)))
 
 
 def study(path: str | os.PathLike[str], shard: str | tuple[int, int] | None = None, threads: int | None = None, allow_large: bool = False, progress: Callable[[int, int], Any] | None = None):
@@ -432,7 +444,10 @@ def study(path: str | os.PathLike[str], shard: str | tuple[int, int] | None = No
         shard: ``"i/n"`` or ``(i, n)``: every n-th case from case i; default all.
         threads: worker threads (default the available cores).
         allow_large: run a study whose case count exceeds its bound.
-        progress: called with (cases done now, total) from the worker threads.
+        progress: called with (cases done since the last call, total) every ~20 ms.
+
+    Ctrl-C raises KeyboardInterrupt within ~20 ms plus the cases under way (a simulating case
+    stops at its next step); the run's scratch designs are removed.
     """
     text = _path(path)
     if isinstance(shard, tuple):

@@ -6,6 +6,7 @@
 //! shapes and dtypes, and turns the JSON and Parquet into dicts and `pyarrow.Table`s.
 
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use nalgebra::Vector2;
@@ -175,36 +176,40 @@ impl PyLinkage {
         self.linkage.p_um
     }
 
-    /// Tip N (n, 2) µm into `tip_out` and ρ_k (n,) into `rho_out` over `du_um` (batch path).
+    /// Tip N into `tip_out`, a (2, n) µm buffer (x then y: the batch path's own layout, which the
+    /// Python layer returns transposed as (n, 2), so nothing is interleaved or copied), and ρ_k
+    /// (n,) into `rho_out`, over `du_um` (the batch path). Without `rho_out`, ρ_k goes to this
+    /// thread's scratch, kept between calls (a fresh 8 MB per 10⁶ samples costs its page faults).
     #[pyo3(signature = (du_um, tip_out, rho_out))]
     fn evaluate(&self, py: Python<'_>, du_um: PyBuffer<f64>, tip_out: Option<PyBuffer<f64>>, rho_out: Option<PyBuffer<f64>>) -> PyResult<()> {
         let du = input_slice(&du_um, "du_um")?;
-        check_finite(du, "du_um")?;
-        check_in_range(&self.linkage, du)?;
         let n = du.len();
         let tip = tip_out.as_ref().map(|b| output_slice(b, 2 * n, "tip")).transpose()?;
         let rho_dst = rho_out.as_ref().map(|b| output_slice(b, n, "rho_k")).transpose()?;
         let linkage = &self.linkage;
-        py.detach(|| {
-            let (mut x, mut y) = (vec![0.0; n], vec![0.0; n]);
-            let mut own_rho;
-            let rho: &mut [f64] = match rho_dst {
-                Some(r) => r,
-                None => {
-                    own_rho = vec![0.0; n];
-                    &mut own_rho
-                }
-            };
-            linkage.evaluate_batch(du, &mut x, &mut y, rho)?;
-            if let Some(tip) = tip {
-                for (i, xy) in tip.chunks_exact_mut(2).enumerate() {
-                    xy[0] = x[i];
-                    xy[1] = y[i];
-                }
+        let result = py.detach(|| {
+            // The batch path refuses a NaN, an inf or a Δu out of range itself (zero-filling its
+            // outputs), so the happy path makes no extra pass over Δu; the error's index and
+            // range come from `check_finite` and `check_in_range` below.
+            thread_local! {
+                static SCRATCH: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
             }
-            Ok(())
+            SCRATCH.with_borrow_mut(|scratch| {
+                // What the caller does not want (ρ_k for `tip_path`, the tip for `rho_k`) goes here.
+                let need = if tip.is_some() { 0 } else { 2 * n } + if rho_dst.is_some() { 0 } else { n };
+                if scratch.len() < need {
+                    scratch.resize(need, 0.0);
+                }
+                let (spare_tip, spare_rho) = scratch[..need].split_at_mut(if tip.is_some() { 0 } else { 2 * n });
+                let (x, y) = tip.unwrap_or(spare_tip).split_at_mut(n);
+                linkage.evaluate_batch(du, x, y, rho_dst.unwrap_or(spare_rho))
+            })
+        });
+        result.or_else(|e| {
+            check_finite(du, "du_um")?;
+            check_in_range(&self.linkage, du)?;
+            Err(design_error(py, &e))
         })
-        .map_err(|e: microlancet::error::KinematicsError| design_error(py, &e))
     }
 
     /// Cable force F (mN) holding Δu against the hinge springs (virtual work, no tip load), into `out`.
@@ -555,18 +560,73 @@ fn simulate<'py>(py: Python<'py>, scene: &PyScene, record: Option<PathBuf>, prog
     Ok((json, PyBytes::new(py, &bytes)))
 }
 
-/// A computation's progress from worker threads to a Python callable (done, total).
-struct PyProgress(Option<Py<PyAny>>);
+/// A computation's progress and its stop request, shared by the threads that run it and the
+/// calling thread that reports to Python ([`run_interruptible`]): workers only touch atomics.
+#[derive(Default)]
+struct SharedProgress {
+    done: AtomicU64,
+    total: AtomicU64,
+    stop: AtomicBool,
+}
 
-impl microlancet::progress::Progress for PyProgress {
+impl microlancet::progress::Progress for SharedProgress {
     fn advance(&self, n: u64, total: u64) {
-        static DONE: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-        let _ = DONE.fetch_add(n, std::sync::atomic::Ordering::Relaxed);
-        if let Some(cb) = &self.0 {
-            Python::attach(|py| {
-                let _ = cb.call1(py, (n, total));
+        self.total.store(total, Ordering::Relaxed);
+        self.done.fetch_add(n, Ordering::Relaxed);
+    }
+    fn stop_requested(&self) -> bool {
+        self.stop.load(Ordering::Relaxed)
+    }
+}
+
+/// Runs `work` on a worker thread with the GIL released, while this (the calling, usually main)
+/// thread re-takes the GIL every [`SIGNAL_CHECK_EVERY`] to run Python's signal handlers (only the
+/// main thread runs them) and the progress callback, `progress(units done since the last call,
+/// total)`. A Python error there (Ctrl-C's KeyboardInterrupt, a raising callback) asks the work
+/// to stop ([`SharedProgress::stop_requested`]), waits for it and is returned instead of its
+/// result: what the work wrote is its own to remove (a study's scratch; `verify` writes nothing).
+fn run_interruptible<T: Send>(py: Python<'_>, progress: Option<Py<PyAny>>, work: impl FnOnce(&SharedProgress) -> T + Send) -> PyResult<T> {
+    let shared = SharedProgress::default();
+    let (value, raised) = py.detach(|| {
+        std::thread::scope(|scope| {
+            let (caller, shared_ref) = (std::thread::current(), &shared);
+            let worker = scope.spawn(move || {
+                let value = work(shared_ref);
+                caller.unpark();
+                value
             });
-        }
+            let mut raised: Option<PyErr> = None;
+            let mut reported = 0u64;
+            loop {
+                let finished = worker.is_finished();
+                if raised.is_none() {
+                    let done = shared.done.load(Ordering::Relaxed);
+                    let result = Python::attach(|py| -> PyResult<()> {
+                        py.check_signals()?;
+                        if let Some(cb) = progress.as_ref().filter(|_| done > reported) {
+                            cb.call1(py, (done - reported, shared.total.load(Ordering::Relaxed)))?;
+                        }
+                        Ok(())
+                    });
+                    reported = done;
+                    if let Err(e) = result {
+                        shared.stop.store(true, Ordering::Relaxed);
+                        raised = Some(e);
+                    }
+                }
+                if finished {
+                    break;
+                }
+                std::thread::park_timeout(SIGNAL_CHECK_EVERY);
+            }
+            // A panic in the work is the library's defect: re-raised here as Rust's, as before.
+            let value = worker.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+            (value, raised)
+        })
+    });
+    match raised {
+        Some(e) => Err(e),
+        None => Ok(value),
     }
 }
 
@@ -603,16 +663,17 @@ fn clearance_json(
     } else {
         None
     };
-    let bar = PyProgress(progress);
     let sweep_report = if sweep {
-        Some(py.detach(|| clearance::sweep_with_progress(&scene, &clearance::SweepSpec::around(&scene), &bar)).map_err(|e| run_error(py, one_line(&e)))?)
+        let spec = clearance::SweepSpec::around(&scene);
+        let callback = progress.as_ref().map(|cb| cb.clone_ref(py));
+        Some(run_interruptible(py, callback, |bar| clearance::sweep_with_progress(&scene, &spec, bar))?.map_err(|e| run_error(py, one_line(&e)))?)
     } else {
         None
     };
     let tolerance = match monte_carlo {
         Some(samples) => {
             let spec = clearance::ToleranceSpec { samples, seed, link_length_tol_um: length_tol_um, hinge_width_tol_um: width_tol_um, ..clearance::ToleranceSpec::default() };
-            Some(py.detach(|| clearance::monte_carlo_with_progress(&scene, &spec, &bar)).map_err(|e| run_error(py, one_line(&e)))?)
+            Some(run_interruptible(py, progress, |bar| clearance::monte_carlo_with_progress(&scene, &spec, bar))?.map_err(|e| run_error(py, one_line(&e)))?)
         }
         None => None,
     };
@@ -640,19 +701,21 @@ fn analyze_json(py: Python<'_>, linkage: &PyLinkage, du_min_um: f64, du_max_um: 
 
 /// `verify`: the CLI's JSON (`verify --format json`), the configuration scaled to the design
 /// exactly as the CLI scales it.
+/// Interruptible ([`run_interruptible`]); `progress` hears of its Rapier steps.
 #[pyfunction]
-fn verify_json(py: Python<'_>, linkage: &PyLinkage, model: &str) -> PyResult<String> {
+#[pyo3(signature = (linkage, model, progress))]
+fn verify_json(py: Python<'_>, linkage: &PyLinkage, model: &str, progress: Option<Py<PyAny>>) -> PyResult<String> {
     let linkage = &linkage.linkage;
     match model {
         "cm" => {
             let flexures = &linkage.design.flexures;
             let cfg = microlancet::cm::CmVerifyConfig::scaled_to(flexures);
-            let report = py.detach(|| microlancet::cm::verify_cm(linkage, flexures, &cfg)).map_err(|e| run_error(py, one_line(&e)))?;
+            let report = run_interruptible(py, progress, |bar| microlancet::cm::verify_cm_with_progress(linkage, flexures, &cfg, bar))?.map_err(|e| run_error(py, one_line(&e)))?;
             json_text(py, &report)
         }
         _ => {
             let cfg = microlancet::sim::VerifyConfig::scaled_to(linkage);
-            let report = py.detach(|| microlancet::sim::verify(linkage, &cfg)).map_err(|e| run_error(py, one_line(&e)))?;
+            let report = run_interruptible(py, progress, |bar| microlancet::sim::verify_with_progress(linkage, &cfg, bar))?.map_err(|e| run_error(py, one_line(&e)))?;
             json_text(py, &report)
         }
     }
@@ -691,13 +754,13 @@ fn study_parquet<'py>(
     };
     let todo = shard.cases(spec.case_count());
     let options = study::RunOptions::new(&spec, threads);
-    let bar = PyProgress(progress);
-    let table = py
-        .detach(|| -> Result<study::Table, study::StudyError> {
-            let rows = study::run_cases(&spec, &todo, &options, &bar, &mut |_| Ok(()))?;
-            Ok(study::rows_to_columns(&spec, &rows).sorted_by_case())
-        })
-        .map_err(|e| study_error(py, &e))?;
+    // Interruptible ([`run_interruptible`]): the cases not started are skipped, a simulating case
+    // stops at its next step, and the run's scratch designs are removed.
+    let table = run_interruptible(py, progress, |bar| -> Result<study::Table, study::StudyError> {
+        let rows = study::run_cases(&spec, &todo, &options, bar, &mut |_| Ok(()))?;
+        Ok(study::rows_to_columns(&spec, &rows).sorted_by_case())
+    })?
+    .map_err(|e| study_error(py, &e))?;
     let bytes = columns::write_parquet(&table.columns).map_err(|e| run_error(py, one_line(&e)))?;
     Ok(PyBytes::new(py, &bytes))
 }

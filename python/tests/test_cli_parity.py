@@ -44,9 +44,15 @@ def test_clearance_equals_the_cli(cli):
     assert py == json.loads(out.stdout)
 
 
-def test_verify_equals_the_cli(cli):
+def test_verify_equals_the_cli_and_reports_each_rapier_step(cli):
     out = run_cli(cli, "verify", "--format", "json", "--k", "1.2e-6")
-    assert ml.verify(k_Nm_per_rad=1.2e-6) == json.loads(out.stdout)
+    calls = []
+    py = ml.verify(k_Nm_per_rad=1.2e-6, progress=lambda n, total: calls.append((n, total)))
+    assert py == json.loads(out.stdout)
+    # Every step of the stroke and of the force-driven run, counted from the report's own timing.
+    dt = py["step"]["dt_s"]
+    steps = round(py["stroke_period_s"] / dt) + int(np.ceil(py["force_driven"]["duration_s"] / dt))
+    assert sum(n for n, _ in calls) == steps and {t for _, t in calls} == {steps}, (calls[-3:], steps)
 
 
 def test_tip_path_and_rho_k_are_the_analyze_path_rows(cli):
@@ -75,6 +81,8 @@ def test_study_shard_equals_the_cli_table(cli, tmp_path):
     path = ROOT / "scenes" / "lumen-study.toml"
     out = tmp_path / "shard.parquet"
     run_cli(cli, "study", path, "--shard", "0/250", "--out", out, ok=(0,))
-    py = ml.study(path, shard=(0, 250))
+    calls = []
+    py = ml.study(path, shard=(0, 250), progress=lambda n, total: calls.append((n, total)))
     assert py.num_rows == 4
+    assert sum(n for n, _ in calls) == 4 and {t for _, t in calls} == {4}, calls
     assert py.equals(pq.read_table(out))

@@ -27,7 +27,7 @@ pub use chain::CmModel;
 pub use rapier::{apply_medium_damping, insert_cm_lancet, read_state, step_cm, ChainState, CmHandles, CmState};
 pub use report::{analyze_cm, CmAnalysisReport};
 pub use statics::{solve, CmSolution, Drive, Loads};
-pub use verify::{verify_cm, CmVerifyConfig, CmVerifyReport, CM_STEP_SETTINGS};
+pub use verify::{verify_cm, verify_cm_with_progress, CmVerifyConfig, CmVerifyReport, CM_STEP_SETTINGS};
 
 use crate::error::{KinematicsError, StaticsError};
 

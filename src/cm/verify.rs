@@ -19,9 +19,11 @@ use crate::cm::rapier::{body_poses, insert_cm_lancet, step_cm, CmHandles, CmStat
 use crate::cm::statics::{solve, tip_um, CmSolution, Loads};
 use crate::design::flexures::Flexures;
 use crate::kinematics::Linkage;
+use crate::progress::{NoProgress, Progress};
 use crate::sim::config::{LancetConfig, StepSettings};
 use crate::sim::drive::{apply_input, CosineStroke, DriveProgram, InputCommand};
 use crate::sim::error::SimError;
+use crate::sim::verify::{force_driven_steps, stroke_steps, StepTicker};
 use crate::sim::world::LancetWorld;
 
 /// Step settings for the CM in Rapier: one substep of 0.5 µs with 64 PGS iterations.
@@ -98,14 +100,8 @@ impl CmVerifyConfig {
     /// the six flexures (what `microlancet verify --model cm` runs).
     pub fn scaled_to(flexures: &Flexures) -> CmVerifyConfig {
         let k_mean = flexures.hinges.iter().map(|f| f.eq1_stiffness_mn_um_per_rad()).sum::<f64>() / 6.0;
-        let ratio = k_mean / crate::units::nm_per_rad_to_mn_um(crate::sim::verify::SEED_K_NM_PER_RAD);
         let mut cfg = CmVerifyConfig::default();
-        cfg.force_driven_mn *= ratio;
-        if ratio > 1.0 {
-            cfg.step.dt_s /= ratio.sqrt();
-        } else {
-            cfg.stroke_period_s /= ratio;
-        }
+        crate::sim::verify::scale_to_stiffness(k_mean, &mut cfg.force_driven_mn, &mut cfg.step, &mut cfg.stroke_period_s);
         cfg
     }
 }
@@ -213,13 +209,25 @@ fn static_at(model: &CmModel, loads: Loads, guess: Option<&CmSolution>) -> Resul
 /// # Errors
 /// [`SimError`] for bad settings, a diverging world or a failing static solve.
 pub fn verify_cm(linkage: &Linkage, flexures: &Flexures, cfg: &CmVerifyConfig) -> Result<CmVerifyReport, SimError> {
+    verify_cm_with_progress(linkage, flexures, cfg, &NoProgress)
+}
+
+/// [`verify_cm`], reporting each Rapier step of its two runs to `progress` (the total known from
+/// the start), which may stop it: [`SimError::Interrupted`] at the next step.
+///
+/// # Errors
+/// As [`verify_cm`], and [`SimError::Interrupted`].
+pub fn verify_cm_with_progress(linkage: &Linkage, flexures: &Flexures, cfg: &CmVerifyConfig, progress: &dyn Progress) -> Result<CmVerifyReport, SimError> {
     cfg.lancet.validate()?;
     cfg.step.validate()?;
     if cfg.samples < 2 || !(cfg.stroke_depth_um > 0.0 && cfg.stroke_period_s > 0.0 && cfg.force_driven_mn > 0.0) {
         return Err(SimError::InvalidConfig { field: "cm verify", problem: "need ≥ 2 samples and a positive depth, period and force".into() });
     }
-    let samples = stroke_run(linkage, flexures, cfg)?;
-    let force_driven = force_driven_run(linkage, flexures, cfg)?;
+    let model = CmModel::new(linkage, flexures, &cfg.lancet).map_err(|e| SimError::Measurement { what: e.to_string() })?;
+    let f1_hz = cm_modes_hz(&model, 1).map_err(|e| SimError::Measurement { what: e.to_string() })?.first().copied().unwrap_or(3.0e4);
+    let ticker = StepTicker::new(progress, (stroke_steps(cfg.stroke_period_s, cfg.step.dt_s) + force_driven_steps(cfg.force_driven_periods, f1_hz, cfg.step.dt_s)) as u64);
+    let samples = stroke_run(linkage, flexures, cfg, &ticker)?;
+    let force_driven = force_driven_run(linkage, flexures, cfg, f1_hz, &ticker)?;
     let max = |f: fn(&CmVerifySample) -> f64| samples.iter().map(f).fold(0.0, f64::max);
     let t = cfg.tolerances;
     let report = CmVerifyReport {
@@ -247,12 +255,12 @@ pub fn verify_cm(linkage: &Linkage, flexures: &Flexures, cfg: &CmVerifyConfig) -
     Ok(CmVerifyReport { passed, ..report })
 }
 
-fn stroke_run(linkage: &Linkage, flexures: &Flexures, cfg: &CmVerifyConfig) -> Result<Vec<CmVerifySample>, SimError> {
+fn stroke_run(linkage: &Linkage, flexures: &Flexures, cfg: &CmVerifyConfig, ticker: &StepTicker<'_>) -> Result<Vec<CmVerifySample>, SimError> {
     let lancet = LancetConfig { medium_damping_per_s: 0.0, ..cfg.lancet.clone() };
     let mut world = LancetWorld::new(cfg.step)?;
     let h = insert_cm_lancet(&mut world, linkage, flexures, &lancet, rapier2d_f64::prelude::Pose::identity())?;
     let program = CosineStroke { depth_um: cfg.stroke_depth_um, period_s: cfg.stroke_period_s };
-    let steps = (cfg.stroke_period_s / cfg.step.dt_s).round().max(1.0) as usize;
+    let steps = stroke_steps(cfg.stroke_period_s, cfg.step.dt_s);
     let every = (steps / cfg.samples).max(1);
     let floor_mn = 0.05 * static_at(&h.model, Loads::displacement(-cfg.stroke_depth_um), None)?.input_force_mn.abs();
     let mut guess: Option<CmSolution> = None;
@@ -261,6 +269,7 @@ fn stroke_run(linkage: &Linkage, flexures: &Flexures, cfg: &CmVerifyConfig) -> R
         let t_end = i as f64 * cfg.step.dt_s;
         apply_input(&mut world, &h, program.command_at(t_end), lancet.drive_stiffness_n_per_m, lancet.drive_force_limit_mn)?;
         let state = step_cm(&mut world, &h)?;
+        ticker.tick()?;
         if i % every != 0 || out.len() >= cfg.samples {
             continue;
         }
@@ -285,18 +294,18 @@ fn stroke_run(linkage: &Linkage, flexures: &Flexures, cfg: &CmVerifyConfig) -> R
     Ok(out)
 }
 
-fn force_driven_run(linkage: &Linkage, flexures: &Flexures, cfg: &CmVerifyConfig) -> Result<CmForceDriven, SimError> {
-    let model = CmModel::new(linkage, flexures, &cfg.lancet).map_err(|e| SimError::Measurement { what: e.to_string() })?;
-    let f1_hz = cm_modes_hz(&model, 1).map_err(|e| SimError::Measurement { what: e.to_string() })?.first().copied().unwrap_or(3.0e4);
+fn force_driven_run(linkage: &Linkage, flexures: &Flexures, cfg: &CmVerifyConfig, f1_hz: f64, ticker: &StepTicker<'_>) -> Result<CmForceDriven, SimError> {
     let damping_per_s = 2.0 * cfg.force_driven_damping_ratio * std::f64::consts::TAU * f1_hz;
     let lancet = LancetConfig { medium_damping_per_s: damping_per_s, ..cfg.lancet.clone() };
     let mut world = LancetWorld::new(cfg.step)?;
     let h = insert_cm_lancet(&mut world, linkage, flexures, &lancet, rapier2d_f64::prelude::Pose::identity())?;
-    let steps = (cfg.force_driven_periods / f1_hz / cfg.step.dt_s).ceil() as usize;
+    let steps = force_driven_steps(cfg.force_driven_periods, f1_hz, cfg.step.dt_s);
     apply_input(&mut world, &h, InputCommand::Force { force_mn: cfg.force_driven_mn }, lancet.drive_stiffness_n_per_m, lancet.drive_force_limit_mn)?;
     let mut state = step_cm(&mut world, &h)?;
+    ticker.tick()?;
     for _ in 1..steps {
         state = step_cm(&mut world, &h)?;
+        ticker.tick()?;
     }
     let sol = static_at(&h.model, Loads::force(cfg.force_driven_mn), None)?;
     let (tip, ..) = state_errors(&world, &h, &state, &sol)?;
@@ -365,5 +374,26 @@ impl CmVerifyReport {
         );
         let _ = writeln!(out, "{}", if self.passed { "PASSED" } else { "FAILED" });
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::VerifyConfig;
+
+    /// The CM's verification scales as the PRBM's does at the flexures' mean eq. (1) stiffness:
+    /// the same tension, the same step and stroke factors over each model's defaults.
+    #[test]
+    fn scaled_to_scales_as_the_prbm_at_the_mean_flexure_stiffness() {
+        let mut linkage = Linkage::paper();
+        let flexures = linkage.design.flexures.clone();
+        let k_mean = flexures.hinges.iter().map(|f| f.eq1_stiffness_mn_um_per_rad()).sum::<f64>() / 6.0;
+        linkage.design.hinges = linkage.design.hinges.clone().with_stiffness(k_mean);
+        let (cm, prbm) = (CmVerifyConfig::scaled_to(&flexures), VerifyConfig::scaled_to(&linkage));
+        let (cm0, prbm0) = (CmVerifyConfig::default(), VerifyConfig::default());
+        assert_eq!(cm.force_driven_mn, prbm.force_driven_mn);
+        assert_eq!(cm.step.dt_s / cm0.step.dt_s, prbm.step.dt_s / prbm0.step.dt_s);
+        assert_eq!(cm.stroke_period_s / cm0.stroke_period_s, prbm.stroke_period_s / prbm0.stroke_period_s);
     }
 }

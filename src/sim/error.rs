@@ -65,6 +65,9 @@ pub enum SimError {
         /// The scene keys to change, with their values.
         hint: String,
     },
+    /// The caller stopped the run ([`crate::progress::Progress::stop_requested`]).
+    #[error("interrupted")]
+    Interrupted,
     /// A measurement could not be made (e.g. no oscillation to time).
     #[error("measurement failed: {what}")]
     Measurement {

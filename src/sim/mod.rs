@@ -44,5 +44,5 @@ pub use joints::{insert_lancet, HingeHandles, LancetHandles, MECHANISM_GROUP, ME
 pub use state::{
     actuator_force_mn, after_step, before_step, hinge_rotations_rad, joint_points, loop_residual_um, measured_du_um, read_state, step_lancet, JointPoints, LancetState, PreStep,
 };
-pub use verify::{verify, VerifyConfig, VerifyReport};
+pub use verify::{verify, verify_with_progress, VerifyConfig, VerifyReport};
 pub use world::LancetWorld;

@@ -18,6 +18,7 @@ use rapier2d_f64::prelude::Pose as RapierPose;
 use serde::Serialize;
 
 use crate::kinematics::Linkage;
+use crate::progress::{NoProgress, Progress};
 use crate::sim::config::{LancetConfig, StepSettings};
 use crate::sim::drive::{apply_input, CosineStroke, DriveProgram, InputCommand};
 use crate::sim::dynamics::{linear_natural_frequency_hz, reflected_mass_ng};
@@ -91,21 +92,29 @@ impl Default for VerifyConfig {
 /// verification's tension, step and stroke time were chosen for.
 pub const SEED_K_NM_PER_RAD: f64 = 5.65e-7;
 
+/// The default verification's settings scaled from the seed's stiffness to `k_mn_um_per_rad`
+/// (the PRBM's hinge k, or the mean eq. (1) stiffness of the CM's flexures): the force-driven
+/// tension in proportion to k (1.2 mN at the seed's 5.65e-7 N·m/rad), the step by √(k_seed/k)
+/// when stiffer (the first mode's period shrinks as 1/√k), the stroke lengthened by k_seed/k when
+/// softer (inertia and the one-step force lag both weigh more against softer springs). One rule
+/// for [`VerifyConfig::scaled_to`] and [`crate::cm::CmVerifyConfig::scaled_to`], applied to their
+/// fields of the same names.
+pub(crate) fn scale_to_stiffness(k_mn_um_per_rad: f64, force_driven_mn: &mut f64, step: &mut StepSettings, stroke_period_s: &mut f64) {
+    let ratio = k_mn_um_per_rad / crate::units::nm_per_rad_to_mn_um(SEED_K_NM_PER_RAD);
+    *force_driven_mn *= ratio;
+    if ratio > 1.0 {
+        step.dt_s /= ratio.sqrt();
+    } else {
+        *stroke_period_s /= ratio;
+    }
+}
+
 impl VerifyConfig {
-    /// The default verification, scaled to the design's stiffness (what `microlancet verify`
-    /// runs): the force-driven tension in proportion to k (1.2 mN at the seed's 5.65e-7 N·m/rad),
-    /// the step by √(k_seed/k) when stiffer (the first mode's period shrinks as 1/√k), the stroke
-    /// lengthened by k_seed/k when softer.
+    /// The default verification, scaled to the design's stiffness by [`scale_to_stiffness`]'s
+    /// rule (what `microlancet verify` runs).
     pub fn scaled_to(linkage: &Linkage) -> VerifyConfig {
         let mut cfg = VerifyConfig::default();
-        let ratio = linkage.design.hinges.k_mn_um_per_rad / crate::units::nm_per_rad_to_mn_um(SEED_K_NM_PER_RAD);
-        cfg.force_driven_mn *= ratio;
-        if ratio > 1.0 {
-            cfg.step.dt_s /= ratio.sqrt();
-        } else {
-            // Inertia and the one-step force lag both weigh more against softer springs.
-            cfg.stroke_period_s /= ratio;
-        }
+        scale_to_stiffness(linkage.design.hinges.k_mn_um_per_rad, &mut cfg.force_driven_mn, &mut cfg.step, &mut cfg.stroke_period_s);
         cfg
     }
 }
@@ -218,9 +227,21 @@ fn validate(cfg: &VerifyConfig) -> Result<(), SimError> {
 /// [`SimError::InvalidConfig`] for bad settings; [`SimError::NonFinite`] if Rapier diverges;
 /// analytic errors if the measured Δu leaves the assembling range.
 pub fn verify(linkage: &Linkage, cfg: &VerifyConfig) -> Result<VerifyReport, SimError> {
+    verify_with_progress(linkage, cfg, &NoProgress)
+}
+
+/// [`verify`], reporting each Rapier step of its two runs to `progress` (the total known from the
+/// start), which may stop it: [`SimError::Interrupted`] at the next step.
+///
+/// # Errors
+/// As [`verify`], and [`SimError::Interrupted`].
+pub fn verify_with_progress(linkage: &Linkage, cfg: &VerifyConfig, progress: &dyn Progress) -> Result<VerifyReport, SimError> {
     validate(cfg)?;
-    let stroke = stroke_run(linkage, cfg)?;
-    let force_driven = force_driven_run(linkage, cfg)?;
+    let (_, _, f_n_hz) = linear_natural_frequency_hz(linkage, &cfg.lancet)?;
+    let (stroke_steps, force_steps) = (stroke_steps(cfg.stroke_period_s, cfg.step.dt_s), force_driven_steps(cfg.force_driven_periods, f_n_hz, cfg.step.dt_s));
+    let ticker = StepTicker::new(progress, (stroke_steps + force_steps) as u64);
+    let stroke = stroke_run(linkage, cfg, &ticker)?;
+    let force_driven = force_driven_run(linkage, cfg, f_n_hz, &ticker)?;
     let samples = stroke.samples;
     let max = |f: fn(&VerifySample) -> f64| samples.iter().map(f).fold(0.0, f64::max);
     let tol = cfg.tolerances;
@@ -254,6 +275,37 @@ pub fn verify(linkage: &Linkage, cfg: &VerifyConfig) -> Result<VerifyReport, Sim
     })
 }
 
+/// Rapier steps of the position-driven stroke.
+pub(crate) fn stroke_steps(period_s: f64, dt_s: f64) -> usize {
+    (period_s / dt_s).round().max(1.0) as usize
+}
+
+/// Rapier steps of the force-driven run: `periods` of the first mode.
+pub(crate) fn force_driven_steps(periods: f64, f1_hz: f64, dt_s: f64) -> usize {
+    (periods / f1_hz / dt_s).ceil() as usize
+}
+
+/// A verification's Rapier steps reported one by one to its caller's [`Progress`], which may stop it.
+pub(crate) struct StepTicker<'a> {
+    progress: &'a dyn Progress,
+    total: u64,
+}
+
+impl<'a> StepTicker<'a> {
+    pub(crate) fn new(progress: &'a dyn Progress, total: u64) -> Self {
+        StepTicker { progress, total }
+    }
+
+    /// One more step done; [`SimError::Interrupted`] when the caller asks to stop.
+    pub(crate) fn tick(&self) -> Result<(), SimError> {
+        if self.progress.stop_requested() {
+            return Err(SimError::Interrupted);
+        }
+        self.progress.advance(1, self.total);
+        Ok(())
+    }
+}
+
 struct StrokeRun {
     samples: Vec<VerifySample>,
     inertial_bias_rel: f64,
@@ -277,11 +329,11 @@ fn new_lancet(linkage: &Linkage, lancet: &LancetConfig, step: StepSettings) -> R
     Ok((world, handles))
 }
 
-fn stroke_run(linkage: &Linkage, cfg: &VerifyConfig) -> Result<StrokeRun, SimError> {
+fn stroke_run(linkage: &Linkage, cfg: &VerifyConfig, ticker: &StepTicker<'_>) -> Result<StrokeRun, SimError> {
     let lancet = LancetConfig { medium_damping_per_s: 0.0, ..cfg.lancet.clone() };
     let (mut world, h) = new_lancet(linkage, &lancet, cfg.step)?;
     let program = CosineStroke { depth_um: cfg.stroke_depth_um, period_s: cfg.stroke_period_s };
-    let steps = (cfg.stroke_period_s / cfg.step.dt_s).round().max(1.0) as usize;
+    let steps = stroke_steps(cfg.stroke_period_s, cfg.step.dt_s);
     let every = (steps / cfg.samples).max(1);
     let k_mn = h.k_un_um_per_rad * 1e-3;
     let floor_mn = 0.05 * peak_force_mn(linkage, k_mn, cfg.stroke_depth_um)?;
@@ -294,6 +346,7 @@ fn stroke_run(linkage: &Linkage, cfg: &VerifyConfig) -> Result<StrokeRun, SimErr
         let t_end = i as f64 * cfg.step.dt_s;
         apply_input(&mut world, &h, program.command_at(t_end), lancet.drive_stiffness_n_per_m, lancet.drive_force_limit_mn)?;
         let state = step_lancet(&mut world, &h)?;
+        ticker.tick()?;
         let (v, w) = max_speeds(&world, &h)?;
         v_max = v_max.max(v);
         w_max = w_max.max(w);
@@ -343,18 +396,19 @@ pub fn analytic_equilibrium_du_um(linkage: &Linkage, force_mn: f64, k_mn_um_per_
     Ok(0.5 * (lo + hi))
 }
 
-fn force_driven_run(linkage: &Linkage, cfg: &VerifyConfig) -> Result<ForceDrivenResult, SimError> {
-    let (_, _, f_n_hz) = linear_natural_frequency_hz(linkage, &cfg.lancet)?;
+fn force_driven_run(linkage: &Linkage, cfg: &VerifyConfig, f_n_hz: f64, ticker: &StepTicker<'_>) -> Result<ForceDrivenResult, SimError> {
     // Mass-proportional damping c gives ζ = c / (2ω) on the first mode.
     let damping_per_s = 2.0 * cfg.force_driven_damping_ratio * std::f64::consts::TAU * f_n_hz;
     let lancet = LancetConfig { medium_damping_per_s: damping_per_s, ..cfg.lancet.clone() };
     let (mut world, h) = new_lancet(linkage, &lancet, cfg.step)?;
     let duration_s = cfg.force_driven_periods / f_n_hz;
-    let steps = (duration_s / cfg.step.dt_s).ceil() as usize;
+    let steps = force_driven_steps(cfg.force_driven_periods, f_n_hz, cfg.step.dt_s);
     apply_input(&mut world, &h, InputCommand::Force { force_mn: cfg.force_driven_mn }, lancet.drive_stiffness_n_per_m, lancet.drive_force_limit_mn)?;
     let mut state = step_lancet(&mut world, &h)?;
+    ticker.tick()?;
     for _ in 1..steps {
         state = step_lancet(&mut world, &h)?;
+        ticker.tick()?;
     }
     let k_mn = h.k_un_um_per_rad * 1e-3;
     let du_analytic = analytic_equilibrium_du_um(linkage, cfg.force_driven_mn, k_mn)?;
@@ -427,5 +481,39 @@ impl VerifyReport {
         let _ = writeln!(out, "velocity caps: linear {:.1e}, angular {:.1e} of the cap", self.linear_speed_cap_fraction, self.angular_speed_cap_fraction);
         let _ = writeln!(out, "{}", if self.passed { "PASSED" } else { "FAILED" });
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The rule against its closed form: 4 × the seed's k quadruples the tension and halves the
+    /// step (√4), a quarter of it quarters the tension and quadruples the stroke; the seed's k
+    /// leaves the defaults as they are.
+    #[test]
+    fn scale_to_stiffness_follows_the_seeds_ratio() {
+        let seed = crate::units::nm_per_rad_to_mn_um(SEED_K_NM_PER_RAD);
+        let base = VerifyConfig::default();
+        let scaled = |k: f64| {
+            let mut cfg = VerifyConfig::default();
+            scale_to_stiffness(k, &mut cfg.force_driven_mn, &mut cfg.step, &mut cfg.stroke_period_s);
+            cfg
+        };
+        let stiff = scaled(4.0 * seed);
+        assert!((stiff.force_driven_mn - 4.0 * base.force_driven_mn).abs() < 1e-12);
+        assert!((stiff.step.dt_s - base.step.dt_s / 2.0).abs() < 1e-18);
+        assert_eq!(stiff.stroke_period_s, base.stroke_period_s);
+        let soft = scaled(0.25 * seed);
+        assert!((soft.force_driven_mn - 0.25 * base.force_driven_mn).abs() < 1e-12);
+        assert_eq!(soft.step.dt_s, base.step.dt_s);
+        assert!((soft.stroke_period_s - 4.0 * base.stroke_period_s).abs() < 1e-15);
+        assert_eq!(scaled(seed), base);
+    }
+
+    /// `scaled_to` is the rule at the design's own k: the paper's design is the seed's stiffness.
+    #[test]
+    fn scaled_to_the_papers_design_is_the_default() {
+        assert_eq!(VerifyConfig::scaled_to(&Linkage::paper()), VerifyConfig::default());
     }
 }

@@ -70,6 +70,10 @@ pub enum StudyError {
         /// Cause.
         source: std::io::Error,
     },
+    /// The caller stopped the run ([`crate::progress::Progress::stop_requested`]); its rows are
+    /// dropped and its scratch removed.
+    #[error("interrupted")]
+    Interrupted,
     /// The worker pool could not be built.
     #[error("cannot start {threads} worker threads: {why}")]
     Pool {

@@ -16,7 +16,7 @@ use crate::clearance::{self, ToleranceSpec};
 use crate::cutting;
 use crate::energy::hinge_bending_stress_mpa;
 use crate::kinematics::Linkage;
-use crate::progress::Progress;
+use crate::progress::{NoProgress, Progress};
 use crate::scene::Scene;
 
 /// Δu samples of ρ_k and hinge stress along the stroke.
@@ -44,8 +44,13 @@ impl RunOptions {
 /// Runs the cases `indices` of `study` on `options.threads` threads; after every chunk of
 /// `options.checkpoint_every` cases `checkpoint` gets every row so far (in `indices` order).
 ///
+/// `progress` hears of every case done and may stop the run ([`Progress::stop_requested`]): the
+/// cases not started are skipped, a simulating case stops at its next step, and the run returns
+/// [`StudyError::Interrupted`] before the next checkpoint, its scratch removed.
+///
 /// # Errors
-/// The pool cannot be built, a scaled design cannot be written, or `checkpoint` fails.
+/// The pool cannot be built, a scaled design cannot be written, `checkpoint` fails, or the caller
+/// stopped the run.
 pub fn run_cases(
     study: &Study,
     indices: &[u64],
@@ -64,17 +69,23 @@ pub fn run_cases(
     let mut rows = Vec::with_capacity(indices.len());
     let result = (|| {
         for chunk in indices.chunks(options.checkpoint_every.max(1)) {
-            let done: Vec<Row> = pool.install(|| {
+            let done: Vec<Option<Row>> = pool.install(|| {
                 chunk
                     .par_iter()
                     .map(|&i| {
-                        let row = run_case(study, i, &builder);
+                        if progress.stop_requested() {
+                            return None;
+                        }
+                        let row = run_case_until(study, i, &builder, progress);
                         progress.advance(1, total);
-                        row
+                        Some(row)
                     })
                     .collect()
             });
-            rows.extend(done);
+            if progress.stop_requested() {
+                return Err(StudyError::Interrupted);
+            }
+            rows.extend(done.into_iter().flatten());
             checkpoint(&rows)?;
         }
         Ok(())
@@ -85,12 +96,18 @@ pub fn run_cases(
 
 /// The row of case `index`: its scene built and validated, then every collected output.
 pub fn run_case(study: &Study, index: u64, builder: &CaseBuilder) -> Row {
+    run_case_until(study, index, builder, &NoProgress)
+}
+
+/// [`run_case`], its simulation stopped at the next step when `stop` asks (the row then says
+/// so; [`run_cases`] drops it).
+fn run_case_until(study: &Study, index: u64, builder: &CaseBuilder, stop: &dyn Progress) -> Row {
     let seed = case_seed(study.seed, index);
     let Some(case) = case_at(study, index) else {
         return Row { case: index, seed, values: Vec::new(), error: Some(format!("case {index} is past the study's last case")), outputs: Vec::new() };
     };
     let mut outputs: Vec<(Output, Option<f64>)> = study.outputs.iter().map(|&o| (o, None)).collect();
-    let evaluated = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| evaluate(study, &case, seed, builder, &mut outputs)));
+    let evaluated = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| evaluate(study, &case, seed, builder, &mut outputs, stop)));
     let error = match evaluated {
         Ok(Ok(())) => None,
         Ok(Err(e)) => Some(crate::input::one_line(&e)),
@@ -100,7 +117,7 @@ pub fn run_case(study: &Study, index: u64, builder: &CaseBuilder) -> Row {
 }
 
 /// Fills `outputs` stage by stage; the first stage that fails ends the case with its message.
-fn evaluate(study: &Study, case: &Case, seed: u64, builder: &CaseBuilder, outputs: &mut [(Output, Option<f64>)]) -> Result<(), String> {
+fn evaluate(study: &Study, case: &Case, seed: u64, builder: &CaseBuilder, outputs: &mut [(Output, Option<f64>)], stop: &dyn Progress) -> Result<(), String> {
     let mut scene = case_scene(study, case, builder)?;
     if let Some(n) = study.clearance_samples {
         scene.clearance.samples = n as usize;
@@ -134,7 +151,7 @@ fn evaluate(study: &Study, case: &Case, seed: u64, builder: &CaseBuilder, output
     }
     drop(put);
     if study.simulate && outputs.iter().any(|(o, _)| o.is_simulated()) {
-        simulated(&scene, outputs)?;
+        simulated(&scene, outputs, stop)?;
     }
     Ok(())
 }
@@ -155,10 +172,23 @@ fn stroke_analytics(linkage: &Linkage, amplitude_um: f64) -> Result<(f64, f64, f
     Ok((rho0, rho_min, stress))
 }
 
+/// Stops a case's simulation at the next step when the caller asks.
+struct StopObserver<'a>(&'a dyn Progress);
+
+impl cutting::SimObserver for StopObserver<'_> {
+    fn step(&mut self, _: &cutting::StepSample, _: &crate::kinematics::JointPoints, _: &[cutting::Contact], _: Option<([f64; 2], [f64; 2])>) -> Result<(), crate::sim::SimError> {
+        if self.0.stop_requested() {
+            Err(crate::sim::SimError::Interrupted)
+        } else {
+            Ok(())
+        }
+    }
+}
+
 /// The cutting simulation's outputs (seconds per case).
-fn simulated(scene: &Scene, outputs: &mut [(Output, Option<f64>)]) -> Result<(), String> {
+fn simulated(scene: &Scene, outputs: &mut [(Output, Option<f64>)], stop: &dyn Progress) -> Result<(), String> {
     let mut samples = Vec::new();
-    let s = cutting::simulate(scene, &mut cutting::NoObserver, &mut samples).map_err(|e| format!("simulation: {e}"))?;
+    let s = cutting::simulate(scene, &mut StopObserver(stop), &mut samples).map_err(|e| format!("simulation: {e}"))?;
     let values = [
         (Output::RemovedVolumePerStrokeUm3, s.removed_volume_um3 / f64::from(s.strokes.max(1))),
         (Output::DepthOfCutUm, s.depth_of_cut_um),
