@@ -57,3 +57,39 @@ fn verify_meets_the_tolerances_and_is_deterministic() {
     let again = verify(&linkage, &cfg).expect("verify runs");
     assert_eq!(serde_json::to_string(&report).unwrap(), serde_json::to_string(&again).unwrap(), "same input must give the same report");
 }
+
+/// Stops after `after` steps (the Python bindings' Ctrl-C sets the same flag) and counts the
+/// steps reported.
+struct StopAfter {
+    after: u64,
+    done: std::sync::atomic::AtomicU64,
+    total: std::sync::atomic::AtomicU64,
+}
+
+impl microlancet::progress::Progress for StopAfter {
+    fn advance(&self, n: u64, total: u64) {
+        self.done.fetch_add(n, std::sync::atomic::Ordering::Relaxed);
+        self.total.store(total, std::sync::atomic::Ordering::Relaxed);
+    }
+    fn stop_requested(&self) -> bool {
+        self.done.load(std::sync::atomic::Ordering::Relaxed) >= self.after
+    }
+}
+
+#[test]
+fn verify_reports_every_rapier_step_and_stops_at_the_next_one_when_asked() {
+    use microlancet::sim::{verify_with_progress, SimError};
+    use std::sync::atomic::Ordering::Relaxed;
+    let linkage = Linkage::paper();
+    let cfg = VerifyConfig::default();
+    // Run to the end: the steps counted are the stroke's (period / dt) and the force-driven
+    // run's (its duration / dt), both from the report's own timing.
+    let all = StopAfter { after: u64::MAX, done: 0.into(), total: 0.into() };
+    let report = verify_with_progress(&linkage, &cfg, &all).expect("verify runs");
+    let steps = (report.stroke_period_s / report.step.dt_s).round() as u64 + (report.force_driven.duration_s / report.step.dt_s).ceil() as u64;
+    assert_eq!((all.done.load(Relaxed), all.total.load(Relaxed)), (steps, steps));
+    // Asked to stop after 100 steps: the 101st step is never reported.
+    let some = StopAfter { after: 100, done: 0.into(), total: 0.into() };
+    assert_eq!(verify_with_progress(&linkage, &cfg, &some).unwrap_err(), SimError::Interrupted);
+    assert_eq!(some.done.load(Relaxed), 100);
+}

@@ -317,3 +317,35 @@ fn the_model_parameter_is_checked_at_load_and_reaches_each_case_scene() {
     let Some(Values::Text(names)) = t.column("model") else { panic!("no model column") };
     assert_eq!(names, &[Some("prbm".to_string()), Some("cm".to_string())]);
 }
+
+/// Asks a run to stop once `after` cases are done (the Python bindings' Ctrl-C sets the same flag).
+struct StopAfterCases(u64, std::sync::atomic::AtomicU64);
+
+impl microlancet::progress::Progress for StopAfterCases {
+    fn advance(&self, n: u64, _total: u64) {
+        self.1.fetch_add(n, std::sync::atomic::Ordering::Relaxed);
+    }
+    fn stop_requested(&self) -> bool {
+        self.1.load(std::sync::atomic::Ordering::Relaxed) >= self.0
+    }
+}
+
+#[test]
+fn a_stopped_run_returns_interrupted_before_its_checkpoint_and_removes_its_scratch() {
+    let dir = scratch("stop");
+    let study = Study::from_path(&write_study(&dir, "s.toml", SMALL)).expect("loads");
+    let options = RunOptions { scratch: dir.join("scratch"), ..RunOptions::new(&study, 1) };
+    let stop = StopAfterCases(3, 0.into());
+    let mut checkpoints = 0;
+    let cases: Vec<u64> = (0..24).collect();
+    let result = run_cases(&study, &cases, &options, &stop, &mut |_| {
+        checkpoints += 1;
+        Ok(())
+    });
+    assert!(matches!(result, Err(study::StudyError::Interrupted)), "{result:?}");
+    // One thread: the cases after the third are skipped, none is checkpointed, and the run's
+    // scratch folder (the scaled designs) is gone.
+    assert_eq!((stop.1.load(std::sync::atomic::Ordering::Relaxed), checkpoints), (3, 0));
+    let left: Vec<_> = std::fs::read_dir(&dir).expect("dir").map(|e| e.expect("entry").file_name()).collect();
+    assert_eq!(left, vec![std::ffi::OsString::from("s.toml")], "only the study file is left");
+}

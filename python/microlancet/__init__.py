@@ -18,13 +18,18 @@ from __future__ import annotations
 
 import io
 import json
+import math
 import os
-from typing import Any, Callable, Iterable, Mapping
-
-import numpy as np
+from typing import TYPE_CHECKING, Any, Callable, Iterable, Mapping
 
 from . import _native
 from ._errors import Error, InputError
+
+# numpy and pyarrow are imported where first needed, not here: together they take longer to import
+# than the 50 ms a run may add over the CLI (README, Python), and a run that only reads its summary
+# needs neither.
+if TYPE_CHECKING:
+    import numpy as np
 
 __all__ = [
     "Error",
@@ -56,6 +61,8 @@ def _array(values: Any, name: str) -> np.ndarray:
     A scalar counts as one sample; integer arrays are converted; complex, bool, object and
     string arrays are refused. Non-finite entries are refused by the native layer, by index.
     """
+    import numpy as np
+
     arr = np.asarray(values)
     if arr.dtype.kind not in "fiu":
         raise TypeError(f"{name}: expected real numbers (a float or integer array), got dtype {arr.dtype}")
@@ -130,6 +137,8 @@ class Linkage:
             TypeError: ``du_um`` is not real numbers. ValueError: not 1-D, a NaN or inf (the
             message names the index), or a Δu outside the assembling range (the index and range).
         """
+        import numpy as np
+
         du = _array(du_um, "du_um")
         # x and y as two rows, the batch path's own layout, returned transposed: (n, 2) without an
         # interleaving copy (Fortran order: each column is contiguous).
@@ -143,6 +152,8 @@ class Linkage:
         Args:
             du_um: slider displacements, µm, 1-D, within :attr:`du_range_um`.
         """
+        import numpy as np
+
         du = _array(du_um, "du_um")
         rho = np.empty(du.shape[0])
         self._native.evaluate(du, None, rho)
@@ -158,6 +169,8 @@ class Linkage:
             k_Nm_per_rad: hinge stiffness, N·m/rad (> 0); default the design's.
             hinges: 6 (all six, the compliant mechanism) or 5 (the seed's ISA: B is a pin).
         """
+        import numpy as np
+
         k = None if k_Nm_per_rad is None else float(k_Nm_per_rad)
         du = _array(du_um, "du_um")
         out = np.empty(du.shape[0])
@@ -173,6 +186,8 @@ class Linkage:
             du_um: slider displacements, µm, 1-D of the same length, non-zero, in range.
             hinges: 5 (the seed's) or 6.
         """
+        import numpy as np
+
         f = _array(force_mN, "force_mN")
         du = _array(du_um, "du_um")
         if f.shape != du.shape:
@@ -265,14 +280,24 @@ class SimulationResult:
         summary: the CLI's ``simulate --format json`` as a dict (keys with units:
             ``peak_tip_force_mN``, ``checks``, ``strokes``, ``clearance`` ...).
         steps: the per-step time series as a ``pyarrow.Table``, the columns of the CLI's
-            ``--csv``/``--parquet`` (``time_s``, ``du_um``, ``input_force_mN`` ...).
+            ``--csv``/``--parquet`` (``time_s``, ``du_um``, ``input_force_mN`` ...), decoded
+            from the run's Parquet bytes on first access (so a run read only for its summary
+            does not import pyarrow).
     """
 
-    __slots__ = ("summary", "steps")
+    __slots__ = ("summary", "_parquet", "_steps")
 
-    def __init__(self, summary: dict, steps: Any):
+    def __init__(self, summary: dict, parquet: bytes):
         self.summary = summary
-        self.steps = steps
+        self._parquet = parquet
+        self._steps = None
+
+    @property
+    def steps(self):
+        """The per-step time series, a ``pyarrow.Table`` (the CLI's ``--parquet`` columns)."""
+        if self._steps is None:
+            self._steps = _table(self._parquet)
+        return self._steps
 
     @property
     def passed(self) -> bool:
@@ -318,7 +343,7 @@ def simulate(scene: Scene, record: str | os.PathLike[str] | None = None, progres
     _scene(scene)
     rec = None if record is None else os.fspath(record)
     text, data = _native.simulate(scene._native, rec, _callback(progress))
-    return SimulationResult(json.loads(text), _table(data))
+    return SimulationResult(json.loads(text), data)
 
 
 def clearance(
@@ -396,7 +421,7 @@ def analyze(
     link = _design(design, k_Nm_per_rad, model)
     lo, hi = link.du_range_um
     du_min_um, du_max_um = float(du_min_um), float(du_max_um)
-    if not (np.isfinite(du_min_um) and np.isfinite(du_max_um)) or du_min_um > du_max_um:
+    if not (math.isfinite(du_min_um) and math.isfinite(du_max_um)) or du_min_um > du_max_um:
         raise ValueError(f"du_min_um {du_min_um}, du_max_um {du_max_um}: need finite values with du_min_um <= du_max_um (µm)")
     hint = f"this design assembles for Δu ∈ [{lo:.3f}, {hi:.3f}] µm; hint: choose a slider displacement inside it"
     for name, du in (("du_min_um", du_min_um), ("du_max_um", du_max_um)):
@@ -406,7 +431,7 @@ def analyze(
         raise ValueError(f"steps = {steps}: need at least 2 samples")
     pairs = [(float(f), float(du)) for f, du in (isa or [])]
     for i, (f, du) in enumerate(pairs):
-        if not (np.isfinite(f) and np.isfinite(du)) or du == 0.0:
+        if not (math.isfinite(f) and math.isfinite(du)) or du == 0.0:
             raise ValueError(f"isa[{i}] = ({f}, {du}): force and displacement must be finite and Δu non-zero")
         if du < lo or du > hi:
             raise ValueError(f"isa[{i}] = ({f}, {du}): Δu outside the assembling range: {hint}")

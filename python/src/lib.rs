@@ -765,24 +765,27 @@ fn study_parquet<'py>(
     Ok(PyBytes::new(py, &bytes))
 }
 
-/// Δu samples per second of the Rust batch path over `du_um`, timed here without Python (the
-/// README's comparison of `tip_path` with the closed form's own throughput, one process).
+/// Wall times (s) of `repeats` runs of the Rust batch path over `du_um`, timed here without
+/// Python, into warm buffers (one untimed run first): the closed form's own throughput, which the
+/// README compares with `tip_path`'s in the same process (python/bench.py).
 #[pyfunction]
-fn batch_seconds(py: Python<'_>, linkage: &PyLinkage, du_um: PyBuffer<f64>, repeats: usize) -> PyResult<f64> {
+fn batch_seconds(py: Python<'_>, linkage: &PyLinkage, du_um: PyBuffer<f64>, repeats: usize) -> PyResult<Vec<f64>> {
     let du = input_slice(&du_um, "du_um")?;
     let n = du.len();
     let linkage = &linkage.linkage;
-    Ok(py.detach(|| {
+    py.detach(|| {
         let (mut x, mut y, mut rho) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        let mut best = f64::INFINITY;
-        for _ in 0..repeats.max(1) {
+        linkage.evaluate_batch(du, &mut x, &mut y, &mut rho)?;
+        let mut times = Vec::with_capacity(repeats);
+        for _ in 0..repeats {
             let t = Instant::now();
-            let _ = linkage.evaluate_batch(std::hint::black_box(du), &mut x, &mut y, &mut rho);
+            linkage.evaluate_batch(std::hint::black_box(du), &mut x, &mut y, &mut rho)?;
             std::hint::black_box((&x, &y, &rho));
-            best = best.min(t.elapsed().as_secs_f64());
+            times.push(t.elapsed().as_secs_f64());
         }
-        best
-    }))
+        Ok(times)
+    })
+    .map_err(|e: microlancet::error::KinematicsError| design_error(py, &e))
 }
 
 /// Wall time (s) of the run alone, as the CLI runs it (`Recorder` on no target, the recording
