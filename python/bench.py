@@ -1,5 +1,6 @@
 """The README's Python speed figures, measured in one process with an optimised build
-(`pip install ./python`, then `python python/bench.py [MESH_UM] [RUNS]`). Medians throughout.
+(`pip install ./python`, then `python -P python/bench.py [MESH_UM] [RUNS]`: `-P` so that the
+installed package is imported, not the source tree's beside this file). Medians throughout.
 
 1. tip_path over 10^6 samples from Python against the Rust batch path (`Linkage::evaluate_batch`,
    the closed form's throughput in the README's Benchmarks, warm output buffers) on the same array,

@@ -567,6 +567,9 @@ struct SharedProgress {
     done: AtomicU64,
     total: AtomicU64,
     stop: AtomicBool,
+    /// Set by the worker as its last act, just before it wakes the caller (`is_finished` turns
+    /// true only once the closure has returned, which may be after the caller woke and looked).
+    finished: AtomicBool,
 }
 
 impl microlancet::progress::Progress for SharedProgress {
@@ -592,13 +595,15 @@ fn run_interruptible<T: Send>(py: Python<'_>, progress: Option<Py<PyAny>>, work:
             let (caller, shared_ref) = (std::thread::current(), &shared);
             let worker = scope.spawn(move || {
                 let value = work(shared_ref);
+                shared_ref.finished.store(true, Ordering::Release);
                 caller.unpark();
                 value
             });
             let mut raised: Option<PyErr> = None;
             let mut reported = 0u64;
             loop {
-                let finished = worker.is_finished();
+                // (`is_finished` too: a worker that panicked never sets the flag.)
+                let finished = shared.finished.load(Ordering::Acquire) || worker.is_finished();
                 if raised.is_none() {
                     let done = shared.done.load(Ordering::Relaxed);
                     let result = Python::attach(|py| -> PyResult<()> {
