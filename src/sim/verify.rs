@@ -110,8 +110,10 @@ pub(crate) fn scale_to_stiffness(k_mn_um_per_rad: f64, force_driven_mn: &mut f64
 }
 
 impl VerifyConfig {
-    /// The default verification, scaled to the design's stiffness by [`scale_to_stiffness`]'s
-    /// rule (what `microlancet verify` runs).
+    /// The default verification, scaled to the design's stiffness (what `microlancet verify`
+    /// runs): the force-driven tension in proportion to k (1.2 mN at the seed's 5.65e-7 N·m/rad),
+    /// the step by √(k_seed/k) when stiffer, the stroke lengthened by k_seed/k when softer — the
+    /// one rule (`scale_to_stiffness`) that [`crate::cm::CmVerifyConfig::scaled_to`] applies too.
     pub fn scaled_to(linkage: &Linkage) -> VerifyConfig {
         let mut cfg = VerifyConfig::default();
         scale_to_stiffness(linkage.design.hinges.k_mn_um_per_rad, &mut cfg.force_driven_mn, &mut cfg.step, &mut cfg.stroke_period_s);
