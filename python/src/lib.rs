@@ -225,18 +225,15 @@ impl PyLinkage {
             None => self.linkage.design.hinges.k_mn_um_per_rad,
         };
         let linkage = &self.linkage;
-        py.detach(|| {
-            for (o, &d) in out.iter_mut().zip(du) {
-                *o = statics::virtual_work_input_force(linkage, d, k, Vector2::zeros(), set)?;
-            }
-            Ok(())
-        })
-        .map_err(|e: microlancet::error::StaticsError| design_error(py, &e))
+        fill_each(py, out, |i| statics::virtual_work_input_force(linkage, du[i], k, Vector2::zeros(), set))
     }
 
     /// Inverse static analysis: the hinge stiffness k (N·m/rad) for which F (mN) holds Δu (µm), into `out`.
     fn isa_k_nm_per_rad(&self, py: Python<'_>, force_mn: PyBuffer<f64>, du_um: PyBuffer<f64>, hinges: usize, out: PyBuffer<f64>) -> PyResult<()> {
         let (f, du) = (input_slice(&force_mn, "force_mN")?, input_slice(&du_um, "du_um")?);
+        if f.len() != du.len() {
+            return Err(PyValueError::new_err(format!("force_mN and du_um: expected the same length, got {} and {}", f.len(), du.len())));
+        }
         check_finite(f, "force_mN")?;
         check_finite(du, "du_um")?;
         check_in_range(&self.linkage, du)?;
@@ -246,14 +243,20 @@ impl PyLinkage {
         let out = output_slice(&out, du.len(), "out")?;
         let set = hinge_set(hinges)?;
         let linkage = &self.linkage;
-        py.detach(|| {
-            for ((o, &f), &d) in out.iter_mut().zip(f).zip(du) {
-                *o = units::mn_um_to_nm_per_rad(statics::inverse_static_stiffness(linkage, d, f, Vector2::zeros(), set)?.k_mn_um_per_rad);
-            }
-            Ok(())
-        })
-        .map_err(|e: microlancet::error::StaticsError| design_error(py, &e))
+        fill_each(py, out, |i| Ok(units::mn_um_to_nm_per_rad(statics::inverse_static_stiffness(linkage, du[i], f[i], Vector2::zeros(), set)?.k_mn_um_per_rad)))
     }
+}
+
+/// `out[i] = value(i)` for every sample, the GIL released; the first error stops it, as a
+/// `ValueError` with the library's message (the statics' per-sample evaluations).
+fn fill_each(py: Python<'_>, out: &mut [f64], value: impl Fn(usize) -> Result<f64, microlancet::error::StaticsError> + Sync) -> PyResult<()> {
+    py.detach(|| {
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = value(i)?;
+        }
+        Ok(())
+    })
+    .map_err(|e: microlancet::error::StaticsError| design_error(py, &e))
 }
 
 fn hinge_set(hinges: usize) -> PyResult<HingeSet> {
