@@ -18,13 +18,18 @@ from __future__ import annotations
 
 import io
 import json
+import math
 import os
-from typing import Any, Callable, Iterable, Mapping
-
-import numpy as np
+from typing import TYPE_CHECKING, Any, Callable, Iterable, Mapping
 
 from . import _native
 from ._errors import Error, InputError
+
+# numpy and pyarrow are imported where first needed, not here: together they take longer to import
+# than the 50 ms a run may add over the CLI (README, Python), and a run that only reads its summary
+# needs neither.
+if TYPE_CHECKING:
+    import numpy as np
 
 __all__ = [
     "Error",
@@ -56,6 +61,8 @@ def _array(values: Any, name: str) -> np.ndarray:
     A scalar counts as one sample; integer arrays are converted; complex, bool, object and
     string arrays are refused. Non-finite entries are refused by the native layer, by index.
     """
+    import numpy as np
+
     arr = np.asarray(values)
     if arr.dtype.kind not in "fiu":
         raise TypeError(f"{name}: expected real numbers (a float or integer array), got dtype {arr.dtype}")
@@ -120,7 +127,8 @@ class Linkage:
         return self._native.p_um()
 
     def tip_path(self, du_um: Any) -> np.ndarray:
-        """The tip N's position over Δu, seed frame, µm: an (n, 2) float64 array of (x, y).
+        """The tip N's position over Δu, seed frame, µm: an (n, 2) float64 array of (x, y)
+        (column-major: ``tip[:, 0]`` and ``tip[:, 1]`` are contiguous).
 
         Args:
             du_um: slider displacements, µm, 1-D (n,), each within :attr:`du_range_um`.
@@ -129,10 +137,14 @@ class Linkage:
             TypeError: ``du_um`` is not real numbers. ValueError: not 1-D, a NaN or inf (the
             message names the index), or a Δu outside the assembling range (the index and range).
         """
+        import numpy as np
+
         du = _array(du_um, "du_um")
-        tip = np.empty((du.shape[0], 2))
+        # x and y as two rows, the batch path's own layout, returned transposed: (n, 2) without an
+        # interleaving copy (Fortran order: each column is contiguous).
+        tip = np.empty((2, du.shape[0]))
         self._native.evaluate(du, tip, None)
-        return tip
+        return tip.T
 
     def rho_k(self, du_um: Any) -> np.ndarray:
         """The kinematic mechanical advantage ρ_k = |u̇| / |v_N| (eq. 36), dimensionless, (n,).
@@ -140,6 +152,8 @@ class Linkage:
         Args:
             du_um: slider displacements, µm, 1-D, within :attr:`du_range_um`.
         """
+        import numpy as np
+
         du = _array(du_um, "du_um")
         rho = np.empty(du.shape[0])
         self._native.evaluate(du, None, rho)
@@ -155,6 +169,8 @@ class Linkage:
             k_Nm_per_rad: hinge stiffness, N·m/rad (> 0); default the design's.
             hinges: 6 (all six, the compliant mechanism) or 5 (the seed's ISA: B is a pin).
         """
+        import numpy as np
+
         k = None if k_Nm_per_rad is None else float(k_Nm_per_rad)
         du = _array(du_um, "du_um")
         out = np.empty(du.shape[0])
@@ -170,6 +186,8 @@ class Linkage:
             du_um: slider displacements, µm, 1-D of the same length, non-zero, in range.
             hinges: 5 (the seed's) or 6.
         """
+        import numpy as np
+
         f = _array(force_mN, "force_mN")
         du = _array(du_um, "du_um")
         if f.shape != du.shape:
@@ -262,14 +280,24 @@ class SimulationResult:
         summary: the CLI's ``simulate --format json`` as a dict (keys with units:
             ``peak_tip_force_mN``, ``checks``, ``strokes``, ``clearance`` ...).
         steps: the per-step time series as a ``pyarrow.Table``, the columns of the CLI's
-            ``--csv``/``--parquet`` (``time_s``, ``du_um``, ``input_force_mN`` ...).
+            ``--csv``/``--parquet`` (``time_s``, ``du_um``, ``input_force_mN`` ...), decoded
+            from the run's Parquet bytes on first access (so a run read only for its summary
+            does not import pyarrow).
     """
 
-    __slots__ = ("summary", "steps")
+    __slots__ = ("summary", "_parquet", "_steps")
 
-    def __init__(self, summary: dict, steps: Any):
+    def __init__(self, summary: dict, parquet: bytes):
         self.summary = summary
-        self.steps = steps
+        self._parquet = parquet
+        self._steps = None
+
+    @property
+    def steps(self):
+        """The per-step time series, a ``pyarrow.Table`` (the CLI's ``--parquet`` columns)."""
+        if self._steps is None:
+            self._steps = _table(self._parquet)
+        return self._steps
 
     @property
     def passed(self) -> bool:
@@ -279,6 +307,11 @@ class SimulationResult:
 
     def __repr__(self) -> str:
         return f"SimulationResult(steps={self.steps.num_rows} rows, passed={self.passed})"
+
+
+def _scene(scene: Any) -> None:
+    if not isinstance(scene, Scene):
+        raise TypeError(f"scene: expected microlancet.Scene, got {type(scene).__name__}")
 
 
 def _callback(progress: Callable | None, name: str = "progress") -> Callable | None:
@@ -307,11 +340,10 @@ def simulate(scene: Scene, record: str | os.PathLike[str] | None = None, progres
     Raises:
         Error: the run failed (e.g. diverged; the message names the scene keys to change).
     """
-    if not isinstance(scene, Scene):
-        raise TypeError(f"scene: expected microlancet.Scene, got {type(scene).__name__}")
+    _scene(scene)
     rec = None if record is None else os.fspath(record)
     text, data = _native.simulate(scene._native, rec, _callback(progress))
-    return SimulationResult(json.loads(text), _table(data))
+    return SimulationResult(json.loads(text), data)
 
 
 def clearance(
@@ -337,12 +369,12 @@ def clearance(
         seed: the Monte Carlo's seed.
         length_tol_um: half-width of the uniform link-length tolerance, µm.
         width_tol_um: half-width of the uniform hinge-width tolerance, µm.
-        progress: called with (units done now, total) from the sweep's worker threads.
+        progress: called with (units done since the last call, total) every ~20 ms, on the
+            calling thread.
 
     A violated margin is ``passed: False``, not an exception.
     """
-    if not isinstance(scene, Scene):
-        raise TypeError(f"scene: expected microlancet.Scene, got {type(scene).__name__}")
+    _scene(scene)
     if monte_carlo is not None and (not isinstance(monte_carlo, int) or monte_carlo < 1):
         raise ValueError(f"monte_carlo: expected a number of devices >= 1, got {monte_carlo!r}")
     m = None if min_margin_um is None else float(min_margin_um)
@@ -350,7 +382,13 @@ def clearance(
     return json.loads(text)
 
 
-def _linkage(design: Linkage | str | os.PathLike[str] | None, k_Nm_per_rad: float | None) -> Linkage:
+def _design(design: Linkage | str | os.PathLike[str] | None, k_Nm_per_rad: float | None, model: str) -> Linkage:
+    """The design ``analyze`` and ``verify`` run, checked as the CLI checks its flags: the model
+    one of ``"prbm"``/``"cm"``, and no hinge stiffness with the CM (its beams set it)."""
+    if model not in ("prbm", "cm"):
+        raise ValueError(f"model: expected 'prbm' or 'cm', got {model!r}")
+    if model == "cm" and k_Nm_per_rad is not None:
+        raise ValueError("k_Nm_per_rad with model='cm': the compliant mechanism's stiffness follows from its beams (eq. 1, k = E I / L); hint: edit the design's [flexures] table instead")
     if design is None:
         link = Linkage.paper()
     elif isinstance(design, Linkage):
@@ -380,14 +418,10 @@ def analyze(
         isa: (force_mN, du_um) pairs; default [(1.2, -3.71)] (the seed's Table 3).
         model: ``"prbm"`` (ideal pivots) or ``"cm"`` (flexures as curved beams).
     """
-    if model not in ("prbm", "cm"):
-        raise ValueError(f"model: expected 'prbm' or 'cm', got {model!r}")
-    if model == "cm" and k_Nm_per_rad is not None:
-        raise ValueError("k_Nm_per_rad with model='cm': the compliant mechanism's stiffness follows from its beams (eq. 1, k = E I / L); hint: edit the design's [flexures] table instead")
-    link = _linkage(design, k_Nm_per_rad)
+    link = _design(design, k_Nm_per_rad, model)
     lo, hi = link.du_range_um
     du_min_um, du_max_um = float(du_min_um), float(du_max_um)
-    if not (np.isfinite(du_min_um) and np.isfinite(du_max_um)) or du_min_um > du_max_um:
+    if not (math.isfinite(du_min_um) and math.isfinite(du_max_um)) or du_min_um > du_max_um:
         raise ValueError(f"du_min_um {du_min_um}, du_max_um {du_max_um}: need finite values with du_min_um <= du_max_um (µm)")
     hint = f"this design assembles for Δu ∈ [{lo:.3f}, {hi:.3f}] µm; hint: choose a slider displacement inside it"
     for name, du in (("du_min_um", du_min_um), ("du_max_um", du_max_um)):
@@ -397,29 +431,32 @@ def analyze(
         raise ValueError(f"steps = {steps}: need at least 2 samples")
     pairs = [(float(f), float(du)) for f, du in (isa or [])]
     for i, (f, du) in enumerate(pairs):
-        if not (np.isfinite(f) and np.isfinite(du)) or du == 0.0:
+        if not (math.isfinite(f) and math.isfinite(du)) or du == 0.0:
             raise ValueError(f"isa[{i}] = ({f}, {du}): force and displacement must be finite and Δu non-zero")
         if du < lo or du > hi:
             raise ValueError(f"isa[{i}] = ({f}, {du}): Δu outside the assembling range: {hint}")
     return json.loads(_native.analyze_json(link._native, du_min_um, du_max_um, int(steps), pairs, model))
 
 
-def verify(design: Linkage | str | os.PathLike[str] | None = None, k_Nm_per_rad: float | None = None, model: str = "prbm") -> dict:
+def verify(
+    design: Linkage | str | os.PathLike[str] | None = None,
+    k_Nm_per_rad: float | None = None,
+    model: str = "prbm",
+    progress: Callable[[int, int], Any] | None = None,
+) -> dict:
     """The Rapier multibody against the closed form (``microlancet verify --format json``), as a
     dict: a slow 20 µm stroke and a force-driven run, scaled to the design's k as the CLI does.
-    A tolerance exceeded is ``passed: False``, not an exception. Takes seconds (GIL released).
+    A tolerance exceeded is ``passed: False``, not an exception. Takes seconds: the GIL is
+    released, and Ctrl-C raises KeyboardInterrupt within ~20 ms (it writes nothing).
 
     Args:
         design: a :class:`Linkage`, a design file, or ``None`` for the seed's Table 1.
         k_Nm_per_rad: hinge stiffness, N·m/rad (PRBM only).
         model: ``"prbm"`` against the closed form, ``"cm"`` against its static solve.
+        progress: called with (Rapier steps done since the last call, total) every ~20 ms.
     """
-    if model not in ("prbm", "cm"):
-        raise ValueError(f"model: expected 'prbm' or 'cm', got {model!r}")
-    if model == "cm" and k_Nm_per_rad is not None:
-        raise ValueError("k_Nm_per_rad with model='cm': the compliant mechanism's stiffness follows from its beams (eq. 1, k = E I / L); hint: edit the design's [flexures] table instead")
-    link = _linkage(design, k_Nm_per_rad)
-    return json.loads(_native.verify_json(link._native, model))
+    link = _design(design, k_Nm_per_rad, model)
+    return json.loads(_native.verify_json(link._native, model, _callback(progress)))
 
 
 def study(path: str | os.PathLike[str], shard: str | tuple[int, int] | None = None, threads: int | None = None, allow_large: bool = False, progress: Callable[[int, int], Any] | None = None):
@@ -432,7 +469,10 @@ def study(path: str | os.PathLike[str], shard: str | tuple[int, int] | None = No
         shard: ``"i/n"`` or ``(i, n)``: every n-th case from case i; default all.
         threads: worker threads (default the available cores).
         allow_large: run a study whose case count exceeds its bound.
-        progress: called with (cases done now, total) from the worker threads.
+        progress: called with (cases done since the last call, total) every ~20 ms.
+
+    Ctrl-C raises KeyboardInterrupt within ~20 ms plus the cases under way (a simulating case
+    stops at its next step); the run's scratch designs are removed.
     """
     text = _path(path)
     if isinstance(shard, tuple):
