@@ -15,12 +15,16 @@
 //!   is held at the middle bottom node (it carries no load when the loads balance).
 //! - **Contact**: node-to-surface as the explicit solver's (the top node of each column against
 //!   each tool at its end pose), as constraints by an active set: a node inside a tool is put on its
-//!   outline and held there (stick: at a point of the tool; slip: free to slide along it); a node
-//!   the tool pulls (normal reaction < 0) is released.
+//!   outline and held there (stick: at a point of the tool; slip: free to slide on the outline's
+//!   tangent plane for the round, put back on the outline at the round's end); a node the tool
+//!   pulls (normal reaction < 0), or that slid past a polygon's corner, is released.
 //! - **Coulomb friction by return mapping**: a sticking node whose tangential reaction exceeds μ
-//!   times its normal reaction slips, with the friction force μ λ_n opposing its slip (the normal
-//!   reaction taken at the current iterate); a slipping node whose slip over the step would run
-//!   along the friction force sticks again.
+//!   times its normal reaction slips, with the friction force μ λ_n opposing its slip (λ_n frozen
+//!   over the active-set round and updated at its end, so that each Newton solve minimises a
+//!   potential, the line search's merit); a slipping node whose slip over the step would run along
+//!   the friction force sticks again.
+//! - **The cut** (`cut.rs`): the explicit solver's cut law on each step's converged state, and the
+//!   release after a remap booked.
 //! - **Linear algebra**: each node's two unknowns in its own frame (tangent, normal), constrained
 //!   ones decoupled, so the pattern never changes and faer's symbolic analysis (AMD, supernodal
 //!   LLᵀ) is done once (`system.rs`). The numeric factor is reused across Newton iterations and
@@ -31,10 +35,11 @@
 //!   `MAX_SPLITS` times, before the solver returns [`PlaqueError::NoEquilibrium`] naming the
 //!   event, the material and what to change. No pivot is ever clamped.
 //! - **Energy account**: tool work (the trapezoid rule on the converged reactions along each
-//!   contact's tool point) = Δ elastic + friction (the tangential reactions on a slipping node's
-//!   slip) + contact (the rest of the reactions' work on the nodes' motion relative to the tool,
-//!   where a node enters or leaves the contact within a step). Nothing else dissipates: the
-//!   residual is the trapezoid rule's error on the elastic energy.
+//!   contact's tool point, plus the cut's resistance over the edge's travel) = Δ elastic + fracture
+//!   + friction (the tangential reactions on a slipping node's slip) + contact (the rest of the
+//!   reactions' work on the nodes' motion relative to the tool, where a node enters or leaves the
+//!   contact within a step) + the chip's unspent energy + the release. Nothing else dissipates:
+//!   the residual is the trapezoid rule's error on the elastic energy.
 //! - **Active set**: found at 1e3 × the tolerance, then checked at the full one; a node that
 //!   changed status three times in one load step keeps its status (it sits at the contact's edge,
 //!   where both statuses are within the tolerance), so the set cannot cycle.
@@ -42,8 +47,8 @@
 //!   interface nodes at the equilibrium itself (the same rule of which columns are read as the
 //!   explicit solver's separate linear solve).
 //!
-//! Not yet: the cut (a tool with `cuts = true` is refused), the condensed far field (design (c)
-//! of the solver design note: the whole window is solved), implicit coupling to the mechanism.
+//! Not yet: the condensed far field (design (c) of the solver design note: the whole window is
+//! solved), implicit coupling to the mechanism.
 
 mod contact;
 mod cut;
@@ -789,9 +794,10 @@ impl QuasiStaticSolid {
     /// Advances to the equilibrium at the tools' end poses.
     ///
     /// # Errors
-    /// [`PlaqueError`] for an invalid tool or a cutting tool (not yet supported here), and
+    /// [`PlaqueError`] for an invalid tool, and
     /// [`PlaqueError::NoEquilibrium`] when no equilibrium is found after six splits in halves;
-    /// the state is then left as it was before the step.
+    /// the state is then left as it was before the step. When the equilibrium after a chip's
+    /// removal fails instead, the removal (a remap of the mesh) has happened and stays.
     pub fn step(&mut self, tools: &[Tool]) -> Result<StepReport, PlaqueError> {
         for t in tools {
             t.validate()?;
