@@ -101,15 +101,7 @@ fn every_mesh_cuts_and_the_area_changes_shrink_from_2_to_0_5_um() {
 fn ledgers_close(s: &SimulationSummary) {
     for st in &s.per_stroke {
         let a = &st.energy_audit;
-        let tissue = a.tool_work_on_tissue_nj
-            - (a.tissue_elastic_change_nj
-                + a.tissue_kinetic_change_nj
-                + a.fracture_nj
-                + a.friction_nj
-                + a.tissue_damping_nj
-                + a.contact_projection_nj
-                + a.tissue_release_nj
-                + a.removed_elastic_nj);
+        let tissue = scene_support::tissue_unbooked_nj(a);
         let device = a.actuator_work_nj + a.feed_spring_work_nj - (a.hinge_energy_change_nj + a.device_kinetic_change_nj + a.device_damping_nj + a.device_work_on_tissue_nj);
         let cut = a.fracture_nj + a.friction_nj;
         println!(

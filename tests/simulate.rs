@@ -13,7 +13,7 @@ use microlancet::cutting::{self, NoObserver, SimulationSummary, StepSample};
 use microlancet::scene::{Scene, DEFAULT_SCENE_TOML};
 
 use crate::scene_support;
-use scene_support::{coarse_mesh, edit_scene, shortened};
+use scene_support::{coarse_mesh, edit_scene, shortened, tissue_unbooked_nj};
 
 /// The default scene shortened to `strokes` strokes of `steps` steps of the scenes' 2.5 µs (2000
 /// steps keep the default 200 Hz), with `more` replacements.
@@ -88,21 +88,6 @@ fn a_slow_stroke_cuts_lipid_and_stays_in_loaded_equilibrium() {
 /// the work done on the tissue as the device feels it.
 fn device_unbooked_nj(a: &cutting::EnergyAudit) -> f64 {
     a.actuator_work_nj + a.feed_spring_work_nj - (a.hinge_energy_change_nj + a.device_kinetic_change_nj + a.device_damping_nj + a.device_work_on_tissue_nj)
-}
-
-/// What the tissue ledger leaves, nJ, recomputed from its terms: the tools' work on the tissue as
-/// it receives it minus the elastic and kinetic energy, fracture, friction, the solver's damping,
-/// the contact projection and the chips' unspent energy.
-fn tissue_unbooked_nj(a: &cutting::EnergyAudit) -> f64 {
-    a.tool_work_on_tissue_nj
-        - (a.tissue_elastic_change_nj
-            + a.tissue_kinetic_change_nj
-            + a.fracture_nj
-            + a.friction_nj
-            + a.tissue_damping_nj
-            + a.contact_projection_nj
-            + a.tissue_release_nj
-            + a.removed_elastic_nj)
 }
 
 #[test]

@@ -49,3 +49,18 @@ pub fn shortened(strokes: u32, steps: u32) -> Vec<(&'static str, String)> {
 pub fn coarse_mesh() -> (&'static str, String) {
     ("mesh_um =", "mesh_um = 2.0".to_string())
 }
+
+/// What the tissue ledger leaves, nJ, recomputed from its terms: the tools' work on the tissue as
+/// it receives it minus the elastic and kinetic energy, fracture, friction, the solver's damping,
+/// the contact projection, the quasi-static release and the chips' unspent energy.
+pub fn tissue_unbooked_nj(a: &microlancet::cutting::EnergyAudit) -> f64 {
+    a.tool_work_on_tissue_nj
+        - (a.tissue_elastic_change_nj
+            + a.tissue_kinetic_change_nj
+            + a.fracture_nj
+            + a.friction_nj
+            + a.tissue_damping_nj
+            + a.contact_projection_nj
+            + a.tissue_release_nj
+            + a.removed_elastic_nj)
+}
