@@ -110,3 +110,13 @@ fn open_quasi_static_and_explicit_agree_on_the_default_stroke() {
     assert!(rel(qs.peak_tip_force_mn, ex.peak_tip_force_mn) < 0.04, "{} vs {} mN", qs.peak_tip_force_mn, ex.peak_tip_force_mn);
     assert!(rel(qs.wall_pressure_peak_kpa, ex.wall_pressure_peak_kpa) < 0.04, "{} vs {} kPa", qs.wall_pressure_peak_kpa, ex.wall_pressure_peak_kpa);
 }
+
+/// Open: at h = 0.5 µm the quasi-static stroke stops at t = 625 µs, re-equilibrating after a chip's
+/// removal, with a surface cell (column 142, top row) inverted more than the tip's size away from
+/// the crack tip and from every contact: an equilibrium the solver refuses, rather than report.
+#[test]
+#[ignore = "open: the quasi-static default stroke at h = 0.5 µm stops at t = 625 µs (a cell inverted away from the tools after a chip's removal)"]
+fn open_the_quasi_static_default_stroke_runs_at_h_0_5() {
+    let (s, _) = one_stroke("quasi-static", 0.5);
+    assert!(s.removed_area_um2 > 0.0);
+}

@@ -313,21 +313,26 @@ impl QuasiStaticSolid {
             .collect()
     }
 
-    /// An equilibrium may hold an inverted cell only where the edge crushes the tissue: within two
-    /// cells of a crack tip or with a node on a tool. Anywhere else the tools drove the tissue
-    /// through itself, and there is no equilibrium.
-    fn check_inversions_at_the_edge(&self) -> Result<(), Failure> {
+    /// An equilibrium may hold an inverted cell only where a tool crushes the tissue: in a cell
+    /// with a node the tool holds, or within the cutting tool's size (its reach) plus two cells of
+    /// its crack tip, reference configuration. Anywhere else the tools drove the tissue through
+    /// itself, and there is no equilibrium. (Two cells of the tip alone shrank with the mesh: at
+    /// h = 0.5 µm a cell under the 2 µm tip, three rows down, was refused.)
+    fn check_inversions_at_the_edge(&self, tools: &[PosedTool]) -> Result<(), Failure> {
         let m = &self.model;
-        let mut near_tip = Vec::new();
-        m.tip_quads(&mut near_tip);
+        let tips: Vec<(V2, f64)> = m.cuts.iter().map(|c| (c.tip, tools.iter().find(|t| t.id == c.tool_id).map_or(0.0, |t| t.reach) + 2.0 * m.mesh.h)).collect();
         let nr1 = m.mesh.nr - 1;
-        for q in 0..self.quads.len() {
+        for (q, qn) in self.quads.iter().enumerate() {
             let inverted = [2 * q, 2 * q + 1].iter().any(|&t| m.el.w[t] > 0.0 && det(deformation_gradient(m.mesh.tri[t], m.el.dm_inv[t], &m.x)) <= 0.0);
-            let at_edge = near_tip.contains(&q) || self.quads[q].nodes.iter().any(|k| self.contacts.iter().any(|c| c.node == *k));
-            if inverted && !at_edge {
+            if !inverted {
+                continue;
+            }
+            let held = qn.nodes.iter().any(|k| self.contacts.iter().any(|c| c.node == *k));
+            let near_tip = qn.nodes.iter().any(|&k| tips.iter().any(|(tip, r)| len(sub(m.mesh.x_ref[k], *tip)) <= *r));
+            if !held && !near_tip {
                 return Err(Failure {
-                    problem: format!("a cell inverted away from the edge (column {}, row {} of {})", q / nr1, q % nr1, nr1),
-                    node: Some(self.quads[q].nodes[0]),
+                    problem: format!("a cell inverted away from the tools (column {}, row {} of {})", q / nr1, q % nr1, nr1),
+                    node: Some(qn.nodes[0]),
                     part: None,
                 });
             }
@@ -456,7 +461,7 @@ impl QuasiStaticSolid {
         for _ in 0..MAX_NEWTON {
             if worst <= tol {
                 if inverted > 0 {
-                    self.check_inversions_at_the_edge()?;
+                    self.check_inversions_at_the_edge(tools)?;
                 }
                 self.stats.inverted_cells_max = self.stats.inverted_cells_max.max(inverted);
                 return Ok(g);
