@@ -24,6 +24,11 @@ fn one_stroke(solver: &str, mesh_um: f64) -> (SimulationSummary, f64) {
     (s, t0.elapsed().as_secs_f64())
 }
 
+/// |a − b| / |b|.
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
 /// Prints the A/B of one default stroke (`MICROLANCET_AB_H_UM`, default 2 and 1 µm).
 #[test]
 #[ignore = "measurement: `cargo test --features quasi-static -- --ignored --nocapture quasi_static_against_explicit_measurement`"]
@@ -87,7 +92,6 @@ fn quasi_static_tissue_ledger_closes_on_the_cut_at_h_1() {
 fn quasi_static_removed_area_is_mesh_converged_from_h_2_to_1() {
     let (coarse, _) = one_stroke("quasi-static", 2.0);
     let (fine, _) = one_stroke("quasi-static", 1.0);
-    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
     assert!(rel(coarse.removed_area_um2, fine.removed_area_um2) < 0.02, "{} vs {} µm²", coarse.removed_area_um2, fine.removed_area_um2);
     assert!(rel(coarse.peak_tip_force_mn, fine.peak_tip_force_mn) < 0.02, "{} vs {} mN", coarse.peak_tip_force_mn, fine.peak_tip_force_mn);
 }
@@ -105,7 +109,6 @@ fn quasi_static_removed_area_is_mesh_converged_from_h_2_to_1() {
 fn open_quasi_static_and_explicit_agree_on_the_default_stroke() {
     let (qs, _) = one_stroke("quasi-static", 1.0);
     let (ex, _) = one_stroke("explicit", 1.0);
-    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
     assert!(rel(qs.removed_area_um2, ex.removed_area_um2) < 0.04, "{} vs {} µm²", qs.removed_area_um2, ex.removed_area_um2);
     assert!(rel(qs.peak_tip_force_mn, ex.peak_tip_force_mn) < 0.04, "{} vs {} mN", qs.peak_tip_force_mn, ex.peak_tip_force_mn);
     assert!(rel(qs.wall_pressure_peak_kpa, ex.wall_pressure_peak_kpa) < 0.04, "{} vs {} kPa", qs.wall_pressure_peak_kpa, ex.wall_pressure_peak_kpa);

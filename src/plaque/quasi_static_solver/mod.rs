@@ -285,11 +285,7 @@ impl QuasiStaticSolid {
         let mut e = 0.0;
         let mut inverted = 0;
         for (q, qn) in self.quads.iter().enumerate() {
-            for t in [2 * q, 2 * q + 1] {
-                if m.el.w[t] > 0.0 && det(deformation_gradient(m.mesh.tri[t], m.el.dm_inv[t], x)) <= 0.0 {
-                    inverted += 1;
-                }
-            }
+            inverted += [2 * q, 2 * q + 1].iter().filter(|&&t| self.cell_inverted(t, x)).count();
             let (eq, gq, _) = quad_energy_gradient_hessian(&m.mesh.tri, &m.el, &m.params, x, q, false);
             e += eq;
             for a in 0..4 {
@@ -323,8 +319,7 @@ impl QuasiStaticSolid {
         let tips: Vec<(V2, f64)> = m.cuts.iter().map(|c| (c.tip, tools.iter().find(|t| t.id == c.tool_id).map_or(0.0, |t| t.reach) + 2.0 * m.mesh.h)).collect();
         let nr1 = m.mesh.nr - 1;
         for (q, qn) in self.quads.iter().enumerate() {
-            let inverted = [2 * q, 2 * q + 1].iter().any(|&t| m.el.w[t] > 0.0 && det(deformation_gradient(m.mesh.tri[t], m.el.dm_inv[t], &m.x)) <= 0.0);
-            if !inverted {
+            if ![2 * q, 2 * q + 1].iter().any(|&t| self.cell_inverted(t, &m.x)) {
                 continue;
             }
             let held = qn.nodes.iter().any(|k| self.contacts.iter().any(|c| c.node == *k));
@@ -340,10 +335,15 @@ impl QuasiStaticSolid {
         Ok(())
     }
 
+    /// True when triangle `t` (a cell with material) is inverted at `x`.
+    fn cell_inverted(&self, t: usize, x: &[V2]) -> bool {
+        let m = &self.model;
+        m.el.w[t] > 0.0 && det(deformation_gradient(m.mesh.tri[t], m.el.dm_inv[t], x)) <= 0.0
+    }
+
     /// The number of inverted cells at `x`.
     fn inverted_cells(&self, x: &[V2]) -> usize {
-        let m = &self.model;
-        (0..m.mesh.tri.len()).filter(|&t| m.el.w[t] > 0.0 && det(deformation_gradient(m.mesh.tri[t], m.el.dm_inv[t], x)) <= 0.0).count()
+        (0..self.model.mesh.tri.len()).filter(|&t| self.cell_inverted(t, x)).count()
     }
 
     /// Each node's frame: supports, then contacts (a contact overrides a free node's frame; a
@@ -526,28 +526,16 @@ impl QuasiStaticSolid {
                 fresh = true;
             }
             if !accepted {
-                return Err(Failure {
-                    problem: format!(
-                        "the Newton step found no decrease (residual {worst:.3e} µN against the tolerance {:.1e} µN; {} contacts, {inverted} inverted cells{})",
-                        self.tol_un,
-                        self.contacts.len(),
-                        self.cut_state()
-                    ),
-                    node: None,
-                    part: None,
-                });
+                return Err(Failure { problem: format!("the Newton step found no decrease ({})", self.solve_state(worst, inverted)), node: None, part: None });
             }
         }
-        Err(Failure {
-            problem: format!(
-                "Newton did not converge in {MAX_NEWTON} iterations (residual {worst:.3e} µN against the tolerance {:.1e} µN; {} contacts, {inverted} inverted cells{})",
-                self.tol_un,
-                self.contacts.len(),
-                self.cut_state()
-            ),
-            node: None,
-            part: None,
-        })
+        Err(Failure { problem: format!("Newton did not converge in {MAX_NEWTON} iterations ({})", self.solve_state(worst, inverted)), node: None, part: None })
+    }
+
+    /// Where a failed Newton solve stood, for its message: the residual against the tolerance, the
+    /// contacts, the inverted cells and the cut's phase.
+    fn solve_state(&self, worst: f64, inverted: usize) -> String {
+        format!("residual {worst:.3e} µN against the tolerance {:.1e} µN; {} contacts, {inverted} inverted cells{}", self.tol_un, self.contacts.len(), self.cut_state())
     }
 
     /// Factors the tangent at the current positions (the projected one if the exact one will not
@@ -814,11 +802,11 @@ impl QuasiStaticSolid {
         self.model.closed.clear();
         self.model.removed_area_step = 0.0;
         self.model.close_cuts_of_absent_tools(&posed);
-        let no_cut: Vec<ToolAcc> = posed.iter().map(|_| ToolAcc::new(self.model.mesh.cols)).collect();
         if self.can_skip(&posed) {
             self.stats.skipped_steps += 1;
             self.last_load_steps = 0;
             self.time_us += self.dt_us;
+            let no_cut: Vec<ToolAcc> = posed.iter().map(|_| ToolAcc::new(self.model.mesh.cols)).collect();
             return Ok(self.report(&posed, &no_cut));
         }
         let saved = self.state_snapshot();
@@ -846,7 +834,8 @@ impl QuasiStaticSolid {
         if let Some(f) = last {
             return Err(self.no_equilibrium(f, self.time_us + self.dt_us));
         }
-        let x_before_cut = self.model.x.clone();
+        // Only an open cut remaps (its advance, or its release's last groove).
+        let x_before_cut = if self.model.cuts.is_empty() { Vec::new() } else { self.model.x.clone() };
         let (acc, remapped) = self.apply_cut_law(&posed);
         if remapped {
             self.release_after_remap(&posed, &x_before_cut)
@@ -878,18 +867,20 @@ impl QuasiStaticSolid {
         self.last_motion = None;
         // A node the remap moved (a lowered column's) no longer sits where its contact held it, and
         // chip is not held: both leave the set, and the solve takes back what lies inside a tool.
-        let dropped: Vec<usize> =
-            self.contacts.iter().filter(|c| self.model.x[c.node] != x_before[c.node] || tools.iter().any(|t| t.id == c.tool && self.is_chip(t, c.node))).map(|c| c.node).collect();
+        let dropped: Vec<usize> = self
+            .contacts
+            .iter()
+            .filter(|c| x_before.get(c.node) != Some(&self.model.x[c.node]) || tools.iter().any(|t| t.id == c.tool && self.is_chip(t, c.node)))
+            .map(|c| c.node)
+            .collect();
         self.contacts.retain(|c| !dropped.contains(&c.node));
         let before = (self.strain_energy(), self.ledger);
         let end: Vec<Pose> = tools.iter().map(|t| t.p1).collect();
-        let step_work = self.step_work.clone();
+        // The tools do not move: the load step books no tool work and leaves no predictor.
         self.load_step(tools, &end, &end)?;
-        self.step_work = step_work;
         let after = self.strain_energy();
         let booked = (self.ledger.friction - before.1.friction) + (self.ledger.contact - before.1.contact);
         self.ledger.release += before.0 - after - booked;
-        self.last_motion = None;
         Ok(())
     }
 
