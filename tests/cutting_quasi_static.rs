@@ -123,3 +123,58 @@ fn open_the_quasi_static_default_stroke_runs_at_h_0_5() {
     let (s, _) = one_stroke("quasi-static", 0.5);
     assert!(s.removed_area_um2 > 0.0);
 }
+
+/// Prints, for each solver, each step at which the cut changes phase or the removed area grows by
+/// 0.5 µm², with the depth of cut and the tip: where the two solvers' strokes part. Environment:
+/// `MICROLANCET_AB_H_UM` (default 2 µm), `MICROLANCET_AB_SOLVERS` (default
+/// `quasi-static,explicit`), `MICROLANCET_AB_APPEND` (TOML appended to the scene, `\n` for a new
+/// line, e.g. `\n[friction]\ndevice_plaque = 0.0\n`).
+///
+/// What it showed at h = 2 µm: the return stroke's 4 µm cut is the same in both (75 against 80
+/// µm²); the down-stroke's first cut is not (76 against 26 µm², 52 µm² for the explicit solver at
+/// h = 0.25 µm). Both start the crack at the grip's failure stretch (1.5) with the cutting point E
+/// at the same place, 3 µm below the surface. The explicit solver's E then lies inside the
+/// deformed material (its contact holds only the surface nodes, and the ball dips between them),
+/// so the crack starts at the material point there, 1.0 µm deep, and stays near 1.3 µm. The
+/// quasi-static solver's exact contact leaves E outside the material, so the crack starts at the
+/// surface 4.9 µm behind E, and runs down to the material under E (2.1 µm deep, in the released
+/// chip) and on to the 4.1 µm the tip's arc reaches. Without friction the two areas are 151.8 and
+/// 103.9 µm², and with the explicit solver's damping ratio at 0.1 or 1.0 its first cut is 24.8 or
+/// 25.6 µm² (25.7 at 0.3): neither friction nor damping is the difference.
+#[test]
+#[ignore = "measurement: `cargo test -- --ignored --nocapture quasi_static_against_explicit_timeline`"]
+fn quasi_static_against_explicit_timeline() {
+    use microlancet::cutting::{Contact, SimObserver, StepSample};
+    use microlancet::kinematics::JointPoints;
+    use microlancet::sim::SimError;
+    struct Timeline(Vec<String>, bool, f64);
+    impl SimObserver for Timeline {
+        fn step(&mut self, s: &StepSample, _j: &JointPoints, _c: &[Contact], _cl: Option<([f64; 2], [f64; 2])>) -> Result<(), SimError> {
+            if s.cutting != self.1 || s.removed_area_um2 > self.2 + 0.5 {
+                self.0.push(format!(
+                    "t {:7.1} µs du {:6.2} µm cutting {} area {:8.3} µm² depth {:6.3} µm tip ({:8.3}, {:8.3}) µm force {:.5} mN",
+                    s.time_s * 1e6, s.du_um, s.cutting, s.removed_area_um2, s.depth_of_cut_um, s.tip_um[0], s.tip_um[1], s.tip_force_mn[0].hypot(s.tip_force_mn[1])
+                ));
+                self.1 = s.cutting;
+                self.2 = s.removed_area_um2;
+            }
+            Ok(())
+        }
+    }
+    let h: f64 = std::env::var("MICROLANCET_AB_H_UM").ok().and_then(|v| v.parse().ok()).unwrap_or(2.0);
+    let solvers = std::env::var("MICROLANCET_AB_SOLVERS").unwrap_or("quasi-static,explicit".into());
+    for solver in solvers.split(',') {
+        let text = edit_scene(
+            DEFAULT_SCENE_TOML,
+            &[("strokes =", "strokes = 1".into()), ("mesh_um =", format!("mesh_um = {h}")), ("cut_law =", format!("cut_law = \"fracture-energy\"\nsolver = \"{solver}\""))],
+        );
+        let text = text + &std::env::var("MICROLANCET_AB_APPEND").unwrap_or_default().replace("\\n", "\n");
+        let scene = Scene::from_toml_str(&text, Path::new("ab.toml")).unwrap_or_else(|e| panic!("{e}"));
+        let mut tl = Timeline(Vec::new(), false, 0.0);
+        let s = cutting::simulate(&scene, &mut tl, &mut Vec::new()).unwrap_or_else(|e| panic!("{e}"));
+        println!("== {solver}, h = {h} µm: removed {:.3} µm²", s.removed_area_um2);
+        for l in tl.0 {
+            println!("{l}");
+        }
+    }
+}
