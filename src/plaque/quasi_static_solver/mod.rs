@@ -180,7 +180,7 @@ struct Failure {
 }
 
 /// The tissue of one wall window in equilibrium under rigid tools.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct QuasiStaticSolid {
     /// The model (mesh, elements, materials, supports, surface) and the positions `model.x`.
     model: PlaqueSolid,

@@ -6,10 +6,11 @@
 //! with a zero coupling and a unit-scaled diagonal. So the symbolic analysis (the ordering and the
 //! elimination tree) is done once, and each refactor is numeric only.
 
-use faer::linalg::solvers::SolveCore;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky};
+use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
-use faer::{Conj, MatMut, Side};
+use faer::{Conj, MatMut, Par, Side};
 
 /// Why a factorisation failed.
 #[derive(Debug, Clone, PartialEq)]
@@ -21,16 +22,31 @@ pub(crate) enum FactorError {
     Other(String),
 }
 
+/// faer's workspace for the factorisation and the solves (it has no `Debug`).
+struct Workspace(MemBuffer);
+
+impl std::fmt::Debug for Workspace {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Workspace")
+    }
+}
+
 /// The tangent K (lower triangle used) over 2 unknowns per node, and its factor.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub(crate) struct Tangent {
     n: usize,
     col_ptr: Vec<usize>,
     row_idx: Vec<usize>,
     /// Values of the full pattern (only entries with row ≥ column are filled).
     pub(crate) values: Vec<f64>,
-    symbolic: SymbolicLlt<usize>,
-    factor: Option<Llt<usize, f64>>,
+    /// The ordering and the supernodal structure, computed once for the pattern.
+    symbolic: SymbolicCholesky<usize>,
+    /// Values of the factor L, reused by every refactor.
+    factor_values: Vec<f64>,
+    /// Whether `factor_values` holds the factor of the current values.
+    factored: bool,
+    /// Workspace of the factorisation and the solves, allocated once.
+    scratch: Workspace,
     /// Values of the factor L (its structural non-zeros).
     factor_len: usize,
     /// Numeric factorisations done.
@@ -56,12 +72,15 @@ impl Tangent {
             }
         }
         let pattern = SymbolicSparseColMat::new_checked(n, n, col_ptr.clone(), None, row_idx.clone());
-        let symbolic = SymbolicLlt::try_new(pattern.as_ref(), Side::Lower).map_err(|e| FactorError::Other(format!("{e:?}")))?;
-        let factor_len = faer::sparse::linalg::cholesky::factorize_symbolic_cholesky(pattern.as_ref(), Side::Lower, Default::default(), Default::default())
-            .map_err(|e| FactorError::Other(format!("{e:?}")))?
-            .len_val();
+        // Supernodal whatever faer's flop-ratio test says: at h = 2 µm it picked the simplicial
+        // factor, whose column-by-column solves were 45 % of a quasi-static stroke.
+        let params = CholeskySymbolicParams { supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL, ..Default::default() };
+        let symbolic = factorize_symbolic_cholesky(pattern.as_ref(), Side::Lower, Default::default(), params).map_err(|e| FactorError::Other(format!("{e:?}")))?;
+        let factor_len = symbolic.len_val();
+        let req = StackReq::any_of(&[symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()), symbolic.solve_in_place_scratch::<f64>(1, Par::Seq)]);
+        let scratch = Workspace(MemBuffer::try_new(req).map_err(|e| FactorError::Other(format!("{e:?}")))?);
         let values = vec![0.0; row_idx.len()];
-        Ok(Self { n, col_ptr, row_idx, values, symbolic, factor: None, factor_len, factorisations: 0 })
+        Ok(Self { n, col_ptr, row_idx, values, symbolic, factor_values: vec![0.0; factor_len], factored: false, scratch, factor_len, factorisations: 0 })
     }
 
     /// Zeroes the values.
@@ -103,27 +122,30 @@ impl Tangent {
     pub(crate) fn factor(&mut self) -> Result<(), FactorError> {
         let pattern = unsafe { faer::sparse::SymbolicSparseColMatRef::new_unchecked(self.n, self.n, &self.col_ptr, None, &self.row_idx) };
         let mat = SparseColMatRef::new(pattern, &self.values);
-        self.factor = None;
+        self.factored = false;
         self.factorisations += 1;
-        match Llt::try_new_with_symbolic(self.symbolic.clone(), mat, Side::Lower) {
-            Ok(f) => {
-                self.factor = Some(f);
+        let stack = MemStack::new(&mut self.scratch.0);
+        match self.symbolic.factorize_numeric_llt(&mut self.factor_values, mat, Side::Lower, Default::default(), Par::Seq, stack, Default::default()) {
+            Ok(_) => {
+                self.factored = true;
                 Ok(())
             }
-            Err(faer::sparse::linalg::LltError::Numeric(faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index })) => Err(FactorError::NotPositive { dof: index }),
-            Err(e) => Err(FactorError::Other(format!("{e:?}"))),
+            Err(faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index }) => Err(FactorError::NotPositive { dof: index }),
         }
     }
 
     /// Whether a factor is held.
     pub(crate) fn has_factor(&self) -> bool {
-        self.factor.is_some()
+        self.factored
     }
 
     /// Solves K y = b in place with the held factor; false when none is held.
-    pub(crate) fn solve(&self, b: &mut [f64]) -> bool {
-        let Some(f) = &self.factor else { return false };
-        f.solve_in_place_with_conj(Conj::No, MatMut::from_column_major_slice_mut(b, self.n, 1));
+    pub(crate) fn solve(&mut self, b: &mut [f64]) -> bool {
+        if !self.factored {
+            return false;
+        }
+        let stack = MemStack::new(&mut self.scratch.0);
+        LltRef::new(&self.symbolic, &self.factor_values).solve_in_place_with_conj(Conj::No, MatMut::from_column_major_slice_mut(b, self.n, 1), Par::Seq, stack);
         true
     }
 
