@@ -21,6 +21,7 @@
 //! reference mesh since the last window.
 
 use super::elastic::{add_linear_forces, add_linear_forces_of};
+use super::error::PlaqueError;
 use super::measure::WallPressure;
 use super::vec2::{dot, len, sub, V2};
 use super::PlaqueSolid;
@@ -61,10 +62,11 @@ impl StaticState {
 
 impl PlaqueSolid {
     /// Closes the step in the quasi-static window: when the window is full, solves for its mean
-    /// loads. Returns the last closed window's peak interface pressure, `None` without a media layer.
-    pub(super) fn quasi_static_wall_pressure(&mut self) -> Option<WallPressure> {
+    /// loads. Returns the last closed window's peak interface pressure, `None` without a media layer;
+    /// an error when the window's stiffness is singular (no pressure is read from it then).
+    pub(super) fn quasi_static_wall_pressure(&mut self) -> Result<Option<WallPressure>, PlaqueError> {
         if self.mesh.interface_row() == 0 {
-            return None;
+            return Ok(None);
         }
         let mut st = std::mem::take(&mut self.scratch.statics);
         st.steps += 1;
@@ -73,7 +75,11 @@ impl PlaqueSolid {
             st.impulse.resize(self.x.len(), [0.0; 2]);
             let loads: Vec<V2> = st.impulse.iter().map(|j| [j[0] / st.time_us, j[1] / st.time_us]).collect();
             if !st.factored {
-                self.factor_stiffness(&mut st.band);
+                if let Err(node) = self.factor_stiffness(&mut st.band) {
+                    let time_us = self.time_us;
+                    self.scratch.statics = st;
+                    return Err(self.singular_window(node, time_us));
+                }
                 st.factored = true;
             }
             let u = self.static_displacements(&loads, &st.band);
@@ -84,7 +90,19 @@ impl PlaqueSolid {
         }
         let held = st.held;
         self.scratch.statics = st;
-        Some(held.unwrap_or(WallPressure { peak_kpa: 0.0, s_um: self.mesh.s[0], point_um: self.x[self.mesh.node(0, self.mesh.interface_row())] }))
+        Ok(Some(held.unwrap_or(WallPressure { peak_kpa: 0.0, s_um: self.mesh.s[0], point_um: self.x[self.mesh.node(0, self.mesh.interface_row())] })))
+    }
+
+    /// The error of a window whose linear stiffness is singular at `node`.
+    fn singular_window(&self, node: usize, time_us: f64) -> PlaqueError {
+        let (s_um, n_um) = self.wall.coords(self.x[node.min(self.x.len() - 1)]);
+        PlaqueError::NoEquilibrium {
+            event: "the wall pressure's static solve".into(),
+            time_us,
+            material: if node % self.mesh.nr < self.mesh.interface_row() { "media" } else { "plaque" },
+            problem: format!("the window's stiffness is singular at node {node} (s = {s_um:.2} µm, n = {n_um:.2} µm): a part of the tissue that nothing holds"),
+            hint: "coarsen `cutting.mesh_um`, or report the scene: a cut that leaves a piece of tissue attached to nothing should have removed it",
+        }
     }
 
     /// Which columns' interface pressure is read under `loads` (µN per node): all but those nearer
@@ -150,9 +168,10 @@ impl PlaqueSolid {
 
     /// Assembles K₀ with the supports (pinned nodes fixed, roller nodes on their track) into `band`
     /// and factors it.
-    pub(super) fn factor_stiffness(&self, band: &mut Band) {
+    /// `Err(node)` when K₀ is singular there (see [`Band::factor`]).
+    pub(super) fn factor_stiffness(&self, band: &mut Band) -> Result<(), usize> {
         self.assemble_stiffness(band);
-        band.factor();
+        band.factor().map_err(|dof| dof / 2)
     }
 
     /// The solution u of K₀ u = f, µm, for nodal forces `f` (µN), with `band` from
@@ -215,15 +234,25 @@ impl PlaqueSolid {
         }
         let penalty = ROLLER_PENALTY * band.max_diagonal();
         for &(k, t) in &self.slide {
-            let n = [-t[1], t[0]];
-            for a in 0..2 {
-                for b in 0..2 {
-                    let (r, c) = (2 * k + a, 2 * k + b);
-                    if c <= r {
-                        band.add(r, c, penalty * n[a] * n[b]);
-                    }
-                }
+            add_along(band, k, [-t[1], t[0]], penalty);
+        }
+        // A window held by rollers alone may slide along them as a whole (free ends on a flat
+        // wall): K₀ is singular there. The middle roller is held along its track as well, which
+        // fixes that rigid motion and nothing else (the loads the pressure is read under are the
+        // tools', balanced by the rollers' normal reactions and this one).
+        if !self.pinned.iter().any(|p| *p) {
+            if let Some(&(k, t)) = self.slide.get(self.slide.len() / 2) {
+                add_along(band, k, t, penalty);
             }
+        }
+    }
+}
+
+/// Adds the stiffness `k` of a spring along the unit vector `d` at node `k` to `band`.
+fn add_along(band: &mut Band, node: usize, d: V2, k: f64) {
+    for a in 0..2 {
+        for b in 0..=a {
+            band.add(2 * node + a, 2 * node + b, k * d[a] * d[b]);
         }
     }
 }
@@ -295,9 +324,10 @@ impl Band {
         self.a[i] = 1.0;
     }
 
-    /// A = L Lᵀ in place. A non-positive pivot (a singular window) is replaced by 1, which leaves
-    /// that unknown at zero.
-    fn factor(&mut self) {
+    /// A = L Lᵀ in place; `Err(r)` at the first non-positive pivot r (a singular or indefinite
+    /// matrix: a part of the window that nothing holds). It was replaced by 1 before, which
+    /// silently left that unknown at zero and the pressure read from the rest.
+    fn factor(&mut self) -> Result<(), usize> {
         let n = self.n;
         for r in 0..n {
             let lo = r.saturating_sub(self.b);
@@ -314,10 +344,11 @@ impl Band {
                 } else if s > 0.0 {
                     s.sqrt()
                 } else {
-                    1.0
+                    return Err(r);
                 };
             }
         }
+        Ok(())
     }
 
     /// Solves L Lᵀ x = y in place.
@@ -348,6 +379,28 @@ mod tests {
     use crate::plaque::{BottomSupport, EndSupport, LayerWindow, MeshSpec, SolidMaterial, TimeSpec};
 
     const THICKNESS_UM: f64 = 30.0;
+
+    /// The band factor solves a positive definite system and refuses an indefinite one at its
+    /// first bad pivot, where it used to put 1 and solve on.
+    #[test]
+    fn the_band_factor_refuses_a_non_positive_pivot() {
+        let mut band = Band::default();
+        band.reset(3, 1);
+        // [[4, 2, 0], [2, 5, 1], [0, 1, 3]] x = [6, 8, 4] has x = [1, 1, 1].
+        for (r, c, v) in [(0, 0, 4.0), (1, 0, 2.0), (1, 1, 5.0), (2, 1, 1.0), (2, 2, 3.0)] {
+            band.set(r, c, v);
+        }
+        band.factor().expect("positive definite");
+        let mut y = [6.0, 8.0, 4.0];
+        band.solve(&mut y);
+        assert!(y.iter().all(|v| (v - 1.0).abs() < 1e-12), "{y:?}");
+        // [[1, 2], [2, 1]] has the eigenvalue −1: its second pivot is 1 − 4 = −3.
+        band.reset(2, 1);
+        for (r, c, v) in [(0, 0, 1.0), (1, 0, 2.0), (1, 1, 1.0)] {
+            band.set(r, c, v);
+        }
+        assert_eq!(band.factor(), Err(1));
+    }
 
     fn tissue(e_mpa: f64, nu: f64) -> SolidMaterial {
         SolidMaterial { youngs_modulus_mpa: e_mpa, poisson_ratio: nu, density_kg_per_m3: 1050.0, fracture_energy_j_per_m2: 1.0, failure_strain: 0.2 }
@@ -405,7 +458,7 @@ mod tests {
             *a = [a[0] + b[0], a[1] + b[1]];
         }
         let mut band = Band::default();
-        solid.factor_stiffness(&mut band);
+        solid.factor_stiffness(&mut band).expect("the block is held");
         let u = solid.static_displacements(&f, &band);
         let sum = interface_force_sum(&solid, &u);
         assert!((sum[0] - 0.4).abs() < 1e-9 && (sum[1] + 2.5).abs() < 1e-9, "interface forces {sum:?} µN against the applied (0.4, -2.5) µN");
@@ -418,7 +471,7 @@ mod tests {
     fn the_pinned_ends_make_no_peak_away_from_the_loads() {
         let solid = ramped_block();
         let mut band = Band::default();
-        solid.factor_stiffness(&mut band);
+        solid.factor_stiffness(&mut band).expect("the block is held");
         // Mostly along the wall, as a cutting edge's load is.
         let f = surface_load(&solid, 150.0, [3.0, -0.5]);
         let u = solid.static_displacements(&f, &band);
@@ -464,7 +517,7 @@ mod tests {
         let p_un = 3.0;
         let f = surface_load(&solid, 0.5 * width, [0.0, -p_un]);
         let mut band = Band::default();
-        solid.factor_stiffness(&mut band);
+        solid.factor_stiffness(&mut band).expect("the block is held");
         let u = solid.static_displacements(&f, &band);
         let peak = solid.interface_pressure_peak(&u, &solid.columns_read(&f));
         let flamant_kpa = crate::units::un_per_um2_to_kpa(2.0 * p_un / THICKNESS_UM / (std::f64::consts::PI * d));

@@ -445,7 +445,7 @@ impl PlaqueSolid {
                 hint: super::error::divergence_hint(self.max_stretch, mach),
             });
         }
-        Ok(self.report(&posed, acc, n))
+        self.report(&posed, acc, n)
     }
 
     fn state_is_finite(&self) -> bool {
@@ -635,12 +635,13 @@ impl PlaqueSolid {
         self.energies_with(se, self.leapfrog_kinetic(&f))
     }
 
-    fn report(&mut self, tools: &[PosedTool], acc: Vec<ToolAcc>, n: usize) -> StepReport {
+    fn report(&mut self, tools: &[PosedTool], acc: Vec<ToolAcc>, n: usize) -> Result<StepReport, PlaqueError> {
         let dt = self.plan.dt;
+        let wall_pressure = self.quasi_static_wall_pressure()?;
         let loads = tools.iter().zip(acc).map(|(t, a)| self.tool_load(t, a, dt)).collect();
         let mach = tools.iter().map(|t| len(sub([t.p1.translation.x, t.p1.translation.y], [t.p0.translation.x, t.p0.translation.y])) / dt).fold(0.0, f64::max) / self.plan.c_s_min;
         let area = self.removed_area_step;
-        StepReport {
+        Ok(StepReport {
             time_us: self.time_us,
             tools: loads,
             removed_area_um2: area,
@@ -648,7 +649,7 @@ impl PlaqueSolid {
             debris: std::mem::take(&mut self.closed),
             depth_of_cut_um: self.depth_of_cut,
             cut_into_media: self.cut_into_media,
-            wall_pressure: self.quasi_static_wall_pressure(),
+            wall_pressure,
             energies: self.snapshot,
             substeps: n,
             sleeping: self.sleeping,
@@ -656,7 +657,7 @@ impl PlaqueSolid {
             max_stretch: self.max_stretch,
             stretch_warning: self.max_stretch > STRETCH_LIMIT,
             grooves_um: self.grooves_deformed(),
-        }
+        })
     }
 
     fn tool_load(&self, t: &PosedTool, a: ToolAcc, dt: f64) -> ToolLoad {
