@@ -58,9 +58,9 @@ fn quasi_static_against_explicit_measurement() {
 }
 
 /// The tissue ledger (tool work on the tissue = Δ elastic + fracture + friction + contact + the
-/// chip's unspent energy + release) closes on the cut's dissipation at h = 2 µm. Measured 3.8e-4
-/// of the cut (−1.1e-3 nJ of 3.02 nJ), with a release of 0.20 nJ; 2e-3 sits outside it and far
-/// inside the 23 % the explicit ledger missed before it was split in two. About 16 s.
+/// chip's unspent energy + release) closes on the cut's dissipation at h = 2 µm. Measured 3.74e-4
+/// of the cut (−1.13e-3 nJ of 3.02 nJ), with a release of 0.21 nJ; 2e-3 sits outside it and far
+/// inside the 23 % the explicit ledger missed before it was split in two. About 10 s.
 #[test]
 fn quasi_static_tissue_ledger_closes_on_the_cut_at_h_2() {
     let (s, _) = one_stroke("quasi-static", 2.0);
@@ -84,9 +84,10 @@ fn quasi_static_tissue_ledger_closes_on_the_cut_at_h_1() {
 }
 
 /// The quasi-static stroke's removed area does not depend on the mesh where the explicit one's
-/// does: measured 151.26 / 151.21 µm² at h = 2 / 1 µm (0.03 %), where the explicit solver removes
-/// 106.2 / 119.2 µm² (its first skim unresolved below h = 0.5 µm). Peak tip force 0.06013 /
-/// 0.06095 mN (1.4 %). The 2 %.
+/// does: measured 152.03 / 151.21 µm² at h = 2 / 1 µm (0.54 %; 151.26 at h = 2 µm with the
+/// simplicial factor, whose round-off took the active set another way), where the explicit solver
+/// removes 106.2 / 119.2 µm² (its first skim unresolved below h = 0.5 µm). Peak tip force 0.06011
+/// / 0.06095 mN (1.4 %). The 2 %.
 #[test]
 #[ignore = "verification tier (quasi-static strokes at h = 2 and 1 µm, about 1 min idle here): `cargo test -- --ignored quasi_static_removed_area_is_mesh_converged`"]
 fn quasi_static_removed_area_is_mesh_converged_from_h_2_to_1() {
