@@ -69,6 +69,13 @@ fn quasi_static_tissue_ledger_closes_on_the_cut_at_h_2() {
     assert!(e.tissue_release_nj >= 0.0, "the release is a dissipation: {} nJ", e.tissue_release_nj);
     assert!(e.tissue_residual_rel < 2e-3, "tissue residual {} nJ = {} of the cut {} nJ", e.tissue_residual_nj, e.tissue_residual_rel, e.cut_dissipation_nj);
     assert!(s.checks.energy_audit_passed, "{:?}", s.checks);
+    // The window reports the solver's own numbers, not the explicit solver's (no mass scaling,
+    // substeps or Mach number to report).
+    let w = &s.windows[0];
+    assert_eq!(w.solver, "quasi-static");
+    assert!(w.explicit.is_none(), "{w:?}");
+    let n = w.quasi_static.expect("the equilibrium counters");
+    assert!(n.load_steps >= s.steps && n.newton_iterations > 0 && n.factorisations > 0 && n.factor_nonzeros > 0, "{n:?}");
 }
 
 /// The same at the default h = 1 µm: measured 0.61 % of the cut (1.80e-2 nJ of 2.97 nJ), with a

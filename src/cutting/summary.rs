@@ -383,6 +383,25 @@ pub struct WindowReport {
     pub rows: usize,
     /// Fine element size, µm.
     pub h_um: f64,
+    /// The tissue solver that stepped it (`explicit` or `quasi-static`, the scene's `[cutting] solver`).
+    pub solver: &'static str,
+    /// The explicit solver's own numbers (absent under the quasi-static solver, which has no
+    /// substeps, mass scaling or Mach number).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub explicit: Option<ExplicitWindowReport>,
+    /// The quasi-static solver's own numbers (absent under the explicit solver).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub quasi_static: Option<crate::plaque::EquilibriumCounters>,
+    /// Largest principal stretch away from the cut tips seen in the run.
+    pub max_stretch: f64,
+    /// Estimated memory, MB.
+    #[serde(rename = "memory_MB")]
+    pub memory_mb: f64,
+}
+
+/// How the explicit solver stepped a window: its mass scaling and substeps.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ExplicitWindowReport {
     /// Largest density factor of the selective mass scaling.
     pub mass_scale: f64,
     /// Total scaled mass over real mass.
@@ -393,11 +412,6 @@ pub struct WindowReport {
     pub substep_us: f64,
     /// Largest Mach number of a tool against the scaled shear wave speed seen in the run.
     pub max_mach: f64,
-    /// Largest principal stretch away from the cut tips seen in the run.
-    pub max_stretch: f64,
-    /// Estimated memory, MB.
-    #[serde(rename = "memory_MB")]
-    pub memory_mb: f64,
 }
 
 /// The summary of `microlancet simulate`.

@@ -161,7 +161,7 @@ pub use measure::{ContactPoint, DebrisPiece, MeshView, SolidDiagnostics, SolidEn
 #[cfg(feature = "quasi-static")]
 pub use quasi_static_solver::{QuasiStaticSolid, QuasiStaticSpec, QuasiStaticStats};
 pub use solid::PlaqueSolid;
-pub use solver::TissueSolver;
+pub use solver::{EquilibriumCounters, TissueSolver};
 pub use tool::{Tool, ToolShape};
 
 /// Largest principal stretch (away from cut tips) the model is reported valid for: beyond it the

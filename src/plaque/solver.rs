@@ -39,6 +39,26 @@ pub trait TissueSolver: std::fmt::Debug + Send {
 
     /// Simulated time, µs.
     fn time_us(&self) -> f64;
+
+    /// The Newton solver's counters, for a solver that finds equilibria (`None`: the explicit one).
+    fn equilibrium_counters(&self) -> Option<EquilibriumCounters> {
+        None
+    }
+}
+
+/// What finding a stroke's equilibria cost (the quasi-static solver), cumulative.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct EquilibriumCounters {
+    /// Load steps solved (a caller step split in parts counts each).
+    pub load_steps: usize,
+    /// Newton iterations (one linear solve each).
+    pub newton_iterations: usize,
+    /// Active-set rounds (one Newton solve each).
+    pub active_set_rounds: usize,
+    /// Numeric factorisations of the tangent.
+    pub factorisations: usize,
+    /// Structural non-zeros of the factor.
+    pub factor_nonzeros: usize,
 }
 
 impl TissueSolver for super::PlaqueSolid {

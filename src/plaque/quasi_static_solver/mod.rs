@@ -1138,4 +1138,14 @@ impl super::TissueSolver for QuasiStaticSolid {
     fn time_us(&self) -> f64 {
         self.time_us
     }
+    fn equilibrium_counters(&self) -> Option<crate::plaque::EquilibriumCounters> {
+        let s = self.stats();
+        Some(crate::plaque::EquilibriumCounters {
+            load_steps: s.load_steps,
+            newton_iterations: s.newton_iterations,
+            active_set_rounds: s.active_set_rounds,
+            factorisations: s.factorisations,
+            factor_nonzeros: s.factor_nonzeros,
+        })
+    }
 }
