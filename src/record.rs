@@ -81,6 +81,7 @@ use crate::error::StaticsError;
 
 mod analysis;
 mod blueprint;
+pub(crate) mod field;
 mod format;
 mod geometry;
 mod plot;
@@ -92,12 +93,13 @@ pub use sim::{RecordingObserver, ACTUATOR_ARROW_UM_PER_MN, CONTACT_ARROW_UM_PER_
 
 pub use analysis::{mechanism_geometry, record_analysis, AnalysisFigures, AnalysisRecordSummary, Joints, Links, ABS_DU_NM, F_M_UN, PATH_SAMPLE, POSE};
 pub use blueprint::{TIP_REGION_VIEW, VESSEL_VIEW};
+pub use field::{FieldRange, Raster, WallPressureRun, FIELD_PIXELS_MAX, NO_PRESSURE_COLOR};
 pub use format::{fmt_qty, fmt_sig, LABEL_DIGITS};
-pub use geometry::SHOWN_FORCE_MIN_MN;
+pub use geometry::{label_box_um, labels_overlap, place_label, SHOWN_FORCE_MIN_MN};
 pub use plot::{Axis, SeriesStyle, XyPlot, XySeries, PLOT_HEIGHT, PLOT_WIDTH};
-pub use read::{entity_row_counts, scalar_values};
+pub use read::{component_f64_rows, entity_row_counts, labelled_points, scalar_values};
 pub use region::Rect;
-pub use style::{material_color, pressure_color};
+pub use style::{material_color, pressure_color, ramp_color};
 
 /// Entity paths of the time series. Series that belong in one plot share a root.
 pub mod paths {
@@ -132,6 +134,8 @@ pub mod paths {
     pub const TISSUE: &str = "world/tissue";
     /// Debris pieces, drawn where they broke free.
     pub const DEBRIS: &str = "world/debris";
+    /// The debris' labels, laid out clear of the mechanism's.
+    pub const DEBRIS_LABELS: &str = "world/debris/labels";
     /// A text log of the debris.
     pub const DEBRIS_LOG: &str = "log/debris";
     /// Links of the mechanism.
@@ -160,6 +164,16 @@ pub mod paths {
     pub const LINK_LABELS: &str = "world/mechanism/link_labels";
     /// The healthy wall coloured by contact pressure.
     pub const WALL_PRESSURE: &str = "world/lumen/wall_pressure";
+    /// The wall pressure's colour bar (an image) and its end labels (`…_labels`), static.
+    pub const WALL_PRESSURE_BAR: &str = "world/lumen/wall_pressure_bar";
+    /// The component of [`WALL_PRESSURE`] holding each strip's pressure, kPa.
+    pub const PRESSURE_KPA_COMPONENT: &str = "pressure_kPa";
+    /// Parent of the tissue's field images in the tip region, `tip_region/field/d<deposit>`.
+    pub const TIP_REGION_FIELD: &str = "tip_region/field";
+    /// The field's colour bar in the tip region and its end labels (`…_labels`), static.
+    pub const TIP_REGION_FIELD_BAR: &str = "tip_region/field_bar";
+    /// Parent of the open cuts' crack paths in the tip region, `tip_region/cracks/d<deposit>`.
+    pub const TIP_REGION_CRACKS: &str = "tip_region/cracks";
     /// Outline of the tip region in the vessel view.
     pub const TIP_REGION_OUTLINE: &str = "world/tip_region";
     /// Root of the tip region's own entities (the tip-region view shows this subtree).
@@ -409,6 +423,13 @@ pub struct Recorder {
     legend: geometry::Legend,
     /// Bounding box of the walls, once logged (where the clearance label goes).
     vessel_bounds: Option<Rect>,
+    /// The vessel view's label boxes of the last frame (the debris' first, then the joints',
+    /// the links' and the cable force's), µm.
+    frame_label_boxes: Vec<Rect>,
+    /// How many of `frame_label_boxes` are the debris'.
+    frame_debris_boxes: usize,
+    /// The last pieces that broke free: where, and their labels.
+    debris: Vec<([f64; 2], String)>,
 }
 
 impl std::fmt::Debug for Recorder {
@@ -505,6 +526,9 @@ impl Recorder {
             region: None,
             legend: geometry::Legend::default(),
             vessel_bounds: None,
+            frame_label_boxes: Vec::new(),
+            frame_debris_boxes: 0,
+            debris: Vec::new(),
         }
     }
 

@@ -8,7 +8,10 @@ use std::path::{Path, PathBuf};
 use crate::tool_support;
 use microlancet::analysis::{analyze, AnalyzeOptions};
 use microlancet::kinematics::Linkage;
-use microlancet::record::{self, entity_row_counts, mechanism_geometry, paths, scalar_values, AnalysisFigures, RecordTarget, Recorder, PATH_SAMPLE, TIP_SEGMENT_POINTS};
+use microlancet::record::{
+    self, component_f64_rows, entity_row_counts, mechanism_geometry, paths, scalar_values, AnalysisFigures, RecordTarget, Recorder, WallPressureRun, PATH_SAMPLE,
+    TIP_SEGMENT_POINTS,
+};
 use microlancet::statics::{free_body_input_force, HingeSet};
 use nalgebra::Vector2;
 
@@ -217,19 +220,30 @@ fn disabled_recorder_writes_nothing() {
 }
 
 #[test]
-fn wall_pressure_is_drawn_on_frames_and_cleared_when_gone() {
+fn wall_pressure_is_drawn_with_its_values_and_cleared_when_gone() {
     let path = temp_file("pressure");
     let mut rec = Recorder::open(&RecordTarget::File(path.clone()), "pressure").expect("open").with_every_n_steps(2);
-    let segments = [[[950.0, 0.0], [950.0, 10.0]], [[950.0, 10.0], [950.0, 20.0]]];
-    assert!(rec.log_wall_pressure(&segments, &[1.0], 10.0).is_err(), "one pressure per segment");
+    rec.log_walls(&[vec![[950.0, -100.0], [950.0, 100.0]]]).expect("walls");
+    let run = WallPressureRun { points_um: vec![[950.0, 0.0], [950.0, 10.0], [950.0, 20.0]], pressure_kpa: vec![2.0, 8.0, 5.0] };
+    let bare = [vec![[950.0, -100.0], [950.0, 0.0]], vec![[950.0, 20.0], [950.0, 100.0]]];
+    let short = WallPressureRun { pressure_kpa: vec![1.0], ..run.clone() };
+    assert!(rec.log_wall_pressure(&[short], &bare, 10.0).is_err(), "one pressure per node");
     for step in 0..6u32 {
         rec.set_time(f64::from(step) * 1e-4, 0);
-        // Pressure on steps 0-3, gone from step 4: frames 0 and 2 draw it, frame 4 clears it.
-        let (s, p): (&[[[f64; 2]; 2]], &[f64]) = if step < 4 { (&segments, &[2.0, 8.0]) } else { (&[], &[]) };
-        rec.log_wall_pressure(s, p, 10.0).expect("pressure");
+        // Drawn at every call (the observer decides when), cleared from step 4.
+        if step < 4 {
+            rec.log_wall_pressure(std::slice::from_ref(&run), &bare, 10.0).expect("pressure");
+        } else {
+            rec.log_wall_pressure(&[], &[], 10.0).expect("clear");
+        }
     }
     rec.finish().expect("finish");
     let c = entity_row_counts(&path).expect("decode");
-    assert_eq!(rows(&c, paths::WALL_PRESSURE), 3, "frames 0, 2 (drawn) and 4 (cleared): {c:?}");
+    assert_eq!(rows(&c, paths::WALL_PRESSURE), 6, "four drawn, two cleared: {c:?}");
     assert_eq!(rows(&c, paths::LEGEND), 1, "the legend names the pressure ramp once");
+    assert_eq!(rows(&c, paths::WALL_PRESSURE_BAR), 1, "the colour bar, static");
+    let values = component_f64_rows(&path, paths::WALL_PRESSURE, paths::PRESSURE_KPA_COMPONENT, paths::SIM_TIME).expect("values");
+    // One value per strip: the three nodes' pressures, then the two bare stretches at 0 kPa.
+    assert_eq!(values.len(), 4, "{values:?}");
+    assert!(values.iter().all(|(_, v)| v == &[2.0, 8.0, 5.0, 0.0, 0.0]), "{values:?}");
 }

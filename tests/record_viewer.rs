@@ -231,6 +231,12 @@ fn the_default_recording_renders_in_the_real_viewer() {
     eprintln!("screenshot {w} × {h}: {plaque} plaque-coloured and {links} link-coloured pixels");
     assert!(plaque > area / 1000, "{plaque} plaque-coloured pixels of {area}");
     assert!(links > area / 2000, "{links} link-coloured pixels of {area}");
+    // The tip region fills the tissue with its stretch: near λ₁ = 1 the ramp's blue, which
+    // nothing else draws (18 151 pixels of 6.4 M at the end of this one-stroke scene).
+    let blue = microlancet::record::ramp_color(1.0, 1.0, microlancet::plaque::STRETCH_LIMIT);
+    let (field, _, _) = pixels_near(&png, blue, 12);
+    eprintln!("{field} pixels of the field's blue {blue:?}");
+    assert!(field > area / 2000, "{field} field-coloured pixels of {area}: the tissue is not filled");
 }
 
 #[test]

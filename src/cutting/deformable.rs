@@ -303,7 +303,11 @@ impl DeformableTissue {
     /// The deformed windows, for drawing.
     pub fn frame(&self) -> crate::cutting::TissueFrame<'_> {
         crate::cutting::TissueFrame {
-            windows: self.windows.iter().map(|w| crate::cutting::TissueWindowView { deposit: w.deposit, material: w.material_name.clone(), mesh: w.solid.mesh_view() }).collect(),
+            windows: self
+                .windows
+                .iter()
+                .map(|w| crate::cutting::TissueWindowView { deposit: w.deposit, material: w.material_name.clone(), side: w.side, mesh: w.solid.mesh_view() })
+                .collect(),
         }
     }
 

@@ -51,6 +51,8 @@ pub struct TissueWindowView<'a> {
     pub deposit: usize,
     /// Its material's name.
     pub material: String,
+    /// The wall it lines.
+    pub side: crate::scene::WallSide,
     /// The deformed mesh.
     pub mesh: crate::plaque::MeshView<'a>,
 }

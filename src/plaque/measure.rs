@@ -49,6 +49,25 @@ pub struct WallPressure {
     pub point_um: [f64; 2],
 }
 
+/// The pressure on the media at one interface node of the last reading (the samples behind
+/// [`WallPressure`]: its peak is the largest of them).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallPressureSample {
+    /// Wall arc length of the node, µm.
+    pub s_um: f64,
+    /// The node, deformed, vessel frame, µm.
+    pub point_um: [f64; 2],
+    /// Compressive normal traction there, kPa (0 where the interface is in tension).
+    pub kpa: f64,
+}
+
+/// The peak of `samples` (the first node of the interface, `fallback`, at 0 kPa when there are
+/// none or all are in tension).
+pub(crate) fn wall_pressure_peak(samples: &[WallPressureSample], fallback: (f64, [f64; 2])) -> WallPressure {
+    let best = samples.iter().filter(|p| p.kpa > 0.0).max_by(|a, b| a.kpa.total_cmp(&b.kpa));
+    best.map_or(WallPressure { peak_kpa: 0.0, s_um: fallback.0, point_um: fallback.1 }, |p| WallPressure { peak_kpa: p.kpa, s_um: p.s_um, point_um: p.point_um })
+}
+
 /// One piece of removed material: everything one cut removed from engagement to release.
 ///
 /// An upper bound on the size of real debris: a real chip may break into several pieces.
@@ -203,6 +222,9 @@ pub struct SolidDiagnostics {
 pub struct MeshView<'a> {
     /// Deformed node positions, vessel frame, µm.
     pub nodes_um: &'a [[f64; 2]],
+    /// Reference node positions, vessel frame, µm (after an ALE remap, the remapped reference:
+    /// a node keeps its displacement, so F from these and `nodes_um` is the solver's).
+    pub reference_um: &'a [[f64; 2]],
     /// Triangles (node indices, counter-clockwise in the reference).
     pub triangles: &'a [[u32; 3]],
     /// Layer of each triangle.
@@ -213,4 +235,56 @@ pub struct MeshView<'a> {
     pub grooves_um: Vec<Vec<[f64; 2]>>,
     /// Outlines of every removed piece so far (reference configuration), vessel frame, µm.
     pub removed_um: &'a [Vec<[f64; 2]>],
+    /// The pressure on the media at each interface node the last reading read, in wall order
+    /// (the nodes behind [`StepReport::wall_pressure`], whose peak is their largest); empty
+    /// without a media layer or before the first reading.
+    pub wall_pressure: Vec<WallPressureSample>,
+}
+
+impl MeshView<'_> {
+    /// The largest principal stretch of each triangle, from the reference and deformed nodes by
+    /// the solver's own measure ([`super::largest_stretch`] of F = D_s D_m⁻¹); 1 for a triangle
+    /// of no reference area.
+    pub fn triangle_stretches(&self) -> Vec<f64> {
+        self.triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|k| self.reference_um.get(k as usize).copied().unwrap_or([0.0; 2]));
+                let [p, q, r] = t.map(|k| self.nodes_um.get(k as usize).copied().unwrap_or([0.0; 2]));
+                let dm = [b[0] - a[0], c[0] - a[0], b[1] - a[1], c[1] - a[1]];
+                let Some(inv) = super::vec2::inv2(dm) else { return 1.0 };
+                let ds = [q[0] - p[0], r[0] - p[0], q[1] - p[1], r[1] - p[1]];
+                let f = [ds[0] * inv[0] + ds[1] * inv[2], ds[0] * inv[1] + ds[1] * inv[3], ds[2] * inv[0] + ds[3] * inv[2], ds[2] * inv[1] + ds[3] * inv[3]];
+                super::largest_stretch(f)
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_homogeneous_stretch_reads_as_its_largest_principal_value_in_every_triangle() {
+        // x = R(30°) diag(1.2, 0.9) X on a unit square of two triangles: λ₁ = 1.2 exactly
+        // (the rotation leaves the principal stretches alone).
+        let reference = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+        let deformed: Vec<[f64; 2]> = reference.iter().map(|p| [c * 1.2 * p[0] - s * 0.9 * p[1], s * 1.2 * p[0] + c * 0.9 * p[1]]).collect();
+        let triangles = [[0, 1, 2], [0, 2, 3]];
+        let view = MeshView {
+            nodes_um: &deformed,
+            reference_um: &reference,
+            triangles: &triangles,
+            layers: &[],
+            surface_um: vec![],
+            grooves_um: vec![],
+            removed_um: &[],
+            wall_pressure: vec![],
+        };
+        for l in view.triangle_stretches() {
+            assert!((l - 1.2).abs() < 1e-12, "{l}");
+        }
+    }
 }

@@ -157,7 +157,7 @@ mod wall;
 
 pub use error::PlaqueError;
 pub use material::{cauchy, largest_stretch, SnhParams, SolidMaterial, MAX_POISSON_RATIO};
-pub use measure::{ContactPoint, DebrisPiece, MeshView, SolidDiagnostics, SolidEnergies, StepReport, ToolLoad, WallPressure};
+pub use measure::{ContactPoint, DebrisPiece, MeshView, SolidDiagnostics, SolidEnergies, StepReport, ToolLoad, WallPressure, WallPressureSample};
 #[cfg(feature = "quasi-static")]
 pub use quasi_static_solver::{QuasiStaticSolid, QuasiStaticSpec, QuasiStaticStats};
 pub use solid::PlaqueSolid;

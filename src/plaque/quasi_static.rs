@@ -21,7 +21,7 @@
 //! reference mesh since the last window.
 
 use super::elastic::{add_linear_forces, add_linear_forces_of};
-use super::measure::WallPressure;
+use super::measure::{wall_pressure_peak, WallPressure, WallPressureSample};
 use super::vec2::{dot, len, sub, V2};
 use super::PlaqueSolid;
 
@@ -40,6 +40,8 @@ pub(crate) struct StaticState {
     time_us: f64,
     /// The last window's wall pressure, held until the next window closes.
     held: Option<WallPressure>,
+    /// The pressure at each interface node read in the last window (its peak is `held`).
+    held_profile: Vec<WallPressureSample>,
     /// K₀'s Cholesky factor, with the supports.
     band: Band,
     /// True while `band` is the factor of the current reference mesh.
@@ -78,7 +80,8 @@ impl PlaqueSolid {
             }
             let u = self.static_displacements(&loads, &st.band);
             let read = self.columns_read(&loads);
-            st.held = Some(self.interface_pressure_peak(&u, &read));
+            st.held_profile = self.interface_pressure(&u, &read);
+            st.held = Some(wall_pressure_peak(&st.held_profile, (self.mesh.s[0], self.x[self.mesh.node(0, self.mesh.interface_row())])));
             st.impulse.iter_mut().for_each(|j| *j = [0.0; 2]);
             (st.steps, st.time_us) = (0, 0.0);
         }
@@ -118,14 +121,19 @@ impl PlaqueSolid {
             .collect()
     }
 
-    /// The largest compressive traction the plaque exerts on the media at displacements `u`, over
-    /// the columns `read`.
-    pub(super) fn interface_pressure_peak(&self, u: &[V2], read: &[bool]) -> WallPressure {
+    /// The last closed window's pressure at each interface node read (empty before the first).
+    pub(super) fn wall_pressure_profile(&self) -> Vec<WallPressureSample> {
+        self.scratch.statics.held_profile.clone()
+    }
+
+    /// The compressive traction the plaque exerts on the media at displacements `u`, at each
+    /// interface node of the columns `read` (pinned nodes left out), kPa.
+    pub(super) fn interface_pressure(&self, u: &[V2], read: &[bool]) -> Vec<WallPressureSample> {
         let ji = self.mesh.interface_row();
         let mut f = vec![[0.0; 2]; u.len()];
         let quads = (0..self.mesh.cols - 1).map(|i| self.mesh.quad(i, ji));
         add_linear_forces_of(&self.mesh.tri, &self.el, &self.lame, u, quads, &mut f);
-        let mut best = WallPressure { peak_kpa: f64::NEG_INFINITY, s_um: self.mesh.s[0], point_um: self.x[self.mesh.node(0, ji)] };
+        let mut out = Vec::new();
         for i in 0..self.mesh.cols {
             let share = self.interface_share(i, ji);
             let k = self.mesh.node(i, ji);
@@ -133,11 +141,15 @@ impl PlaqueSolid {
                 continue;
             }
             let pressure = -dot(f[k], self.mesh.normal[i]) / (share * self.thickness);
-            if pressure > best.peak_kpa {
-                best = WallPressure { peak_kpa: pressure, s_um: self.mesh.s[i], point_um: self.x[k] };
-            }
+            out.push(WallPressureSample { s_um: self.mesh.s[i], point_um: self.x[k], kpa: crate::units::un_per_um2_to_kpa(pressure.max(0.0)) });
         }
-        WallPressure { peak_kpa: crate::units::un_per_um2_to_kpa(best.peak_kpa.max(0.0)), ..best }
+        out
+    }
+
+    /// The largest of [`Self::interface_pressure`] (as the step reports it).
+    #[cfg(test)]
+    fn interface_pressure_peak(&self, u: &[V2], read: &[bool]) -> WallPressure {
+        wall_pressure_peak(&self.interface_pressure(u, read), (self.mesh.s[0], self.x[self.mesh.node(0, self.mesh.interface_row())]))
     }
 
     /// Half the reference interface length on either side of column `i`, µm.

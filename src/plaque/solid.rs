@@ -755,11 +755,13 @@ impl PlaqueSolid {
         let top = self.mesh.top_row();
         super::MeshView {
             nodes_um: &self.x,
+            reference_um: &self.mesh.x_ref,
             triangles: &self.mesh.tri,
             layers: &self.layers,
             surface_um: (0..self.mesh.cols).map(|i| self.x[self.mesh.node(i, top)]).collect(),
             grooves_um: self.grooves_deformed(),
             removed_um: &self.removed_outlines,
+            wall_pressure: self.wall_pressure_profile(),
         }
     }
 }

@@ -218,7 +218,7 @@ fn log_path_figures(rec: &Recorder, path: &[crate::analysis::PathRow], external_
 
 /// Figure 8: each pose on `pose`, and the static stack with the first and last poses named at
 /// their tips; returns the number of poses.
-fn record_figure8(rec: &Recorder, linkage: &Linkage, du_um: &[f64]) -> Result<usize, RecordError> {
+fn record_figure8(rec: &mut Recorder, linkage: &Linkage, du_um: &[f64]) -> Result<usize, RecordError> {
     let mut stack: Vec<Vec<[f32; 2]>> = Vec::new();
     let mut tips: Vec<([f64; 2], String)> = Vec::new();
     for (i, &du) in du_um.iter().enumerate() {

@@ -5,9 +5,10 @@
 use rerun::datatypes::Rgba32;
 use rerun::{AnnotationContext, Arrows2D, Boxes2D, Clear, Color, LineStrips2D, Points2D, Radius, TextDocument};
 
+use super::field::{FieldRange, CRACK_COLOR, NO_PRESSURE_COLOR};
 use super::format::{fmt_qty, fmt_sig};
 use super::region::{scale_bar_um, Rect};
-use super::style::{material_color, material_color_name, pressure_color};
+use super::style::{material_color, material_color_name};
 use super::{f32p, f32v, paths, RecordError, Recorder};
 
 const WALL_COLOR: [u8; 3] = [170, 170, 170];
@@ -21,6 +22,9 @@ const ACTUATOR_COLOR: [u8; 3] = [0, 170, 100];
 const CLEAR_OK_COLOR: [u8; 3] = [30, 170, 60];
 const CLEAR_BAD_COLOR: [u8; 3] = [230, 20, 20];
 const REGION_COLOR: [u8; 3] = [120, 190, 230];
+const DEBRIS_LABEL_COLOR: [u8; 3] = [200, 120, 60];
+/// Plain label text (a colour bar's ends).
+pub(crate) const LABEL_TEXT_COLOR: [u8; 3] = [230, 230, 230];
 
 /// Forces below this are not drawn (their arrow and label are cleared), mN: at three
 /// significant digits the label would show rounding noise of a force that is gone.
@@ -35,7 +39,9 @@ pub(crate) struct Legend {
     actuator_scale_um_per_mn: Option<f64>,
     region: Option<Rect>,
     required_margin_um: Option<f64>,
-    pressure_full_scale_kpa: Option<f64>,
+    pub(crate) pressure_full_scale_kpa: Option<f64>,
+    /// The field the tip region fills the tissue with.
+    pub(crate) field: Option<FieldRange>,
     /// The text last logged.
     logged: Option<String>,
 }
@@ -66,7 +72,24 @@ impl Legend {
             s.push_str(&format!("* **Wall clearance:** the closest-point segment to the healthy wall, green at or above the required {}, red below.\n", fmt_qty(m, "µm")));
         }
         if let Some(p) = self.pressure_full_scale_kpa {
-            s.push_str(&format!("* **Wall pressure:** the healthy wall from blue (0) through yellow to red ({} and above).\n", fmt_qty(p, "kPa")));
+            s.push_str(&format!(
+                "* **Wall pressure** on the healthy wall (vessel view, bar at the bottom left): the media under each deposit from blue ({}) through yellow ({}) to red ({}, the wall's strength, and above). Grey ({:?}): no pressure computed, drawn as {}: the bare wall, which is rigid (a contact there shows only as a force arrow), and a deposit's pinned ends.\n",
+                fmt_qty(0.0, "kPa"),
+                fmt_qty(0.5 * p, "kPa"),
+                fmt_qty(p, "kPa"),
+                NO_PRESSURE_COLOR,
+                fmt_qty(0.0, "kPa")
+            ));
+        }
+        if let Some(f) = &self.field {
+            let unit = if f.unit.is_empty() { String::new() } else { format!(" {}", f.unit) };
+            s.push_str(&format!(
+                "* **Tissue (tip region):** filled by its {} from blue ({}{unit}) through yellow to red ({}{unit} and above), bar at the top left; its surface in the material's colour; the open cuts' crack paths in white ({:?}).\n",
+                f.name,
+                super::format::fmt_sig(f.range[0], super::LABEL_DIGITS),
+                super::format::fmt_sig(f.range[1], super::LABEL_DIGITS),
+                CRACK_COLOR
+            ));
         }
         s.push_str("* **Tip path:** red, growing; the faded red line is the closed-form path of the initial placement.\n");
         s
@@ -79,6 +102,43 @@ fn label_anchor(points: &[[f64; 2]]) -> Option<[f64; 2]> {
     let len = |w: &[[f64; 2]]| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
     let w = points.windows(2).max_by(|a, b| len(a).total_cmp(&len(b)))?;
     Some([0.5 * (w[0][0] + w[1][0]), 0.5 * (w[0][1] + w[1][1])])
+}
+
+/// A label's box as the layout sees it, µm: the text hangs below its anchor (as the viewer
+/// draws a point's label), `h` tall and about 0.35 `h` per character plus 0.3 `h` of padding
+/// wide (measured on the 0.36.3 viewer's default font in the vessel view).
+pub fn label_box_um(anchor: [f64; 2], text: &str, h: f64) -> Rect {
+    let w = (0.35 * text.chars().count() as f64 + 0.3) * h;
+    Rect { min_um: [anchor[0] - 0.5 * w, anchor[1] - h], max_um: [anchor[0] + 0.5 * w, anchor[1]] }
+}
+
+/// Whether two label boxes overlap (touching is apart).
+pub fn labels_overlap(a: &Rect, b: &Rect) -> bool {
+    (0..2).all(|k| a.min_um[k] < b.max_um[k] && b.min_um[k] < a.max_um[k])
+}
+
+/// The anchor nearest `preferred` whose label box clears every box in `placed`: tried on rings
+/// of half a text height `h` outward, eight directions each, up to six heights away; the
+/// preferred anchor when none clears (a crowd no nearby spot can hold).
+pub fn place_label(preferred: [f64; 2], text: &str, h: f64, placed: &[Rect]) -> [f64; 2] {
+    let clears = |a: [f64; 2]| {
+        let b = label_box_um(a, text, h);
+        !placed.iter().any(|p| labels_overlap(&b, p))
+    };
+    if clears(preferred) {
+        return preferred;
+    }
+    for ring in 1..=12 {
+        let r = 0.5 * h * f64::from(ring);
+        // Below first (the text already hangs that way), then the sides, then above.
+        for (dx, dy) in [(0.0, -1.0), (1.0, 0.0), (-1.0, 0.0), (1.0, -1.0), (-1.0, -1.0), (0.0, 1.0), (1.0, 1.0), (-1.0, 1.0)] {
+            let a = [preferred[0] + dx * r, preferred[1] + dy * r];
+            if clears(a) {
+                return a;
+            }
+        }
+    }
+    preferred
 }
 
 fn thin(points: f32) -> Radius {
@@ -102,13 +162,14 @@ impl Recorder {
 
     /// Logs the deformed tissue of deposit `deposit` (material `material`, e.g. `lipid`, see
     /// [`super::material_color`]) at the current time: the mesh edges as line segments, µm, at
-    /// `world/tissue/<deposit>` and, clipped to the tip region, at `tip_region/tissue/<deposit>`.
+    /// `world/tissue/<deposit>` and, clipped to the tip region, its deformed surface `surface_um`
+    /// at `tip_region/tissue/<deposit>` (the region fills the tissue with a field instead).
     /// A new material extends the annotation context at `/` (class id, name, colour) and the
     /// legend.
     ///
     /// # Errors
     /// The stream rejects the data.
-    pub fn log_tissue(&mut self, deposit: &str, material: &str, segments_um: &[[[f64; 2]; 2]]) -> Result<(), RecordError> {
+    pub fn log_tissue(&mut self, deposit: &str, material: &str, segments_um: &[[[f64; 2]; 2]], surface_um: &[[f64; 2]]) -> Result<(), RecordError> {
         if !self.is_enabled() {
             return Ok(());
         }
@@ -120,8 +181,15 @@ impl Recorder {
         let all = strips(&|_| true);
         self.log(&format!("{}/{deposit}", paths::TISSUE), &LineStrips2D::new(all).with_class_ids([class_id]).with_show_labels(false).with_radii([thin(0.4)]))?;
         if let Some(region) = self.region {
-            let inside = strips(&|s| region.contains(s[0]) || region.contains(s[1]));
-            self.log(&format!("{}/tissue/{deposit}", paths::TIP_REGION), &LineStrips2D::new(inside).with_class_ids([class_id]).with_show_labels(false).with_radii([thin(0.6)]))?;
+            // The tip region fills the tissue with a field (`log_tissue_field`); the material
+            // shows as the surface's colour.
+            let pieces: Vec<Vec<[f32; 2]>> = region.clip_polyline(surface_um).iter().map(|p| f32v(p)).collect();
+            let entity = format!("{}/tissue/{deposit}", paths::TIP_REGION);
+            if pieces.is_empty() {
+                self.log(&entity, &Clear::flat())?;
+            } else {
+                self.log(&entity, &LineStrips2D::new(pieces).with_class_ids([class_id]).with_show_labels(false).with_radii([thin(1.5)]))?;
+            }
         }
         Ok(())
     }
@@ -185,17 +253,30 @@ impl Recorder {
     ///
     /// # Errors
     /// The stream rejects the data.
-    pub fn log_mechanism(&self, joints: &[(&str, [f64; 2])], links: &[(&str, Vec<[f64; 2]>)]) -> Result<(), RecordError> {
+    pub fn log_mechanism(&mut self, joints: &[(&str, [f64; 2])], links: &[(&str, Vec<[f64; 2]>)]) -> Result<(), RecordError> {
         if !self.is_frame() {
             return Ok(());
         }
         self.log_mechanism_now(joints, links)
     }
 
-    pub(crate) fn log_mechanism_now(&self, joints: &[(&str, [f64; 2])], links: &[(&str, Vec<[f64; 2]>)]) -> Result<(), RecordError> {
+    pub(crate) fn log_mechanism_now(&mut self, joints: &[(&str, [f64; 2])], links: &[(&str, Vec<[f64; 2]>)]) -> Result<(), RecordError> {
         let strips: Vec<Vec<[f32; 2]>> = links.iter().map(|(_, p)| f32v(p)).collect();
         self.log(paths::LINKS, &LineStrips2D::new(strips).with_colors([LINK_COLOR]).with_radii([thin(2.5)]))?;
-        let named: Vec<([f64; 2], &str)> = links.iter().filter_map(|(n, p)| label_anchor(p).map(|a| (a, *n))).collect();
+        let mut named: Vec<([f64; 2], &str)> = links.iter().filter_map(|(n, p)| label_anchor(p).map(|a| (a, *n))).collect();
+        // The vessel view's labels, laid out: the joints' stay on their joints, the debris'
+        // where it was placed; each link name moves to the nearest spot that clears them.
+        if let Some(h) = self.label_text_height_um() {
+            let mut placed: Vec<Rect> = joints.iter().map(|(n, p)| label_box_um(*p, n, h)).collect();
+            // The debris stays where it broke free while the mechanism moves on: its labels are
+            // laid out again at every frame, right after the joints'.
+            self.log_debris_labels(h, &mut placed)?;
+            for (anchor, name) in &mut named {
+                *anchor = place_label(*anchor, name, h, &placed);
+                placed.push(label_box_um(*anchor, name, h));
+            }
+            self.frame_label_boxes = placed;
+        }
         self.log_labels(paths::LINK_LABELS, &named, LINK_LABEL_COLOR)?;
         let points: Vec<[f32; 2]> = joints.iter().map(|(_, p)| f32p(*p)).collect();
         self.log(paths::JOINTS, &Points2D::new(points).with_labels(joints.iter().map(|(n, _)| *n)).with_colors([JOINT_COLOR]).with_radii([thin(3.0)]).with_show_labels(true))?;
@@ -260,8 +341,12 @@ impl Recorder {
         // The label hangs below the arrow's head, or farther along the arrow for a short one,
         // so it never sits on the label of the joint it starts from.
         let reach = (magnitude * scale_um_per_mn).max(self.label_offset_um());
-        let anchor = [at_um[0] + force_mn[0] / magnitude * reach, at_um[1] + force_mn[1] / magnitude * reach];
+        let mut anchor = [at_um[0] + force_mn[0] / magnitude * reach, at_um[1] + force_mn[1] / magnitude * reach];
         let label = format!("F_m = {}", fmt_qty(magnitude, "mN"));
+        if let Some(h) = self.label_text_height_um() {
+            anchor = place_label(anchor, &label, h, &self.frame_label_boxes);
+            self.frame_label_boxes.push(label_box_um(anchor, &label, h));
+        }
         self.log_labels(paths::ACTUATOR_LABEL, &[(anchor, &label)], ACTUATOR_COLOR)
     }
 
@@ -269,7 +354,69 @@ impl Recorder {
     /// vessel's smaller side (a joint label is about 5 % of the whole-vessel view tall), 100 µm
     /// before the walls are known.
     fn label_offset_um(&self) -> f64 {
-        self.vessel_bounds.map_or(100.0, |v| 0.06 * v.size_um()[0].min(v.size_um()[1]))
+        self.label_text_height_um().unwrap_or(100.0)
+    }
+
+    /// The height of a label's text in the vessel view, µm, as the label layout takes it: 6 % of
+    /// the vessel's smaller side (the view fits the vessel, and a label is about 5 % of it);
+    /// `None` before the walls are known (no layout then).
+    pub fn label_text_height_um(&self) -> Option<f64> {
+        self.vessel_bounds.map(|v| 0.06 * v.size_um()[0].min(v.size_um()[1]))
+    }
+
+    /// Logs pieces that broke free at the current time, frame or not: points at `at_um` (where
+    /// they broke free) in `world/debris`, and their labels (`debris 8.21 µm`) at
+    /// `world/debris/labels`, laid out clear of the vessel view's labels of the last frame and
+    /// again at every frame (until the next pieces replace them).
+    ///
+    /// # Errors
+    /// The stream rejects the data.
+    pub fn log_debris(&mut self, at_um: &[[f64; 2]], labels: &[String]) -> Result<(), RecordError> {
+        if !self.is_enabled() || at_um.is_empty() {
+            return Ok(());
+        }
+        let color = Color::from_rgb(120, 60, 20);
+        self.log(
+            paths::DEBRIS,
+            &Points2D::new(at_um.iter().copied().map(f32p)).with_labels(labels.iter().cloned()).with_colors([color]).with_radii([thin(5.0)]).with_show_labels(false),
+        )?;
+        self.debris = at_um.iter().copied().zip(labels.iter().cloned()).collect();
+        match self.label_text_height_um() {
+            Some(h) => {
+                // The last frame's boxes without the debris' own.
+                let mut placed: Vec<Rect> = std::mem::take(&mut self.frame_label_boxes).into_iter().skip(self.frame_debris_boxes).collect();
+                let result = self.log_debris_labels(h, &mut placed);
+                self.frame_label_boxes = placed;
+                result
+            }
+            None => {
+                let named: Vec<([f64; 2], &str)> = self.debris.iter().map(|(a, l)| (*a, l.as_str())).collect();
+                self.log_labels(paths::DEBRIS_LABELS, &named, DEBRIS_LABEL_COLOR)
+            }
+        }
+    }
+
+    /// Lays the debris labels out against `placed` (text height `h`), logs them, and puts their
+    /// boxes at the front of `placed` (their count in `frame_debris_boxes`).
+    fn log_debris_labels(&mut self, h: f64, placed: &mut Vec<Rect>) -> Result<(), RecordError> {
+        self.frame_debris_boxes = 0;
+        if self.debris.is_empty() {
+            return Ok(());
+        }
+        let mut named: Vec<([f64; 2], &str)> = Vec::with_capacity(self.debris.len());
+        let mut boxes = Vec::with_capacity(self.debris.len());
+        for (at, label) in &self.debris {
+            let mut all = placed.clone();
+            all.extend(boxes.iter().copied());
+            let a = place_label(*at, label, h, &all);
+            boxes.push(label_box_um(a, label, h));
+            named.push((a, label.as_str()));
+        }
+        self.log_labels(paths::DEBRIS_LABELS, &named, DEBRIS_LABEL_COLOR)?;
+        self.frame_debris_boxes = boxes.len();
+        boxes.append(placed);
+        *placed = boxes;
+        Ok(())
     }
 
     /// Appends a tip position (µm) to the growing tip path. The point is always kept and the
@@ -422,33 +569,8 @@ impl Recorder {
         self.log(paths::CLEARANCE_LABEL, &Clear::flat())
     }
 
-    /// Logs the healthy wall's contact pressure on frames as wall segments coloured by
-    /// [`super::pressure_color`] from 0 to `full_scale_kpa` (`world/lumen/wall_pressure`); an
-    /// empty set clears it. For the plaque model to call once it reports the pressure.
-    ///
-    /// # Errors
-    /// Different numbers of segments and pressures, or the stream rejects the data.
-    pub fn log_wall_pressure(&mut self, segments_um: &[[[f64; 2]; 2]], pressure_kpa: &[f64], full_scale_kpa: f64) -> Result<(), RecordError> {
-        if !self.is_frame() {
-            return Ok(());
-        }
-        if segments_um.len() != pressure_kpa.len() {
-            return Err(RecordError::LengthMismatch { entity: paths::WALL_PRESSURE.into(), timeline: "-".into(), values: pressure_kpa.len(), times: segments_um.len() });
-        }
-        if self.legend.pressure_full_scale_kpa != Some(full_scale_kpa) {
-            self.legend.pressure_full_scale_kpa = Some(full_scale_kpa);
-            self.refresh_legend()?;
-        }
-        if segments_um.is_empty() {
-            return self.log(paths::WALL_PRESSURE, &Clear::flat());
-        }
-        let strips: Vec<[[f32; 2]; 2]> = segments_um.iter().map(|s| [f32p(s[0]), f32p(s[1])]).collect();
-        let colors: Vec<Color> = pressure_kpa.iter().map(|&p| pressure_color(p, full_scale_kpa).into()).collect();
-        self.log(paths::WALL_PRESSURE, &LineStrips2D::new(strips).with_colors(colors).with_radii([thin(3.0)]))
-    }
-
     /// Re-logs the legend (static) when its text changed.
-    fn refresh_legend(&mut self) -> Result<(), RecordError> {
+    pub(crate) fn refresh_legend(&mut self) -> Result<(), RecordError> {
         let text = self.legend.markdown();
         if self.legend.logged.as_deref() == Some(text.as_str()) {
             return Ok(());

@@ -60,3 +60,54 @@ pub fn scalar_values(path: &Path, entity: &str, timeline: &str) -> Result<Vec<(i
     rows.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
     Ok(rows.into_iter().map(|(t, _, v)| (t, v)).collect())
 }
+
+/// The `f64` values of component `component` (a bare field name, as `AnyValues` logs it, e.g.
+/// [`super::paths::PRESSURE_KPA_COMPONENT`]) of entity `entity`, one `Vec` per logged row, in
+/// time order on `timeline` (ties in logging order).
+///
+/// # Errors
+/// The file cannot be opened or is not a Rerun 0.36 recording, or the names are not valid.
+pub fn component_f64_rows(path: &Path, entity: &str, component: &str, timeline: &str) -> Result<Vec<(i64, Vec<f64>)>, RecordError> {
+    let bad = |what: &str, e: &dyn std::fmt::Display| RecordError::Decode { path: path.to_path_buf(), message: format!("{what}: {e}") };
+    let wanted = format!("/{}", entity.trim_start_matches('/'));
+    let component = rerun::ComponentIdentifier::try_new(component).map_err(|e| bad(component, &e))?;
+    let timeline_name = rerun::TimelineName::try_new(timeline).map_err(|e| bad(timeline, &e))?;
+    let mut rows: Vec<(i64, rerun::log::RowId, Vec<f64>)> = Vec::new();
+    for_each_chunk(path, |chunk| {
+        if chunk.entity_path().to_string() != wanted {
+            return;
+        }
+        let indices = chunk.iter_component_indices(timeline_name, component);
+        for ((t, row), batch) in indices.zip(chunk.iter_slices::<f64>(component)) {
+            rows.push((t.as_i64(), row, batch.to_vec()));
+        }
+    })?;
+    rows.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
+    Ok(rows.into_iter().map(|(t, _, v)| (t, v)).collect())
+}
+
+/// The labelled points (`Points2D` positions with their labels) of entity `entity`, one `Vec`
+/// per logged row, in time order on `timeline`; a row without labels gives empty strings.
+///
+/// # Errors
+/// The file cannot be opened or is not a Rerun 0.36 recording, or the timeline is not valid.
+pub fn labelled_points(path: &Path, entity: &str, timeline: &str) -> Result<Vec<(i64, Vec<([f32; 2], String)>)>, RecordError> {
+    let wanted = format!("/{}", entity.trim_start_matches('/'));
+    let positions = rerun::Points2D::descriptor_positions().component;
+    let labels = rerun::Points2D::descriptor_labels().component;
+    let timeline_name = rerun::TimelineName::try_new(timeline).map_err(|e| RecordError::Decode { path: path.to_path_buf(), message: format!("timeline `{timeline}`: {e}") })?;
+    let mut rows: Vec<(i64, rerun::log::RowId, Vec<([f32; 2], String)>)> = Vec::new();
+    for_each_chunk(path, |chunk| {
+        if chunk.entity_path().to_string() != wanted {
+            return;
+        }
+        let indices = chunk.iter_component_indices(timeline_name, positions);
+        let texts: Vec<Vec<String>> = chunk.iter_slices::<String>(labels).map(|b| b.into_iter().map(|s| s.to_string()).collect()).collect();
+        for (i, ((t, row), batch)) in indices.zip(chunk.iter_slices::<[f32; 2]>(positions)).enumerate() {
+            let names = texts.get(i).cloned().unwrap_or_default();
+            rows.push((t.as_i64(), row, batch.iter().enumerate().map(|(k, p)| (*p, names.get(k).cloned().unwrap_or_default())).collect()));
+        }
+    })?;
+    rows.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
+    Ok(rows.into_iter().map(|(t, _, v)| (t, v)).collect())
+}

@@ -49,6 +49,11 @@ pub fn pressure_color(pressure_kpa: f64, full_scale_kpa: f64) -> [u8; 3] {
     [mix(0), mix(1), mix(2)]
 }
 
+/// The same ramp over `lo` (blue) to `hi` (red and above) for any field (a stretch from 1).
+pub fn ramp_color(value: f64, lo: f64, hi: f64) -> [u8; 3] {
+    pressure_color(value - lo, hi - lo)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

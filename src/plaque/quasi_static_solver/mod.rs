@@ -63,7 +63,7 @@ use self::tangent::{project_psd, quad_energy_gradient_hessian, QuadNodes};
 use super::elastic::deformation_gradient;
 use super::error::PlaqueError;
 use super::material::det;
-use super::measure::{ContactPoint, DebrisPiece, MeshView, SolidDiagnostics, SolidEnergies, StepReport, ToolLoad, WallPressure};
+use super::measure::{wall_pressure_peak, ContactPoint, DebrisPiece, MeshView, SolidDiagnostics, SolidEnergies, StepReport, ToolLoad, WallPressure, WallPressureSample};
 use super::solid::ToolAcc;
 use super::tool::{PosedTool, Tool};
 use super::vec2::{add, cross, dot, len, scale, sub, V2};
@@ -946,20 +946,29 @@ impl QuasiStaticSolid {
         }
     }
 
-    /// The consistent traction of the plaque's bottom row of cells on the interface nodes at the
-    /// equilibrium, read as the explicit solver's wall pressure is.
+    /// The peak of [`Self::wall_pressure_profile`], `None` without a media layer.
     fn wall_pressure(&self) -> Option<WallPressure> {
         let m = &self.model;
         let ji = m.mesh.interface_row();
         if ji == 0 {
             return None;
         }
-        let top = m.mesh.top_row();
+        Some(wall_pressure_peak(&self.wall_pressure_profile(), (m.mesh.s[0], m.x[m.mesh.node(0, ji)])))
+    }
+
+    /// The consistent traction of the plaque's bottom row of cells on the interface nodes at the
+    /// equilibrium, read as the explicit solver's wall pressure is: one sample per interface node
+    /// read (empty without a media layer).
+    fn wall_pressure_profile(&self) -> Vec<WallPressureSample> {
+        let m = &self.model;
+        let ji = m.mesh.interface_row();
+        if ji == 0 {
+            return Vec::new();
+        }
         let mut loads = vec![[0.0; 2]; m.x.len()];
         for c in &self.contacts {
             loads[c.node] = c.force;
         }
-        let _ = top;
         let read = m.columns_read(&loads);
         let mut g = vec![[0.0; 2]; m.x.len()];
         for i in 0..m.mesh.cols - 1 {
@@ -971,7 +980,7 @@ impl QuasiStaticSolid {
                 g[qn.nodes[a]][1] += gq[2 * a + 1];
             }
         }
-        let mut best = WallPressure { peak_kpa: f64::NEG_INFINITY, s_um: m.mesh.s[0], point_um: m.x[m.mesh.node(0, ji)] };
+        let mut out = Vec::new();
         for i in 0..m.mesh.cols {
             let k = m.mesh.node(i, ji);
             let share = interface_share(m, i, ji);
@@ -980,11 +989,9 @@ impl QuasiStaticSolid {
             }
             // The plaque's cells push the interface node with −g (their internal force on it).
             let pressure = dot(g[k], m.mesh.normal[i]) / (share * m.thickness);
-            if pressure > best.peak_kpa {
-                best = WallPressure { peak_kpa: pressure, s_um: m.mesh.s[i], point_um: m.x[k] };
-            }
+            out.push(WallPressureSample { s_um: m.mesh.s[i], point_um: m.x[k], kpa: units::un_per_um2_to_kpa(pressure.max(0.0)) });
         }
-        Some(WallPressure { peak_kpa: units::un_per_um2_to_kpa(best.peak_kpa.max(0.0)), ..best })
+        out
     }
 
     /// The energy account now, nJ: tool work (the contacts' and the cut's resistance) = elastic +
@@ -1039,7 +1046,7 @@ impl QuasiStaticSolid {
 
     /// The deformed mesh for drawing.
     pub fn mesh_view(&self) -> MeshView<'_> {
-        self.model.mesh_view()
+        MeshView { wall_pressure: self.wall_pressure_profile(), ..self.model.mesh_view() }
     }
 }
 
