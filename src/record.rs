@@ -25,12 +25,13 @@
 //! |---|---|---|
 //! | `world`, `tip_region`, `figures` | `Transform3D`, the +y-up half turn | static |
 //! | `world/lumen/walls` | `LineStrips2D` | static |
-//! | `world/lumen/wall_pressure` | `LineStrips2D` coloured by contact pressure ([`Recorder::log_wall_pressure`]) | frames, when the plaque model reports it |
+//! | `world/lumen/wall_pressure` | `LineStrips2D`, both walls: each interface node the tissue reads coloured by its pressure from 0 to the wall's strength, the rest grey at 0 kPa, with a `pressure_kPa` value per strip ([`Recorder::log_wall_pressure`]) | with the tissue, and at every step that raises the pressure above what was drawn |
+//! | `world/lumen/wall_pressure_bar`, `…_bar_labels` | `Image` (the ramp) placed by a `Transform3D`, and its ends in kPa | static |
 //! | `world/tissue/d<deposit>` | `LineStrips2D`, the edges of the deformed mesh of each deposit's window, coloured by material (class ids of the annotation context at `/`) | every other frame |
-//! | `world/debris` | `Points2D` labelled with each piece's equivalent diameter, where it broke free | when a piece breaks free |
+//! | `world/debris`, `world/debris/labels` | `Points2D` where each piece broke free, and its label (equivalent diameter), laid out clear of the vessel view's other labels ([`place_label`]) | when a piece breaks free; the labels again every frame |
 //! | `log/debris` | `TextLog` | when a piece breaks free |
 //! | `world/mechanism/links` | `LineStrips2D`, one strip per link | frames |
-//! | `world/mechanism/link_labels` | `Points2D`, the link names at the midpoints of their longest sides | frames |
+//! | `world/mechanism/link_labels` | `Points2D`, the link names at the midpoints of their longest sides, moved clear of the other labels | frames |
 //! | `world/mechanism/joints` | `Points2D` labelled M0, M, F, B, A, A0, N | frames |
 //! | `world/mechanism/actuator` | `Arrows2D`, the cable force on B; with its label `actuator/label` (F_m) beyond the head; both cleared below [`SHOWN_FORCE_MIN_MN`] | frames |
 //! | `world/tip/path/s<NNNN>` | `LineStrips2D`, the growing tip path in segments of [`TIP_SEGMENT_POINTS`] points | frames |
@@ -40,7 +41,9 @@
 //! | `world/contacts/forces` | `Arrows2D`, length = force × scale | frames |
 //! | `world/clearance` | `LineStrips2D`, the closest-point segment (green or red) | frames; cleared when no wall is in reach |
 //! | `world/clearance/label` | `Points2D` label `wall clearance … µm ≥ … µm` at the top centre of the vessel | as the segment |
-//! | `tip_region/...` | the tip region ([`Recorder::set_tip_region`]): `frame`, `scale_bar`, and clipped to it `tissue/<deposit>`, `mechanism/{links,labels,joints}`, `tip_force` (the summed contact force, labelled) | as their originals |
+//! | `tip_region/...` | the tip region ([`Recorder::set_tip_region`]): `frame`, `scale_bar`, and clipped to it `tissue/<deposit>` (the deformed surface), `mechanism/{links,labels,joints}`, `tip_force` (the summed contact force, labelled) | as their originals |
+//! | `tip_region/field/<deposit>` | `Image` + `Transform3D`: the tissue filled by its largest principal stretch, rasterised ([`Recorder::log_tissue_field`]); with `field_bar`, `field_bar_labels` (static) | with the tissue |
+//! | `tip_region/cracks/<deposit>` | `LineStrips2D`, the open cuts' grooves ([`Recorder::log_cracks`]) | with the tissue |
 //! | `info/force_arrow_scale` | `TextDocument` with the scale, µm per mN | when the scale changes |
 //! | `info/legend` | `TextDocument` (markdown): orientation, materials and their colours, arrow scales, clearance colours | static, re-logged when it changes |
 //! | `plots/...` | `Scalars` (see [`paths`]) | buffered, sent with `send_columns` |
