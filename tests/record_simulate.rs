@@ -130,9 +130,10 @@ impl cutting::SimObserver for Tee<'_, '_> {
 
 /// One stroke of the default scene (1000 steps, the plaque at 2 µm) recorded to `dir/one.rrd`,
 /// and its first 1.8 ms (a cut open) to `dir/mid.rrd`, with its summary.
-fn one_recorded_stroke(dir: &Path) -> (std::path::PathBuf, cutting::SimulationSummary, Scene) {
+fn one_recorded_stroke(dir: &Path, solver: &str) -> (std::path::PathBuf, cutting::SimulationSummary, Scene) {
     let mut edits = shortened(1, 1000);
     edits.push(coarse_mesh());
+    edits.push(("cut_law =", format!("cut_law = \"fracture-energy\"\nsolver = \"{solver}\"")));
     let scene = Scene::from_toml_str(&edit_scene(DEFAULT_SCENE_TOML, &edits), Path::new("one.toml")).unwrap();
     let path = dir.join("one.rrd");
     let mut rec = Recorder::open(&RecordTarget::File(path.clone()), &scene.name).unwrap();
@@ -147,20 +148,19 @@ fn one_recorded_stroke(dir: &Path) -> (std::path::PathBuf, cutting::SimulationSu
     (path, summary, scene)
 }
 
-#[test]
-fn the_recorded_wall_pressure_is_the_runs_and_the_tissue_is_filled_by_its_stretch() {
-    let dir = std::env::temp_dir().join(format!("microlancet-recfield-{}", std::process::id()));
-    let (path, summary, scene) = one_recorded_stroke(&dir);
+/// The wall as drawn against the run's reported wall pressure: the recording's largest drawn
+/// pressure is the summary's peak, and each drawing's largest is that step's series value.
+fn the_drawn_wall_pressure_is_the_reported(path: &Path, summary: &cutting::SimulationSummary) {
     // The wall is drawn at every step that raised the pressure above what was drawn, so the
     // recording's largest pressure is the run's peak (the summary takes it from the solver's
     // step reports, the recording from the interface nodes of the mesh view).
-    let drawn = component_f64_rows(&path, paths::WALL_PRESSURE, paths::PRESSURE_KPA_COMPONENT, paths::SIM_TIME).unwrap();
+    let drawn = component_f64_rows(path, paths::WALL_PRESSURE, paths::PRESSURE_KPA_COMPONENT, paths::SIM_TIME).unwrap();
     let peak = drawn.iter().flat_map(|(_, v)| v.iter().copied()).fold(0.0, f64::max);
     println!("wall pressure: {} rows drawn, peak {peak} kPa; summary {} kPa", drawn.len(), summary.wall_pressure_peak_kpa);
     assert!(summary.wall_pressure_peak_kpa > 0.0, "the stroke presses the media: {summary:?}");
     assert!((peak - summary.wall_pressure_peak_kpa).abs() <= 1e-12 * summary.wall_pressure_peak_kpa, "drawn {peak} kPa vs reported {} kPa", summary.wall_pressure_peak_kpa);
     // Each drawing's largest pressure is the step's reported one (the per-step series).
-    let series = scalar_values(&path, "plots/wall_pressure_kPa", paths::SIM_TIME).unwrap();
+    let series = scalar_values(path, "plots/wall_pressure_kPa", paths::SIM_TIME).unwrap();
     for (t, v) in &drawn {
         let at: Vec<f64> = series.iter().filter(|s| s.0 == *t).map(|s| s.1).collect();
         let row_peak = v.iter().copied().fold(0.0, f64::max);
@@ -168,6 +168,13 @@ fn the_recorded_wall_pressure_is_the_runs_and_the_tissue_is_filled_by_its_stretc
         // Bare wall is part of every drawing, at 0 kPa.
         assert!(v.contains(&0.0), "the bare wall is drawn at 0 kPa: {v:?}");
     }
+}
+
+#[test]
+fn the_recorded_wall_pressure_is_the_runs_and_the_tissue_is_filled_by_its_stretch() {
+    let dir = std::env::temp_dir().join(format!("microlancet-recfield-{}", std::process::id()));
+    let (path, summary, scene) = one_recorded_stroke(&dir, "explicit");
+    the_drawn_wall_pressure_is_the_reported(&path, &summary);
     let c = entity_row_counts(&path).unwrap();
     assert_eq!(rows(&c, paths::WALL_PRESSURE_BAR), 1, "{c:?}");
     let field = rows(&c, &format!("{}/d0", paths::TIP_REGION_FIELD));
@@ -207,4 +214,13 @@ fn labels_in_the_vessel_view_stand_apart(path: &Path, walls: Rect) {
         frames += 1;
     }
     println!("labels apart at {frames} frames; the closest pair {closest:.3} text heights apart ({h} µm text)");
+}
+
+#[test]
+fn the_quasi_static_solvers_wall_pressure_is_drawn_as_reported() {
+    // The same through the other solver behind the TissueSolver seam: its profile is the
+    // equilibrium's interface traction, recomputed for the mesh view.
+    let dir = std::env::temp_dir().join(format!("microlancet-recfield-qs-{}", std::process::id()));
+    let (path, summary, _) = one_recorded_stroke(&dir, "quasi-static");
+    the_drawn_wall_pressure_is_the_reported(&path, &summary);
 }
