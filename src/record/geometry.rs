@@ -5,7 +5,7 @@
 use rerun::datatypes::Rgba32;
 use rerun::{AnnotationContext, Arrows2D, Boxes2D, Clear, Color, LineStrips2D, Points2D, Radius, TextDocument};
 
-use super::field::{FieldRange, CRACK_COLOR, NO_PRESSURE_COLOR};
+use super::field::FieldRange;
 use super::format::{fmt_qty, fmt_sig};
 use super::region::{scale_bar_um, Rect};
 use super::style::{material_color, material_color_name};
@@ -73,22 +73,20 @@ impl Legend {
         }
         if let Some(p) = self.pressure_full_scale_kpa {
             s.push_str(&format!(
-                "* **Wall pressure** on the healthy wall (vessel view, bar at the bottom left): the media under each deposit from blue ({}) through yellow ({}) to red ({}, the wall's strength, and above). Grey ({:?}): no pressure computed, drawn as {}: the bare wall, which is rigid (a contact there shows only as a force arrow), and a deposit's pinned ends.\n",
+                "* **Wall pressure** on the healthy wall (vessel view, bar at the bottom left): the media under each deposit from blue ({}) through yellow ({}) to red ({}, the wall's strength, and above). Grey: no pressure computed, drawn as {}: the bare wall, which is rigid (a contact there shows only as a force arrow), and a deposit's pinned ends.\n",
                 fmt_qty(0.0, "kPa"),
                 fmt_qty(0.5 * p, "kPa"),
                 fmt_qty(p, "kPa"),
-                NO_PRESSURE_COLOR,
                 fmt_qty(0.0, "kPa")
             ));
         }
         if let Some(f) = &self.field {
             let unit = if f.unit.is_empty() { String::new() } else { format!(" {}", f.unit) };
             s.push_str(&format!(
-                "* **Tissue (tip region):** filled by its {} from blue ({}{unit}) through yellow to red ({}{unit} and above), bar at the top left; its surface in the material's colour; the open cuts' crack paths in white ({:?}).\n",
+                "* **Tissue (tip region):** filled by its {} from blue ({}{unit}) through yellow to red ({}{unit} and above), bar at the top left; its surface in the material's colour; the open cuts' crack paths in white.\n",
                 f.name,
                 super::format::fmt_sig(f.range[0], super::LABEL_DIGITS),
-                super::format::fmt_sig(f.range[1], super::LABEL_DIGITS),
-                CRACK_COLOR
+                super::format::fmt_sig(f.range[1], super::LABEL_DIGITS)
             ));
         }
         s.push_str("* **Tip path:** red, growing; the faded red line is the closed-form path of the initial placement.\n");
@@ -605,5 +603,29 @@ mod tests {
         assert!(md.contains("fibrous: salmon"), "{md}");
         assert!(md.contains("85.0 µm × 85.0 µm") && md.contains("scale bar 20.0 µm"), "{md}");
         assert!(md.contains("50.0 µm per mN") && md.contains("required 20.0 µm"), "{md}");
+        assert!(!md.contains("Wall pressure") && !md.contains("Tissue"), "only what was logged: {md}");
+    }
+
+    #[test]
+    fn the_legend_states_the_ranges_of_the_wall_pressure_and_the_tissue_field_with_their_units() {
+        let field = FieldRange { name: "max principal stretch λ₁".into(), symbol: "λ₁".into(), range: [1.0, 1.5], unit: String::new() };
+        let l = Legend { pressure_full_scale_kpa: Some(450.0), field: Some(field), ..Legend::default() };
+        let md = l.markdown();
+        assert!(md.contains("blue (0 kPa)") && md.contains("yellow (225 kPa)") && md.contains("red (450 kPa, the wall's strength"), "{md}");
+        assert!(md.contains("Grey: no pressure computed, drawn as 0 kPa: the bare wall"), "{md}");
+        assert!(md.contains("max principal stretch λ₁ from blue (1.00) through yellow to red (1.50 and above)"), "{md}");
+    }
+
+    #[test]
+    fn a_label_moves_to_the_nearest_spot_clear_of_the_others() {
+        // A label on a joint's: moved one ring (half a text height) down, where it clears.
+        let h = 10.0;
+        let joint = label_box_um([0.0, 0.0], "F", h);
+        let a = place_label([0.0, 0.0], "link 4", h, &[joint]);
+        assert!(!labels_overlap(&label_box_um(a, "link 4", h), &joint), "{a:?}");
+        assert!((a[0] - 0.0).abs() + (a[1] + 10.0).abs() < 1e-12, "one text height below, the first ring that clears: {a:?}");
+        // Boxes that only touch are apart; a clear spot is kept.
+        assert!(!labels_overlap(&label_box_um([0.0, 0.0], "F", h), &label_box_um([0.0, -10.0], "F", h)));
+        assert_eq!(place_label([100.0, 0.0], "B", h, &[joint]), [100.0, 0.0]);
     }
 }
