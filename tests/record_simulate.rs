@@ -129,7 +129,7 @@ impl cutting::SimObserver for Tee<'_, '_> {
 }
 
 /// One stroke of the default scene (1000 steps, the plaque at 2 µm) recorded to `dir/one.rrd`,
-/// and its first 1.8 ms (a cut open) to `dir/mid.rrd`, with its summary.
+/// and its first 2.1 ms (a cut open) to `dir/mid.rrd`, with its summary.
 fn one_recorded_stroke(dir: &Path, solver: &str) -> (std::path::PathBuf, cutting::SimulationSummary, Scene) {
     let mut edits = shortened(1, 1000);
     edits.push(coarse_mesh());
@@ -140,7 +140,7 @@ fn one_recorded_stroke(dir: &Path, solver: &str) -> (std::path::PathBuf, cutting
     let mut mid = Recorder::open(&RecordTarget::File(dir.join("mid.rrd")), &scene.name).unwrap();
     let mut samples = Vec::new();
     let summary = {
-        let mut obs = Tee { all: RecordingObserver::new(&mut rec, None), early: RecordingObserver::new(&mut mid, None), until_s: 1.8e-3, now_s: 0.0 };
+        let mut obs = Tee { all: RecordingObserver::new(&mut rec, None), early: RecordingObserver::new(&mut mid, None), until_s: 2.1e-3, now_s: 0.0 };
         cutting::simulate(&scene, &mut obs, &mut samples).unwrap()
     };
     rec.finish().unwrap();
