@@ -44,6 +44,7 @@
 //! | `tip_region/...` | the tip region ([`Recorder::set_tip_region`]): `frame`, `scale_bar`, and clipped to it `tissue/<deposit>` (the deformed surface), `mechanism/{links,labels,joints}`, `tip_force` (the summed contact force, labelled) | as their originals |
 //! | `tip_region/field/<deposit>` | `Image` + `Transform3D`: the tissue filled by its largest principal stretch, rasterised ([`Recorder::log_tissue_field`]); with `field_bar`, `field_bar_labels` (static) | with the tissue |
 //! | `tip_region/cracks/<deposit>` | `LineStrips2D`, the open cuts' grooves ([`Recorder::log_cracks`]) | with the tissue |
+//! | `tip_region/removed/<deposit>` | `LineStrips2D`, the outlines of the pieces removed so far, faint white ([`Recorder::log_removed`]) | with the tissue, when a piece was added |
 //! | `info/force_arrow_scale` | `TextDocument` with the scale, µm per mN | when the scale changes |
 //! | `info/legend` | `TextDocument` (markdown): orientation, materials and their colours, arrow scales, clearance colours | static, re-logged when it changes |
 //! | `plots/...` | `Scalars` (see [`paths`]) | buffered, sent with `send_columns` |
@@ -177,6 +178,8 @@ pub mod paths {
     pub const TIP_REGION_FIELD_BAR: &str = "tip_region/field_bar";
     /// Parent of the open cuts' crack paths in the tip region, `tip_region/cracks/d<deposit>`.
     pub const TIP_REGION_CRACKS: &str = "tip_region/cracks";
+    /// Parent of the removed pieces' outlines in the tip region, `tip_region/removed/d<deposit>`.
+    pub const TIP_REGION_REMOVED: &str = "tip_region/removed";
     /// Outline of the tip region in the vessel view.
     pub const TIP_REGION_OUTLINE: &str = "world/tip_region";
     /// Root of the tip region's own entities (the tip-region view shows this subtree).

@@ -183,6 +183,8 @@ fn the_recorded_wall_pressure_is_the_runs_and_the_tissue_is_filled_by_its_stretc
     assert_eq!(rows(&c, paths::TIP_REGION_FIELD_BAR), 1, "{c:?}");
     assert_eq!(rows(&c, &format!("{}_labels", paths::TIP_REGION_FIELD_BAR)), 1, "the range's two labels, static: {c:?}");
     assert!(rows(&c, &format!("{}/d0", paths::TIP_REGION_CRACKS)) > 0, "the crack path is drawn: {c:?}");
+    let removed = rows(&c, &format!("{}/d0", paths::TIP_REGION_REMOVED));
+    assert!(removed > 0 && removed < tissue, "the removed pieces are drawn when one is added: {removed} of {tissue} tissue frames");
     println!("largest stretch of the window: {:?}", summary.windows.iter().map(|w| w.max_stretch).collect::<Vec<_>>());
     let wall_points: Vec<[f64; 2]> = scene.lumen.walls().iter().flat_map(|w| w.points_um.iter().map(|p| [p.x, p.y])).collect();
     labels_in_the_vessel_view_stand_apart(&path, Rect::around(&wall_points, 0.0).unwrap());

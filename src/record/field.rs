@@ -339,6 +339,27 @@ impl Recorder {
     }
 }
 
+impl Recorder {
+    /// Logs the outlines of every piece removed from `deposit` so far (reference configuration,
+    /// µm, closed) in the tip region at the current time (`tip_region/removed/<deposit>`): the
+    /// path the cuts took, which the open grooves show only until each chip breaks free.
+    ///
+    /// # Errors
+    /// The stream rejects the data.
+    pub fn log_removed(&self, deposit: &str, outlines_um: &[Vec<[f64; 2]>]) -> Result<(), RecordError> {
+        if !self.is_enabled() || self.region.is_none() {
+            return Ok(());
+        }
+        let strips: Vec<Vec<[f32; 2]>> = outlines_um.iter().filter(|o| o.len() >= 2).map(|o| o.iter().chain(o.first()).copied().map(f32p).collect()).collect();
+        let entity = format!("{}/{deposit}", paths::TIP_REGION_REMOVED);
+        if strips.is_empty() {
+            return self.log(&entity, &Clear::flat());
+        }
+        let color = Color::from_unmultiplied_rgba(CRACK_COLOR[0], CRACK_COLOR[1], CRACK_COLOR[2], 140);
+        self.log(&entity, &LineStrips2D::new(strips).with_colors([color]).with_radii([Radius::new_ui_points(0.75)]))
+    }
+}
+
 /// The crack path's colour: white, apart from the ramp and the materials.
 pub const CRACK_COLOR: [u8; 3] = [255, 255, 255];
 

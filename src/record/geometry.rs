@@ -83,7 +83,7 @@ impl Legend {
         if let Some(f) = &self.field {
             let unit = if f.unit.is_empty() { String::new() } else { format!(" {}", f.unit) };
             s.push_str(&format!(
-                "* **Tissue (tip region):** filled by its {} from blue ({}{unit}) through yellow to red ({}{unit} and above), bar at the top left; its surface in the material's colour; the open cuts' crack paths in white.\n",
+                "* **Tissue (tip region):** filled by its {} from blue ({}{unit}) through yellow to red ({}{unit} and above), bar at the top left; its surface in the material's colour; the open cuts' crack paths in white, the pieces removed so far outlined in faint white.\n",
                 f.name,
                 super::format::fmt_sig(f.range[0], super::LABEL_DIGITS),
                 super::format::fmt_sig(f.range[1], super::LABEL_DIGITS)

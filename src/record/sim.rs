@@ -48,6 +48,8 @@ pub struct RecordingObserver<'a> {
     step_wall_kpa: f64,
     /// The largest wall pressure drawn so far, kPa.
     drawn_wall_peak_kpa: f64,
+    /// Removed pieces drawn so far, per deposit.
+    removed_drawn: std::collections::BTreeMap<usize, usize>,
 }
 
 /// The field the tip region fills the tissue with: the largest principal stretch λ₁. It is the
@@ -84,6 +86,7 @@ impl<'a> RecordingObserver<'a> {
             wall_strength_kpa: 0.0,
             step_wall_kpa: 0.0,
             drawn_wall_peak_kpa: f64::NEG_INFINITY,
+            removed_drawn: std::collections::BTreeMap::new(),
         }
     }
 }
@@ -189,6 +192,10 @@ impl SimObserver for RecordingObserver<'_> {
             let triangles: Vec<[[f64; 2]; 3]> = w.mesh.triangles.iter().map(|t| t.map(|k| nodes.get(k as usize).copied().unwrap_or([0.0; 2]))).collect();
             self.rec.log_tissue_field(&name, &triangles, &w.mesh.triangle_stretches(), &field).map_err(rec_err)?;
             self.rec.log_cracks(&name, &w.mesh.grooves_um).map_err(rec_err)?;
+            if self.removed_drawn.get(&w.deposit).copied().unwrap_or(0) != w.mesh.removed_um.len() {
+                self.rec.log_removed(&name, w.mesh.removed_um).map_err(rec_err)?;
+                self.removed_drawn.insert(w.deposit, w.mesh.removed_um.len());
+            }
         }
         Ok(())
     }
