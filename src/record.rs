@@ -25,12 +25,13 @@
 //! |---|---|---|
 //! | `world`, `tip_region`, `figures` | `Transform3D`, the +y-up half turn | static |
 //! | `world/lumen/walls` | `LineStrips2D` | static |
-//! | `world/lumen/wall_pressure` | `LineStrips2D` coloured by contact pressure ([`Recorder::log_wall_pressure`]) | frames, when the plaque model reports it |
+//! | `world/lumen/wall_pressure` | `LineStrips2D`, both walls: each interface node the tissue reads coloured by its pressure from 0 to the wall's strength, the rest grey at 0 kPa, with a `pressure_kPa` value per strip ([`Recorder::log_wall_pressure`]) | with the tissue, and at every step that raises the pressure above what was drawn |
+//! | `world/lumen/wall_pressure_bar`, `…_bar_labels` | `Image` (the ramp) placed by a `Transform3D`, and its ends in kPa | static |
 //! | `world/tissue/d<deposit>` | `LineStrips2D`, the edges of the deformed mesh of each deposit's window, coloured by material (class ids of the annotation context at `/`) | every other frame |
-//! | `world/debris` | `Points2D` labelled with each piece's equivalent diameter, where it broke free | when a piece breaks free |
+//! | `world/debris`, `world/debris/labels` | `Points2D` where each piece broke free, and its label (equivalent diameter), laid out clear of the vessel view's other labels ([`place_label`]) | when a piece breaks free; the labels again every frame |
 //! | `log/debris` | `TextLog` | when a piece breaks free |
 //! | `world/mechanism/links` | `LineStrips2D`, one strip per link | frames |
-//! | `world/mechanism/link_labels` | `Points2D`, the link names at the midpoints of their longest sides | frames |
+//! | `world/mechanism/link_labels` | `Points2D`, the link names at the midpoints of their longest sides, moved clear of the other labels | frames |
 //! | `world/mechanism/joints` | `Points2D` labelled M0, M, F, B, A, A0, N | frames |
 //! | `world/mechanism/actuator` | `Arrows2D`, the cable force on B; with its label `actuator/label` (F_m) beyond the head; both cleared below [`SHOWN_FORCE_MIN_MN`] | frames |
 //! | `world/tip/path/s<NNNN>` | `LineStrips2D`, the growing tip path in segments of [`TIP_SEGMENT_POINTS`] points | frames |
@@ -40,7 +41,10 @@
 //! | `world/contacts/forces` | `Arrows2D`, length = force × scale | frames |
 //! | `world/clearance` | `LineStrips2D`, the closest-point segment (green or red) | frames; cleared when no wall is in reach |
 //! | `world/clearance/label` | `Points2D` label `wall clearance … µm ≥ … µm` at the top centre of the vessel | as the segment |
-//! | `tip_region/...` | the tip region ([`Recorder::set_tip_region`]): `frame`, `scale_bar`, and clipped to it `tissue/<deposit>`, `mechanism/{links,labels,joints}`, `tip_force` (the summed contact force, labelled) | as their originals |
+//! | `tip_region/...` | the tip region ([`Recorder::set_tip_region`]): `frame`, `scale_bar`, and clipped to it `tissue/<deposit>` (the deformed surface), `mechanism/{links,labels,joints}`, `tip_force` (the summed contact force, labelled) | as their originals |
+//! | `tip_region/field/<deposit>` | `Image` + `Transform3D`: the tissue filled by its largest principal stretch, rasterised ([`Recorder::log_tissue_field`]); with `field_bar`, `field_bar_labels` (static) | with the tissue |
+//! | `tip_region/cracks/<deposit>` | `LineStrips2D`, the open cuts' grooves ([`Recorder::log_cracks`]) | with the tissue |
+//! | `tip_region/removed/<deposit>` | `LineStrips2D`, the outlines of the pieces removed so far, faint white ([`Recorder::log_removed`]) | with the tissue, when a piece was added |
 //! | `info/force_arrow_scale` | `TextDocument` with the scale, µm per mN | when the scale changes |
 //! | `info/legend` | `TextDocument` (markdown): orientation, materials and their colours, arrow scales, clearance colours | static, re-logged when it changes |
 //! | `plots/...` | `Scalars` (see [`paths`]) | buffered, sent with `send_columns` |
@@ -81,6 +85,7 @@ use crate::error::StaticsError;
 
 mod analysis;
 mod blueprint;
+pub(crate) mod field;
 mod format;
 mod geometry;
 mod plot;
@@ -92,12 +97,13 @@ pub use sim::{RecordingObserver, ACTUATOR_ARROW_UM_PER_MN, CONTACT_ARROW_UM_PER_
 
 pub use analysis::{mechanism_geometry, record_analysis, AnalysisFigures, AnalysisRecordSummary, Joints, Links, ABS_DU_NM, F_M_UN, PATH_SAMPLE, POSE};
 pub use blueprint::{TIP_REGION_VIEW, VESSEL_VIEW};
+pub use field::{FieldRange, Raster, WallPressureRun, FIELD_PIXELS_MAX, NO_PRESSURE_COLOR};
 pub use format::{fmt_qty, fmt_sig, LABEL_DIGITS};
-pub use geometry::SHOWN_FORCE_MIN_MN;
+pub use geometry::{label_box_um, labels_overlap, place_label, SHOWN_FORCE_MIN_MN};
 pub use plot::{Axis, SeriesStyle, XyPlot, XySeries, PLOT_HEIGHT, PLOT_WIDTH};
-pub use read::{entity_row_counts, scalar_values};
+pub use read::{component_f64_rows, entity_row_counts, labelled_points, scalar_values};
 pub use region::Rect;
-pub use style::{material_color, pressure_color};
+pub use style::{material_color, pressure_color, ramp_color};
 
 /// Entity paths of the time series. Series that belong in one plot share a root.
 pub mod paths {
@@ -132,6 +138,8 @@ pub mod paths {
     pub const TISSUE: &str = "world/tissue";
     /// Debris pieces, drawn where they broke free.
     pub const DEBRIS: &str = "world/debris";
+    /// The debris' labels, laid out clear of the mechanism's.
+    pub const DEBRIS_LABELS: &str = "world/debris/labels";
     /// A text log of the debris.
     pub const DEBRIS_LOG: &str = "log/debris";
     /// Links of the mechanism.
@@ -160,6 +168,18 @@ pub mod paths {
     pub const LINK_LABELS: &str = "world/mechanism/link_labels";
     /// The healthy wall coloured by contact pressure.
     pub const WALL_PRESSURE: &str = "world/lumen/wall_pressure";
+    /// The wall pressure's colour bar (an image) and its end labels (`…_labels`), static.
+    pub const WALL_PRESSURE_BAR: &str = "world/lumen/wall_pressure_bar";
+    /// The component of [`WALL_PRESSURE`] holding each strip's pressure, kPa.
+    pub const PRESSURE_KPA_COMPONENT: &str = "pressure_kPa";
+    /// Parent of the tissue's field images in the tip region, `tip_region/field/d<deposit>`.
+    pub const TIP_REGION_FIELD: &str = "tip_region/field";
+    /// The field's colour bar in the tip region and its end labels (`…_labels`), static.
+    pub const TIP_REGION_FIELD_BAR: &str = "tip_region/field_bar";
+    /// Parent of the open cuts' crack paths in the tip region, `tip_region/cracks/d<deposit>`.
+    pub const TIP_REGION_CRACKS: &str = "tip_region/cracks";
+    /// Parent of the removed pieces' outlines in the tip region, `tip_region/removed/d<deposit>`.
+    pub const TIP_REGION_REMOVED: &str = "tip_region/removed";
     /// Outline of the tip region in the vessel view.
     pub const TIP_REGION_OUTLINE: &str = "world/tip_region";
     /// Root of the tip region's own entities (the tip-region view shows this subtree).
@@ -409,6 +429,13 @@ pub struct Recorder {
     legend: geometry::Legend,
     /// Bounding box of the walls, once logged (where the clearance label goes).
     vessel_bounds: Option<Rect>,
+    /// The vessel view's label boxes of the last frame (the debris' first, then the joints',
+    /// the links' and the cable force's), µm.
+    frame_label_boxes: Vec<Rect>,
+    /// How many of `frame_label_boxes` are the debris'.
+    frame_debris_boxes: usize,
+    /// The last pieces that broke free: where, and their labels.
+    debris: Vec<([f64; 2], String)>,
 }
 
 impl std::fmt::Debug for Recorder {
@@ -505,6 +532,9 @@ impl Recorder {
             region: None,
             legend: geometry::Legend::default(),
             vessel_bounds: None,
+            frame_label_boxes: Vec::new(),
+            frame_debris_boxes: 0,
+            debris: Vec::new(),
         }
     }
 
