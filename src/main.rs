@@ -275,9 +275,14 @@ fn parse_isa_pair(text: &str) -> anyhow::Result<(f64, f64)> {
 }
 
 /// Writes all of `text` to stdout at once (nothing half-written on error).
+/// Writes a report to stdout, ending it with a newline if it has none (a shell prompt would
+/// otherwise follow `simulate`'s table on its last line).
 fn emit(text: &str) -> anyhow::Result<()> {
     let mut out = std::io::stdout().lock();
     out.write_all(text.as_bytes()).context("writing to stdout")?;
+    if !text.is_empty() && !text.ends_with('\n') {
+        out.write_all(b"\n").context("writing to stdout")?;
+    }
     out.flush().context("writing to stdout")
 }
 
@@ -643,6 +648,9 @@ fn verify(design: Option<&Path>, k: Option<f64>, format: ReportFormat) -> anyhow
         ReportFormat::Table => report.table(),
     };
     emit(&text)?;
+    if !report.passed {
+        eprintln!("verification failed: {}", report.failed_checks().join("; "));
+    }
     Ok(if report.passed { Ok(()) } else { Err(CheckFailed) })
 }
 
@@ -667,6 +675,9 @@ fn verify_cm(design: Option<&Path>, format: ReportFormat) -> anyhow::Result<Resu
         ReportFormat::Table => report.table(),
     };
     emit(&text)?;
+    if !report.passed {
+        eprintln!("verification failed: {}", report.failed_checks().join("; "));
+    }
     Ok(if report.passed { Ok(()) } else { Err(CheckFailed) })
 }
 

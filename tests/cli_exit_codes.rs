@@ -225,6 +225,10 @@ fn verify_exits_1_when_the_rapier_model_misses_a_tolerance() {
         assert!(verdict(ok).ends_with("ok"), "{ok}: {table}");
     }
     assert_eq!(table.trim_end().lines().last(), Some("FAILED"));
+    // stderr names the check that missed, in one line, and only that one.
+    let err = String::from_utf8_lossy(&out.stderr);
+    let line = err.lines().find(|l| l.starts_with("verification failed:")).unwrap_or_else(|| panic!("no verdict on stderr: {err}"));
+    assert!(line.contains("stroke input force error") && !line.contains("tip error") && !line.contains(';'), "{line}");
     // The same run in JSON names the number that missed.
     let out = run(&["verify", "--design", design.to_str().expect("utf-8"), "--format", "json"]);
     assert_eq!(code(&out), Some(1));

@@ -246,13 +246,28 @@ pub fn verify_cm_with_progress(linkage: &Linkage, flexures: &Flexures, cfg: &CmV
         segments: flexures.hinges.map(|f| f.segments),
         passed: false,
     };
-    let passed = report.max_tip_error_um <= t.tip_um
-        && report.max_pose_error_um <= t.pose_um
-        && report.max_force_error_rel <= t.force_rel
-        && report.max_loop_residual_um <= t.loop_um
-        && force_driven.tip_error_um <= t.tip_um
-        && force_driven.du_error_um <= t.tip_um;
-    Ok(CmVerifyReport { passed, ..report })
+    let report = CmVerifyReport { passed: false, ..report };
+    Ok(CmVerifyReport { passed: report.failed_checks().is_empty(), ..report })
+}
+
+impl CmVerifyReport {
+    /// Each check outside its tolerance, as "what: measured > limit" (empty when all pass).
+    pub fn failed_checks(&self) -> Vec<String> {
+        let t = &self.tolerances;
+        let fd = &self.force_driven;
+        let over = |name: &str, v: f64, limit: f64, unit: &str| (!(v <= limit)).then(|| format!("{name} {v:.3e}{unit} > {limit:.1e}{unit}"));
+        [
+            over("stroke tip error", self.max_tip_error_um, t.tip_um, " µm"),
+            over("body pose error", self.max_pose_error_um, t.pose_um, " µm"),
+            over("stroke input force error (relative)", self.max_force_error_rel, t.force_rel, ""),
+            over("loop-closure residual", self.max_loop_residual_um, t.loop_um, " µm"),
+            over("force-driven tip error", fd.tip_error_um, t.tip_um, " µm"),
+            over("force-driven Δu error", fd.du_error_um, t.tip_um, " µm"),
+        ]
+        .into_iter()
+        .flatten()
+        .collect()
+    }
 }
 
 fn stroke_run(linkage: &Linkage, flexures: &Flexures, cfg: &CmVerifyConfig, ticker: &StepTicker<'_>) -> Result<Vec<CmVerifySample>, SimError> {

@@ -85,11 +85,26 @@ fn tool_contact(part: DevicePart, deposit: usize, load: &crate::plaque::ToolLoad
     Contact {
         part,
         target: ContactTarget::Plaque { deposit },
-        point_um: [origin.x, origin.y],
+        point_um: where_it_touches(load).unwrap_or([origin.x, origin.y]),
         force_mn: [units::un_to_mn(load.force_un[0]), units::un_to_mn(load.force_un[1])],
         normal_mn: units::un_to_mn(load.normal_force_magnitude_un),
         tangential_mn: units::un_to_mn(t.norm()),
     }
+}
+
+/// Where a tool touches the tissue: the centroid of its contact points weighted by their forces
+/// (their plain mean if none carries force), `None` without one. It was the tool body's origin,
+/// which for a link lies hundreds of µm from the touch: the tip view, fitted to the contacts, zoomed
+/// out to it.
+fn where_it_touches(load: &crate::plaque::ToolLoad) -> Option<[f64; 2]> {
+    let points = &load.contacts;
+    if points.is_empty() {
+        return None;
+    }
+    let weight = |c: &crate::plaque::ContactPoint| c.force_un[0].hypot(c.force_un[1]);
+    let total: f64 = points.iter().map(weight).sum();
+    let w = |c: &crate::plaque::ContactPoint| if total > 0.0 { weight(c) / total } else { 1.0 / points.len() as f64 };
+    Some(points.iter().fold([0.0, 0.0], |acc, c| [acc[0] + w(c) * c.point_um[0], acc[1] + w(c) * c.point_um[1]]))
 }
 
 fn solid_material(m: &MaterialProperties, law: &dyn CutLaw) -> SolidMaterial {

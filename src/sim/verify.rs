@@ -251,15 +251,7 @@ pub fn verify_with_progress(linkage: &Linkage, cfg: &VerifyConfig, progress: &dy
     let max_force = max(|s| s.force_error_rel);
     let max_loop = max(|s| s.loop_residual_um);
     let max_hinge = max(|s| s.hinge_error_rad);
-    let passed = max_tip <= tol.tip_um
-        && max_force <= tol.force_rel
-        && max_loop <= tol.loop_um
-        && max_hinge <= tol.hinge_rad
-        && force_driven.force_error_rel <= tol.force_rel
-        && force_driven.tip_error_um <= tol.tip_um
-        && stroke.linear_cap_fraction < 0.01
-        && stroke.angular_cap_fraction < 0.01;
-    Ok(VerifyReport {
+    let mut report = VerifyReport {
         max_tip_error_um: max_tip,
         max_force_error_rel: max_force,
         max_loop_residual_um: max_loop,
@@ -273,8 +265,35 @@ pub fn verify_with_progress(linkage: &Linkage, cfg: &VerifyConfig, progress: &dy
         step: cfg.step,
         stroke_depth_um: cfg.stroke_depth_um,
         stroke_period_s: cfg.stroke_period_s,
-        passed,
-    })
+        passed: false,
+    };
+    report.passed = report.failed_checks().is_empty();
+    Ok(report)
+}
+
+/// Largest fraction of Rapier's velocity caps a verification stroke may reach: nearer the cap,
+/// the solver clips the motion it is checked on.
+const SPEED_CAP_FRACTION: f64 = 0.01;
+
+impl VerifyReport {
+    /// Each check outside its tolerance, as "what: measured > limit" (empty when all pass).
+    pub fn failed_checks(&self) -> Vec<String> {
+        let t = &self.tolerances;
+        let fd = &self.force_driven;
+        [
+            (!(self.max_tip_error_um <= t.tip_um)).then(|| format!("stroke tip error {:.3e} µm > {:.1e} µm", self.max_tip_error_um, t.tip_um)),
+            (!(self.max_force_error_rel <= t.force_rel)).then(|| format!("stroke input force error {:.3e} > {:.1e} (relative)", self.max_force_error_rel, t.force_rel)),
+            (!(self.max_loop_residual_um <= t.loop_um)).then(|| format!("loop-closure residual {:.3e} µm > {:.1e} µm", self.max_loop_residual_um, t.loop_um)),
+            (!(self.max_hinge_error_rad <= t.hinge_rad)).then(|| format!("hinge rotation error {:.3e} rad > {:.1e} rad", self.max_hinge_error_rad, t.hinge_rad)),
+            (!(fd.force_error_rel <= t.force_rel)).then(|| format!("force-driven force error {:.3e} > {:.1e} (relative)", fd.force_error_rel, t.force_rel)),
+            (!(fd.tip_error_um <= t.tip_um)).then(|| format!("force-driven tip error {:.3e} µm > {:.1e} µm", fd.tip_error_um, t.tip_um)),
+            (!(self.linear_speed_cap_fraction < SPEED_CAP_FRACTION)).then(|| format!("link speed {:.3} of Rapier's linear cap ≥ {SPEED_CAP_FRACTION}", self.linear_speed_cap_fraction)),
+            (!(self.angular_speed_cap_fraction < SPEED_CAP_FRACTION)).then(|| format!("link angular speed {:.3} of Rapier's cap ≥ {SPEED_CAP_FRACTION}", self.angular_speed_cap_fraction)),
+        ]
+        .into_iter()
+        .flatten()
+        .collect()
+    }
 }
 
 /// Rapier steps of the position-driven stroke.
