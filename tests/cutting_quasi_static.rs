@@ -186,3 +186,36 @@ fn quasi_static_against_explicit_timeline() {
         }
     }
 }
+
+/// One quasi-static default stroke at h = 2 µm at `hz` strokes per second in `steps` steps.
+fn quasi_static_stroke_at_rate(hz: f64, steps: usize) -> SimulationSummary {
+    let text = edit_scene(
+        DEFAULT_SCENE_TOML,
+        &[
+            ("strokes =", "strokes = 1".into()),
+            ("mesh_um =", "mesh_um = 2".into()),
+            ("frequency_Hz =", format!("frequency_Hz = {hz}")),
+            ("steps_per_stroke =", format!("steps_per_stroke = {steps}")),
+            ("cut_law =", "cut_law = \"fracture-energy\"\nsolver = \"quasi-static\"".into()),
+        ],
+    );
+    let scene = Scene::from_toml_str(&text, Path::new("rate.toml")).unwrap_or_else(|e| panic!("{e}"));
+    cutting::simulate(&scene, &mut NoObserver, &mut Vec::new()).unwrap_or_else(|e| panic!("{hz} Hz, {steps} steps: {e}"))
+}
+
+/// Open: below the mechanism's band (its first mode is at 30 kHz) the tissue's answer should not
+/// depend on the stroke rate, as the explicit solver's does not (119.56 against 119.17 µm² at
+/// h = 1 µm, `cutting_physics::halving_the_stroke_rate_does_not_change_the_removed_area`). The
+/// quasi-static stroke at h = 2 µm removes 152.03 µm² at 200 strokes/s in 2000 steps and 97.19 µm²
+/// at 100 strokes/s in 4000 (the same step length); the peak tip force (0.06011 / 0.06007 mN) and
+/// the wall pressure (1.927 / 1.899 kPa) agree, and both ledgers close (3.7e-4 / 4.3e-4 of the
+/// cut). The area is the sum of the down-stroke's and the return stroke's cuts, and the return
+/// cut's start and stall are events the solve decides differently (see the README: the Newton
+/// settings move it between 80 and 152 µm² too).
+#[test]
+#[ignore = "open: the quasi-static stroke removes 152.03 µm² at 200 strokes/s and 97.19 µm² at 100 (h = 2 µm, about 40 s)"]
+fn open_the_quasi_static_stroke_does_not_depend_on_the_stroke_rate() {
+    let (fast, slow) = (quasi_static_stroke_at_rate(200.0, 2000), quasi_static_stroke_at_rate(100.0, 4000));
+    assert!(rel(slow.removed_area_um2, fast.removed_area_um2) < 0.02, "{} vs {} µm²", slow.removed_area_um2, fast.removed_area_um2);
+    assert!(rel(slow.peak_tip_force_mn, fast.peak_tip_force_mn) < 0.02, "{} vs {} mN", slow.peak_tip_force_mn, fast.peak_tip_force_mn);
+}
