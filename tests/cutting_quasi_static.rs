@@ -209,9 +209,14 @@ fn quasi_static_stroke_at_rate(hz: f64, steps: usize) -> SimulationSummary {
 /// quasi-static stroke at h = 2 µm removes 152.03 µm² at 200 strokes/s in 2000 steps and 97.19 µm²
 /// at 100 strokes/s in 4000 (the same step length); the peak tip force (0.06011 / 0.06007 mN) and
 /// the wall pressure (1.927 / 1.899 kPa) agree, and both ledgers close (3.7e-4 / 4.3e-4 of the
-/// cut). The area is the sum of the down-stroke's and the return stroke's cuts, and the return
-/// cut's start and stall are events the solve decides differently (see the README: the Newton
-/// settings move it between 80 and 152 µm² too).
+/// cut). The area is the sum of the down-stroke's and the return stroke's cuts. At 100 strokes/s the
+/// down-stroke's cut never ends at the reversal (it is released only at t = 9905 µs, its edge out of
+/// the material), so the return stroke cannot start its own: the cut law ends a cut when the edge
+/// moves back against the crack's direction, and that direction is the last step's, so in a slow
+/// reversal the edge's motion turns a little each step, never against the step before, and the
+/// crack turns round with it. Taking the crack's direction over its last tool's size of groove
+/// instead leaves the explicit stroke as it is (106.221 µm² at h = 2 µm) but the 100 strokes/s
+/// quasi-static stroke then fails its active set (see the README).
 #[test]
 #[ignore = "open: the quasi-static stroke removes 152.03 µm² at 200 strokes/s and 97.19 µm² at 100 (h = 2 µm, about 40 s)"]
 fn open_the_quasi_static_stroke_does_not_depend_on_the_stroke_rate() {
