@@ -161,7 +161,14 @@ fn quasi_static_against_explicit_timeline() {
             if s.cutting != self.1 || s.removed_area_um2 > self.2 + 0.5 {
                 self.0.push(format!(
                     "t {:7.1} µs du {:6.2} µm cutting {} area {:8.3} µm² depth {:6.3} µm tip ({:8.3}, {:8.3}) µm force {:.5} mN",
-                    s.time_s * 1e6, s.du_um, s.cutting, s.removed_area_um2, s.depth_of_cut_um, s.tip_um[0], s.tip_um[1], s.tip_force_mn[0].hypot(s.tip_force_mn[1])
+                    s.time_s * 1e6,
+                    s.du_um,
+                    s.cutting,
+                    s.removed_area_um2,
+                    s.depth_of_cut_um,
+                    s.tip_um[0],
+                    s.tip_um[1],
+                    s.tip_force_mn[0].hypot(s.tip_force_mn[1])
                 ));
                 self.1 = s.cutting;
                 self.2 = s.removed_area_um2;

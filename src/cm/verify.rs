@@ -255,7 +255,7 @@ impl CmVerifyReport {
     pub fn failed_checks(&self) -> Vec<String> {
         let t = &self.tolerances;
         let fd = &self.force_driven;
-        let over = |name: &str, v: f64, limit: f64, unit: &str| (!(v <= limit)).then(|| format!("{name} {v:.3e}{unit} > {limit:.1e}{unit}"));
+        let over = crate::sim::verify::over_limit;
         [
             over("stroke tip error", self.max_tip_error_um, t.tip_um, " µm"),
             over("body pose error", self.max_pose_error_um, t.pose_um, " µm"),

@@ -332,6 +332,7 @@ impl DeformableTissue {
             .iter()
             .map(|w| {
                 let d = w.solid.diagnostics();
+                let counters = w.solid.equilibrium_counters();
                 crate::cutting::summary::WindowReport {
                     deposit: w.deposit,
                     wall: w.side,
@@ -341,8 +342,8 @@ impl DeformableTissue {
                     rows: d.rows,
                     h_um: d.h_um,
                     solver: w.solid.name(),
-                    quasi_static: w.solid.equilibrium_counters(),
-                    explicit: w.solid.equilibrium_counters().is_none().then_some(crate::cutting::summary::ExplicitWindowReport {
+                    quasi_static: counters,
+                    explicit: counters.is_none().then_some(crate::cutting::summary::ExplicitWindowReport {
                         mass_scale: d.mass_scale,
                         mean_mass_scale: d.mean_mass_scale,
                         substeps: d.substeps,

@@ -249,13 +249,10 @@ impl MeshView<'_> {
         self.triangles
             .iter()
             .map(|t| {
-                let [a, b, c] = t.map(|k| self.reference_um.get(k as usize).copied().unwrap_or([0.0; 2]));
-                let [p, q, r] = t.map(|k| self.nodes_um.get(k as usize).copied().unwrap_or([0.0; 2]));
-                let dm = [b[0] - a[0], c[0] - a[0], b[1] - a[1], c[1] - a[1]];
-                let Some(inv) = super::vec2::inv2(dm) else { return 1.0 };
-                let ds = [q[0] - p[0], r[0] - p[0], q[1] - p[1], r[1] - p[1]];
-                let f = [ds[0] * inv[0] + ds[1] * inv[2], ds[0] * inv[1] + ds[1] * inv[3], ds[2] * inv[0] + ds[3] * inv[2], ds[2] * inv[1] + ds[3] * inv[3]];
-                super::largest_stretch(f)
+                // D_m⁻¹ of the reference triangle is the reference's own deformation gradient,
+                // inverted.
+                let Some(dm_inv) = super::vec2::inv2(super::elastic::deformation_gradient(*t, [1.0, 0.0, 0.0, 1.0], self.reference_um)) else { return 1.0 };
+                super::largest_stretch(super::elastic::deformation_gradient(*t, dm_inv, self.nodes_um))
             })
             .collect()
     }

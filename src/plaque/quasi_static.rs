@@ -87,13 +87,19 @@ impl PlaqueSolid {
             let u = self.static_displacements(&loads, &st.band);
             let read = self.columns_read(&loads);
             st.held_profile = self.interface_pressure(&u, &read);
-            st.held = Some(wall_pressure_peak(&st.held_profile, (self.mesh.s[0], self.x[self.mesh.node(0, self.mesh.interface_row())])));
+            st.held = Some(wall_pressure_peak(&st.held_profile, self.interface_start()));
             st.impulse.iter_mut().for_each(|j| *j = [0.0; 2]);
             (st.steps, st.time_us) = (0, 0.0);
         }
         let held = st.held;
         self.scratch.statics = st;
-        Ok(Some(held.unwrap_or(WallPressure { peak_kpa: 0.0, s_um: self.mesh.s[0], point_um: self.x[self.mesh.node(0, self.mesh.interface_row())] })))
+        Ok(Some(held.unwrap_or_else(|| wall_pressure_peak(&[], self.interface_start()))))
+    }
+
+    /// Where a reading with no pressure is reported: the interface's first node (arc length, µm;
+    /// deformed point, vessel frame, µm).
+    fn interface_start(&self) -> (f64, V2) {
+        (self.mesh.s[0], self.x[self.mesh.node(0, self.mesh.interface_row())])
     }
 
     /// The error of a window whose linear stiffness is singular at `node`.
@@ -167,7 +173,7 @@ impl PlaqueSolid {
     /// The largest of [`Self::interface_pressure`] (as the step reports it).
     #[cfg(test)]
     fn interface_pressure_peak(&self, u: &[V2], read: &[bool]) -> WallPressure {
-        wall_pressure_peak(&self.interface_pressure(u, read), (self.mesh.s[0], self.x[self.mesh.node(0, self.mesh.interface_row())]))
+        wall_pressure_peak(&self.interface_pressure(u, read), self.interface_start())
     }
 
     /// Half the reference interface length on either side of column `i`, µm.

@@ -271,6 +271,12 @@ pub fn verify_with_progress(linkage: &Linkage, cfg: &VerifyConfig, progress: &dy
     Ok(report)
 }
 
+/// "`name` `value` > `limit`" (with `unit`) when `value` is not within `limit` (a NaN is not), the
+/// line a failed verification check gives; `None` when it is.
+pub(crate) fn over_limit(name: &str, value: f64, limit: f64, unit: &str) -> Option<String> {
+    (!(value <= limit)).then(|| format!("{name} {value:.3e}{unit} > {limit:.1e}{unit}"))
+}
+
 /// Largest fraction of Rapier's velocity caps a verification stroke may reach: nearer the cap,
 /// the solver clips the motion it is checked on.
 const SPEED_CAP_FRACTION: f64 = 0.01;
@@ -281,14 +287,16 @@ impl VerifyReport {
         let t = &self.tolerances;
         let fd = &self.force_driven;
         [
-            (!(self.max_tip_error_um <= t.tip_um)).then(|| format!("stroke tip error {:.3e} µm > {:.1e} µm", self.max_tip_error_um, t.tip_um)),
-            (!(self.max_force_error_rel <= t.force_rel)).then(|| format!("stroke input force error {:.3e} > {:.1e} (relative)", self.max_force_error_rel, t.force_rel)),
-            (!(self.max_loop_residual_um <= t.loop_um)).then(|| format!("loop-closure residual {:.3e} µm > {:.1e} µm", self.max_loop_residual_um, t.loop_um)),
-            (!(self.max_hinge_error_rad <= t.hinge_rad)).then(|| format!("hinge rotation error {:.3e} rad > {:.1e} rad", self.max_hinge_error_rad, t.hinge_rad)),
-            (!(fd.force_error_rel <= t.force_rel)).then(|| format!("force-driven force error {:.3e} > {:.1e} (relative)", fd.force_error_rel, t.force_rel)),
-            (!(fd.tip_error_um <= t.tip_um)).then(|| format!("force-driven tip error {:.3e} µm > {:.1e} µm", fd.tip_error_um, t.tip_um)),
-            (!(self.linear_speed_cap_fraction < SPEED_CAP_FRACTION)).then(|| format!("link speed {:.3} of Rapier's linear cap ≥ {SPEED_CAP_FRACTION}", self.linear_speed_cap_fraction)),
-            (!(self.angular_speed_cap_fraction < SPEED_CAP_FRACTION)).then(|| format!("link angular speed {:.3} of Rapier's cap ≥ {SPEED_CAP_FRACTION}", self.angular_speed_cap_fraction)),
+            over_limit("stroke tip error", self.max_tip_error_um, t.tip_um, " µm"),
+            over_limit("stroke input force error (relative)", self.max_force_error_rel, t.force_rel, ""),
+            over_limit("loop-closure residual", self.max_loop_residual_um, t.loop_um, " µm"),
+            over_limit("hinge rotation error", self.max_hinge_error_rad, t.hinge_rad, " rad"),
+            over_limit("force-driven force error (relative)", fd.force_error_rel, t.force_rel, ""),
+            over_limit("force-driven tip error", fd.tip_error_um, t.tip_um, " µm"),
+            (!(self.linear_speed_cap_fraction < SPEED_CAP_FRACTION))
+                .then(|| format!("link speed {:.3} of Rapier's linear cap ≥ {SPEED_CAP_FRACTION}", self.linear_speed_cap_fraction)),
+            (!(self.angular_speed_cap_fraction < SPEED_CAP_FRACTION))
+                .then(|| format!("link angular speed {:.3} of Rapier's cap ≥ {SPEED_CAP_FRACTION}", self.angular_speed_cap_fraction)),
         ]
         .into_iter()
         .flatten()
