@@ -520,28 +520,32 @@ fn simulate(scene_path: Option<&Path>, format: ReportFormat, outputs: SimulateOu
     if summary.checks.passed() {
         Ok(Ok(()))
     } else {
-        eprintln!("check failed: {}", failed_checks(&summary.checks));
+        eprintln!("check failed: {}", failed_checks(&summary));
         Ok(Err(CheckFailed))
     }
 }
 
-/// The failed checks of a simulation, for the one-line message.
-fn failed_checks(c: &cutting::summary::Checks) -> String {
-    let mut out = Vec::new();
+/// The failed checks of a simulation, for the one-line message: the contacts with bare wall that
+/// failed name their part and place.
+fn failed_checks(summary: &cutting::SimulationSummary) -> String {
+    let c = &summary.checks;
+    let mut out: Vec<String> = cutting::wall_contacts::wall_contact_failures(&summary.wall_contacts, summary.wall_strength_kpa, summary.wall_injury_stretch);
+    let named = |what: &str| out.iter().any(|f| f.contains(what));
+    let (pressure_named, cut_named) = (named("kPa on the media"), named("cut into the media"));
     if !c.clearance_passed {
-        out.push("the device came closer to the healthy wall than the required clearance");
+        out.push("the device came closer to the healthy wall than the required clearance".into());
     }
-    if !c.wall_pressure_passed {
-        out.push("the pressure on the healthy wall exceeded its strength");
+    if !c.wall_pressure_passed && !pressure_named {
+        out.push("the pressure on the healthy wall under a deposit exceeded its strength".into());
     }
-    if !c.wall_not_cut {
-        out.push("a cut reached the healthy wall layer");
+    if !c.wall_not_cut && !cut_named {
+        out.push("a cut reached the healthy wall layer under a deposit".into());
     }
     if !c.equilibrium_passed {
-        out.push("a stroke's RMS equilibrium residual exceeded its tolerance (the run did not follow the quasi-static statics; see the per-stroke table)");
+        out.push("a stroke's RMS equilibrium residual exceeded its tolerance (the run did not follow the quasi-static statics; see the per-stroke table)".into());
     }
     if !c.energy_audit_passed {
-        out.push("a stroke's energy ledgers did not close (the tissue's beyond 2 % of the cut's dissipation, or the device's beyond 5 % of the gross energy flow; see `energy_audit` in the JSON)");
+        out.push("a stroke's energy ledgers did not close (the tissue's beyond 2 % of the cut's dissipation, or the device's beyond 5 % of the gross energy flow; see `energy_audit` in the JSON)".into());
     }
     out.join("; ")
 }

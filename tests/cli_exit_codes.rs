@@ -137,7 +137,7 @@ fn simulate_exits_1_when_the_wall_pressure_exceeds_its_strength_and_still_writes
     let (csv, rrd) = (dir.join("steps.csv"), dir.join("run.rrd"));
     let out = run(&["simulate", scene.to_str().expect("utf-8"), "--format", "json", "--csv", csv.to_str().expect("utf-8"), "--record", rrd.to_str().expect("utf-8")]);
     assert_eq!(code(&out), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
-    assert_eq!(stderr_line(&out), "check failed: the pressure on the healthy wall exceeded its strength");
+    assert_eq!(stderr_line(&out), "check failed: the pressure on the healthy wall under a deposit exceeded its strength");
     let v = json(&out);
     let checks = &v["checks"];
     assert!(checks["wall_pressure_passed"] == false && checks["clearance_passed"] == true && checks["wall_not_cut"] == true, "{checks}");
@@ -177,7 +177,7 @@ fn simulate_exits_1_when_a_cut_reaches_the_healthy_wall() {
     let csv = dir.join("steps.csv");
     let out = run(&["simulate", scene.to_str().expect("utf-8"), "--no-record", "--format", "json", "--csv", csv.to_str().expect("utf-8")]);
     assert_eq!(code(&out), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
-    assert_eq!(stderr_line(&out), "check failed: a cut reached the healthy wall layer");
+    assert_eq!(stderr_line(&out), "check failed: a cut reached the healthy wall layer under a deposit");
     let v = json(&out);
     let checks = &v["checks"];
     assert!(checks["wall_not_cut"] == false && checks["clearance_passed"] == true && checks["wall_pressure_passed"] == true, "{checks}");

@@ -108,6 +108,7 @@ const UNITLESS: &[&str] = &[
     "mean_mass_scale",
     "max_mach",
     "max_stretch",
+    "wall_injury_stretch",
     "stress_concentration",
     "pass_fraction",
     "residual_rel",

@@ -72,3 +72,4 @@ mod statics;
 mod study;
 mod synthesis;
 mod topology;
+mod wall_bare;

@@ -77,29 +77,32 @@ fn bare_wall_scene(more: &[(&str, String)]) -> Result<Scene, String> {
 }
 
 #[test]
-fn a_preload_is_judged_on_the_wall_the_tip_reaches_not_on_one_beyond_the_slack_spring() {
+fn a_preload_is_judged_at_run_time_on_what_the_device_meets_not_at_load() {
     // Tapered 1763.88 → 1463.88 µm: at the tip's y = 800 µm (s = 1800, 60 % along) the wall is at
     // x = 791.94 µm, 42 µm beyond the tip's surface (747.94 + 2 µm). The 0.1 mN preload on the
     // 20 N/m spring is slack 5 µm on, and the shaft advances 4 µm before the last stroke: the tip
     // never gets there. Refused before for 816 kPa of Hertz pressure on that wall.
     let taper = [("shape =", "shape = \"tapered\"".to_string()), ("diameter_um =", "diameter_start_um = 1763.88\ndiameter_end_um = 1463.88".to_string())];
     bare_wall_scene(&taper).expect("the tip cannot reach the wall 42 µm away");
-    // Where the tip does reach bare wall it is judged with what the spring still pushes there.
-    // Moved 188 µm right (its joint A0 then clears the wall by 2.4 µm) the tip's surface is 12 µm
-    // from it; a 5 N/m spring, slack 20 µm on, arrives with P − k (12 − 4 µm of shaft advance) =
-    // 0.06 mN: 2-D Hertz, p0 = √(P' E* / (π R)) with P' = 0.06 mN / 30 µm and the media's
-    // E* = 1 MPa / (1 − 0.45²), is 632 kPa against its 450 kPa strength.
-    let force_mn = 0.1 - 5e-3 * (12.0 - 4.0);
-    let e_star_mpa = 1.0 / (1.0 - 0.45_f64 * 0.45);
-    let p0_kpa = 1e3 * (1e3 * force_mn / 30.0 * e_star_mpa / (std::f64::consts::PI * 2.0)).sqrt();
-    assert!((p0_kpa - 632.0).abs() < 1.0, "{p0_kpa}");
-    let near = [("offset_x_um =", format!("offset_x_um = {}", 950.0 - 12.0 - 2.0 - 285.64)), ("apposition_stiffness_N_per_m =", "apposition_stiffness_N_per_m = 5.0".to_string())];
-    let msg = bare_wall_scene(&near).expect_err("the tip reaches the bare wall 12 µm away");
-    assert!(msg.contains("key `feed.preload_mN`") && msg.contains("bare wall 12.00 µm away") && msg.contains("0.0600 mN"), "{msg}");
-    assert!(msg.contains(&format!("{p0_kpa:.0} kPa")), "{p0_kpa}: {msg}");
-    // p0 ∝ √F: the spring may arrive with 0.06 (450/632)² mN, the preload 0.04 mN more.
-    // (The tip's x, 285.64 µm, is the scene's 5-digit figure: the hint is compared to 1e-4 mN.)
-    let fits = force_mn * (450.0 / p0_kpa).powi(2) + (0.1 - force_mn);
-    let hint: f64 = msg.split("preload_mN ≤ ").nth(1).and_then(|r| r.split(' ').next()).and_then(|n| n.parse().ok()).unwrap_or_else(|| panic!("{msg}"));
-    assert!((hint - fits).abs() < 1.5e-4, "{fits}: {msg}");
+    // Moved 188 µm right, the tip's surface is 12 µm from the bare wall and joint A0 2.4 µm; a
+    // 5 N/m spring is slack 20 µm on. The loader once refused this for the tip's 2-D Hertz
+    // pressure (632 kPa for the 0.06 mN the spring keeps at 12 µm); it now leaves the wall to the
+    // run, which finds what the device really meets: link 6 reaches the wall first and holds the
+    // head off, the tip never touches it, and the run fails naming link 6 and where.
+    let near = [
+        ("offset_x_um =", format!("offset_x_um = {}", 950.0 - 12.0 - 2.0 - 285.64)),
+        ("apposition_stiffness_N_per_m =", "apposition_stiffness_N_per_m = 5.0".to_string()),
+        ("strokes =", "strokes = 1".to_string()),
+        ("mesh_um =", "mesh_um = 2.0".to_string()),
+    ];
+    let scene = bare_wall_scene(&near).unwrap_or_else(|e| panic!("accepted at load: {e}"));
+    let s = microlancet::cutting::simulate(&scene, &mut microlancet::cutting::NoObserver, &mut Vec::new()).unwrap_or_else(|e| panic!("{e}"));
+    let parts: Vec<&str> = s.wall_contacts.iter().map(|c| c.part.name()).collect();
+    assert_eq!(parts, ["link 6 (A-A0)"], "{:?}", s.wall_contacts);
+    let c = &s.wall_contacts[0];
+    // Joint A0 sits at the seed frame's origin, y = 0 in the vessel frame: s = 1000 µm.
+    assert!((c.station_um - 1000.0).abs() < 20.0 && !c.entered_media, "{c:?}");
+    let failed = microlancet::cutting::wall_contacts::wall_contact_failures(&s.wall_contacts, s.wall_strength_kpa, s.wall_injury_stretch);
+    assert_eq!(failed.is_empty(), s.checks.wall_pressure_passed && s.checks.wall_stretch_passed, "{failed:?}");
+    assert!(failed.iter().all(|f| f.contains("link 6") && f.contains("right wall at s = 10")), "{failed:?}");
 }

@@ -129,15 +129,16 @@ fn non_physical_materials_are_refused_with_the_range() {
 }
 
 #[test]
-fn a_preload_the_wall_or_the_cable_cannot_hold_is_refused() {
-    // Through 200 µm of plaque the preload P spreads to 2P/(π t T) on the media (Flamant):
-    // 450 kPa strength × π × 30 µm × 200 µm / 2 = 4.24 mN is the most it bears.
-    let most = 450.0e-3 * std::f64::consts::PI * 30.0 * 200.0 / 2.0 * 1e-3;
-    let msg = error_of(|t| t.replace("preload_mN = 0.1", &format!("preload_mN = {}", 1.05 * most)));
-    assert!(msg.contains("feed.preload_mN") && msg.contains("healthy wall cannot bear"), "{msg}");
-    assert!(Scene::from_toml_str(&DEFAULT_SCENE_TOML.replace("preload_mN = 0.1", &format!("preload_mN = {}", 0.95 * most)), Path::new("x.toml")).is_ok());
-    let msg = error_of(|t| t.replace("preload_mN = 0.1", "preload_mN = 50.0"));
-    assert!(msg.contains("feed.preload_mN") && msg.contains("cannot"), "{msg}");
+fn a_preload_the_cable_cannot_hold_is_refused_and_one_the_wall_might_not_bear_is_left_to_the_run() {
+    // By virtual work the cable force is F_springs(Δu) + P·g(Δu); with the default stroke the
+    // cable's 5.4 mN limit caps P near 7.24 mN (largest_preload_the_cable_holds_mn).
+    let msg = error_of(|t| t.replace("preload_mN = 0.1", "preload_mN = 8.0"));
+    assert!(msg.contains("feed.preload_mN") && msg.contains("cable cannot hold") && msg.contains("≤ 7.2"), "{msg}");
+    // Through 200 µm of plaque, 4.24 mN spreads to about the media's 450 kPa strength (Flamant):
+    // the loader once refused more; the run now presses the wall's tissue and judges it there.
+    assert!(Scene::from_toml_str(&DEFAULT_SCENE_TOML.replace("preload_mN = 0.1", "preload_mN = 6.0"), Path::new("x.toml")).is_ok());
+    let msg = error_of(|t| t.replace("material = \"media\"", "material = \"media\"\nbare = \"glass\""));
+    assert!(msg.contains("wall.bare") && msg.contains("\"tissue\"") && msg.contains("\"rigid\""), "{msg}");
 }
 
 #[test]

@@ -29,7 +29,8 @@ fn run(scene: &Scene) -> (SimulationSummary, Vec<StepSample>) {
 /// device's widest point elsewhere; the device turned by `rotation_deg`; one sine stroke of
 /// `amplitude_um` in `steps` steps of 2.5 µs; the head pressed toward +x with `preload_mn` on a
 /// 100 N/m spring (0.1 mg head, damping ratio 10: it creeps onto the wall instead of bouncing) against a wall as strong as calcified plaque (5 MPa), so that
-/// it may bear the tip's load.
+/// it may bear the tip's load. The bare wall is rigid (`[wall] bare = "rigid"`): these tests
+/// measure the mechanism's own compliance, which a deformable wall would mix with the media's.
 fn wall_scene(model: &str, rotation_deg: f64, gap_um: f64, amplitude_um: f64, steps: u32, preload_mn: f64) -> Scene {
     let linkage = Linkage::paper();
     let (s, c) = rotation_deg.to_radians().sin_cos();
@@ -63,6 +64,7 @@ catheter_mass_mg = 0.1
 damping_ratio = 10.0
 [wall]
 strength_kPa = 5000.0
+bare = "rigid"
 [sim]
 steps_per_stroke = {steps}
 medium_damping_per_s = 20000.0

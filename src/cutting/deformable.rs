@@ -12,6 +12,7 @@ use rapier2d_f64::prelude::*;
 
 use crate::cutting::contacts::{Contact, ContactTarget, DevicePart};
 use crate::cutting::cut_law::CutLaw;
+use crate::cutting::wall_contacts::{surface_pressure_kpa, WallTouch, STRETCH_NEIGHBOURHOOD_UM};
 use crate::cutting::world::{SceneWorld, WindowSpan};
 use crate::plaque::{BottomSupport, EndSupport, LayerWindow, MeshSpec, PlaqueSolid, SolidEnergies, SolidMaterial, TimeSpec, TissueSolver, Tool, ToolShape};
 use crate::scene::{MaterialProperties, Scene, TissueSolverKind, WallSide};
@@ -27,6 +28,42 @@ const WINDOW_DAMPING_RATIO: f64 = 0.3;
 /// Margin of the fine zone beyond the tip's reach, µm.
 const FINE_ZONE_MARGIN_UM: f64 = 20.0;
 
+/// What a window is: a deposit's layer on the media, or a stretch of bare media the device can
+/// reach ([`super::wall_windows`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum WindowKind {
+    /// Plaque of the deposit with this index, on the media.
+    Deposit(usize),
+    /// The k-th stretch of bare healthy wall: the media alone.
+    BareWall(usize),
+}
+
+impl WindowKind {
+    /// The short name the recording's entities carry (`d0`, `w0`).
+    pub fn key(self) -> String {
+        match self {
+            WindowKind::Deposit(k) => format!("d{k}"),
+            WindowKind::BareWall(k) => format!("w{k}"),
+        }
+    }
+
+    /// How a message names it (`deposit 0`, `bare wall 0`).
+    pub fn name(self) -> String {
+        match self {
+            WindowKind::Deposit(k) => format!("deposit {k}"),
+            WindowKind::BareWall(k) => format!("bare wall {k}"),
+        }
+    }
+
+    /// The deposit's index, `None` for bare wall.
+    pub fn deposit(self) -> Option<usize> {
+        match self {
+            WindowKind::Deposit(k) => Some(k),
+            WindowKind::BareWall(_) => None,
+        }
+    }
+}
+
 /// One deformable window.
 struct Window {
     /// The window's tissue, behind the solver seam ([`crate::plaque::TissueSolver`]).
@@ -34,7 +71,14 @@ struct Window {
     side: WallSide,
     max_mach: f64,
     max_stretch: f64,
-    deposit: usize,
+    kind: WindowKind,
+    /// Element size where the device reaches it, µm.
+    h_um: f64,
+    /// Centreline arc length of each surface column of a bare window, µm (where its contacts are
+    /// reported); empty for a deposit's.
+    stations_um: Vec<f64>,
+    /// A bare window's contact pressure on each surface column at the last step, for drawing.
+    surface_pressure: Vec<crate::plaque::WallPressureSample>,
     material_name: String,
     /// The deposit's material (for a divergence's hint).
     material: MaterialProperties,
@@ -76,15 +120,17 @@ pub struct TissueStep {
     pub max_stretch: f64,
     /// Whether that stretch is beyond the model's validity ([`crate::plaque::STRETCH_LIMIT`]).
     pub stretch_warning: bool,
+    /// The parts pressing on bare healthy wall this step.
+    pub wall_touches: Vec<WallTouch>,
 }
 
 /// A tool's whole load as one contact at its origin (the tool's own contact points carry the
 /// tissue's per-node forces, but the load applied to the body is the tool's resultant and torque).
-fn tool_contact(part: DevicePart, deposit: usize, load: &crate::plaque::ToolLoad, origin: Point2<f64>) -> Contact {
+fn tool_contact(part: DevicePart, target: ContactTarget, load: &crate::plaque::ToolLoad, origin: Point2<f64>) -> Contact {
     let t = Vector2::new(load.tangential_force_un[0] + load.cutting_force_un[0], load.tangential_force_un[1] + load.cutting_force_un[1]);
     Contact {
         part,
-        target: ContactTarget::Plaque { deposit },
+        target,
         point_um: where_it_touches(load).unwrap_or([origin.x, origin.y]),
         force_mn: [units::un_to_mn(load.force_un[0]), units::un_to_mn(load.force_un[1])],
         normal_mn: units::un_to_mn(load.normal_force_magnitude_un),
@@ -177,11 +223,13 @@ fn layer_extent(profile_um: &[[f64; 2]]) -> Option<(f64, f64)> {
 }
 
 /// The wall polyline, inward normals and profile of a window, in the window's own arc length.
+/// The polyline lies `outward_um` behind the lumen wall: 0 for a deposit, whose profile rises
+/// from the wall line, and the media's thickness for bare wall, whose one layer is the media.
 ///
 /// The polyline holds the window's ends and the lumen wall's own vertices between them (the plaque
 /// solid puts a node column at every wall vertex, so no extra points are added); the profile holds
 /// the deposit's stations and the vertices, mapped from centreline arc length to the polyline's.
-fn window_geometry(scene: &Scene, side: WallSide, profile_um: &[[f64; 2]], s0: f64, s1: f64) -> (Vec<[f64; 2]>, Vec<[f64; 2]>, Vec<[f64; 2]>) {
+fn window_geometry(scene: &Scene, side: WallSide, profile_um: &[[f64; 2]], s0: f64, s1: f64, outward_um: f64) -> (Vec<[f64; 2]>, Vec<[f64; 2]>, Vec<[f64; 2]>) {
     let mut stations: Vec<f64> = vec![s0, s1];
     stations.extend(scene.lumen.wall(side).points_um.iter().map(|p| scene.lumen.project(*p).s_um).filter(|s| *s > s0 && *s < s1));
     stations.sort_by(f64::total_cmp);
@@ -192,8 +240,8 @@ fn window_geometry(scene: &Scene, side: WallSide, profile_um: &[[f64; 2]], s0: f
     let mut arc = 0.0;
     let mut last: Option<Point2<f64>> = None;
     for &s in &stations {
-        let w = scene.lumen.wall_point(s, side, 0.0);
-        let inward = (scene.lumen.wall_point(s, side, 1.0) - w).try_normalize(1e-12).unwrap_or(Vector2::x());
+        let w = scene.lumen.wall_point(s, side, -outward_um);
+        let inward = (scene.lumen.wall_point(s, side, 1.0 - outward_um) - w).try_normalize(1e-12).unwrap_or(Vector2::x());
         if let Some(prev) = last {
             arc += (w - prev).norm();
         }
@@ -260,58 +308,113 @@ fn window_arc(scene: &Scene, side: WallSide, s0: f64, s: f64) -> f64 {
     (scene.lumen.wall_point(s, side, 0.0) - scene.lumen.wall_point(s0, side, 0.0)).norm()
 }
 
+/// One window of a deposit's layer: its plaque on the media.
+fn deposit_windows(scene: &Scene) -> Result<Vec<(Window, WindowSpan)>, SimError> {
+    let law = scene.cutting.cut_law;
+    let reach = tip_reach_s_um(scene);
+    let media = solid_material(&scene.wall.material.properties, &law);
+    let mut out = Vec::new();
+    for (deposit, d) in scene.deposits.iter().enumerate() {
+        for layer in d.layers(&scene.lumen) {
+            let Some((s0, s1)) = layer_extent(&layer.profile_um) else { continue };
+            let faces_tip = reach.is_some_and(|(a, b, side)| side == layer.side && b > s0 && a < s1);
+            let h = if faces_tip { scene.cutting.mesh_um } else { COARSE_WINDOW_FACTOR * scene.cutting.mesh_um };
+            let (wall_um, inward_normals, plaque_profile_um) = window_geometry(scene, layer.side, &layer.profile_um, s0, s1, 0.0);
+            let fine = match reach {
+                Some((a, b, _)) if faces_tip => [window_arc(scene, layer.side, s0, a.clamp(s0, s1)), window_arc(scene, layer.side, s0, b.clamp(s0, s1))],
+                _ => [0.0, plaque_profile_um.last().map_or(0.0, |p| p[0])],
+            };
+            let window = LayerWindow {
+                wall_um,
+                inward_normals,
+                s_range_um: [0.0, plaque_profile_um.last().map_or(0.0, |p| p[0])],
+                plaque_profile_um,
+                plaque: solid_material(&d.material.properties, &law),
+                media,
+                media_thickness_um: scene.wall.media_thickness_um,
+                fine_zone_s_um: fine,
+                fine_depth_um: (5.0 * h).max(10.0),
+                bottom: BottomSupport::Pinned,
+                ends: EndSupport::Pinned,
+            };
+            let kind = WindowKind::Deposit(deposit);
+            let friction = scene.friction.device_plaque.unwrap_or(d.material.properties.friction_on_silicon);
+            let w = new_window(scene, &window, h, kind, layer.side, (d.material.display_name(), d.material.properties), friction)?;
+            out.push((w, WindowSpan { side: layer.side, s_start_um: s0, s_end_um: s1, backstop_depth_um: scene.wall.media_thickness_um }));
+        }
+    }
+    Ok(out)
+}
+
+/// One window per stretch of bare wall the device can reach ([`super::wall_windows`]): the media
+/// alone, its outer face pinned, meshed at `cutting.mesh_um`.
+fn bare_windows(scene: &Scene, deposit_spans: &[(WallSide, [f64; 2])]) -> Result<Vec<(Window, WindowSpan)>, SimError> {
+    let law = scene.cutting.cut_law;
+    let media = solid_material(&scene.wall.material.properties, &law);
+    let thickness = scene.wall.media_thickness_um;
+    let mut out = Vec::new();
+    for (k, span) in super::wall_windows::bare_wall_spans(scene, deposit_spans).into_iter().enumerate() {
+        let [s0, s1] = span.s_um;
+        // Meshed at `cutting.mesh_um` even where only a link reaches: contact is node on tool, so
+        // a link's corner between surface nodes 4 µm apart went into the wall unseen.
+        let h = scene.cutting.mesh_um;
+        // The media is the window's one layer: a "plaque" of the media's thickness on a wall line
+        // at its outer face, with no layer under it, so the solid meshes and cuts it as it does
+        // any tissue and its surface is the lumen's.
+        let layer = [[s0, thickness], [s1, thickness]];
+        let (wall_um, inward_normals, profile_um) = window_geometry(scene, span.side, &layer, s0, s1, thickness);
+        let length = profile_um.last().map_or(0.0, |p| p[0]);
+        let window = LayerWindow {
+            wall_um,
+            inward_normals,
+            s_range_um: [0.0, length],
+            plaque_profile_um: profile_um,
+            plaque: media,
+            media,
+            media_thickness_um: 0.0,
+            fine_zone_s_um: [window_arc(scene, span.side, s0, span.fine_s_um[0]), window_arc(scene, span.side, s0, span.fine_s_um[1])],
+            fine_depth_um: (5.0 * h).max(10.0),
+            bottom: BottomSupport::Pinned,
+            ends: EndSupport::Pinned,
+        };
+        let props = scene.wall.material.properties;
+        let mut w = new_window(scene, &window, h, WindowKind::BareWall(k), span.side, (scene.wall.material.display_name(), props), scene.friction.device_wall)?;
+        w.stations_um = w.solid.mesh_view().surface_um.iter().map(|p| scene.lumen.project(Point2::new(p[0], p[1])).s_um).collect();
+        out.push((w, WindowSpan { side: span.side, s_start_um: s0, s_end_um: s1, backstop_depth_um: thickness }));
+    }
+    Ok(out)
+}
+
+/// A window's solid built by the scene's tissue solver.
+fn new_window(
+    scene: &Scene,
+    window: &LayerWindow,
+    h: f64,
+    kind: WindowKind,
+    side: WallSide,
+    (material_name, material): (String, MaterialProperties),
+    friction: f64,
+) -> Result<Window, SimError> {
+    let mesh = MeshSpec { growth: MESH_GROWTH, ..MeshSpec::new(h) };
+    let solid =
+        tissue_solver(scene, window, &mesh).map_err(|e| SimError::InvalidConfig { field: window_error_field(&e), problem: format!("{} ({}): {e}", kind.name(), side.name()) })?;
+    Ok(Window { solid, side, max_mach: 0.0, max_stretch: 1.0, kind, h_um: h, stations_um: Vec::new(), surface_pressure: Vec::new(), material_name, material, friction })
+}
+
 impl DeformableTissue {
-    /// The windows of every deposit layer of the scene, and their spans for the rigid world.
+    /// The windows of every deposit layer of the scene and of the bare wall the device can reach,
+    /// and their spans for the rigid world.
     ///
     /// # Errors
     /// [`SimError::InvalidConfig`] naming `cutting.mesh_um` when a window cannot be meshed
     /// within the budget, or the plaque solid's own validation error.
     pub fn build(scene: &Scene) -> Result<(DeformableTissue, Vec<WindowSpan>), SimError> {
-        let law = scene.cutting.cut_law;
-        let reach = tip_reach_s_um(scene);
-        let mut windows = Vec::new();
-        let mut spans = Vec::new();
-        let media = solid_material(&scene.wall.material.properties, &law);
-        for (deposit, d) in scene.deposits.iter().enumerate() {
-            for layer in d.layers(&scene.lumen) {
-                let Some((s0, s1)) = layer_extent(&layer.profile_um) else { continue };
-                let faces_tip = reach.is_some_and(|(a, b, side)| side == layer.side && b > s0 && a < s1);
-                let h = if faces_tip { scene.cutting.mesh_um } else { COARSE_WINDOW_FACTOR * scene.cutting.mesh_um };
-                let (wall_um, inward_normals, plaque_profile_um) = window_geometry(scene, layer.side, &layer.profile_um, s0, s1);
-                let fine = match reach {
-                    Some((a, b, _)) if faces_tip => [window_arc(scene, layer.side, s0, a.clamp(s0, s1)), window_arc(scene, layer.side, s0, b.clamp(s0, s1))],
-                    _ => [0.0, plaque_profile_um.last().map_or(0.0, |p| p[0])],
-                };
-                let window = LayerWindow {
-                    wall_um,
-                    inward_normals,
-                    s_range_um: [0.0, plaque_profile_um.last().map_or(0.0, |p| p[0])],
-                    plaque_profile_um,
-                    plaque: solid_material(&d.material.properties, &law),
-                    media,
-                    media_thickness_um: scene.wall.media_thickness_um,
-                    fine_zone_s_um: fine,
-                    fine_depth_um: (5.0 * h).max(10.0),
-                    bottom: BottomSupport::Pinned,
-                    ends: EndSupport::Pinned,
-                };
-                let mesh = MeshSpec { growth: MESH_GROWTH, ..MeshSpec::new(h) };
-                let solid = tissue_solver(scene, &window, &mesh)
-                    .map_err(|e| SimError::InvalidConfig { field: window_error_field(&e), problem: format!("deposit {deposit} ({}): {e}", layer.side.name()) })?;
-                let span = WindowSpan { side: layer.side, s_start_um: s0, s_end_um: s1, backstop_depth_um: scene.wall.media_thickness_um };
-                spans.push(span);
-                windows.push(Window {
-                    solid,
-                    side: layer.side,
-                    max_mach: 0.0,
-                    max_stretch: 1.0,
-                    deposit,
-                    material_name: d.material.display_name(),
-                    material: d.material.properties,
-                    friction: scene.friction.device_plaque.unwrap_or(d.material.properties.friction_on_silicon),
-                });
-            }
+        let mut windows = deposit_windows(scene)?;
+        let deposit_spans: Vec<(WallSide, [f64; 2])> = windows.iter().map(|(w, span)| (w.side, [span.s_start_um, span.s_end_um])).collect();
+        if scene.wall.bare == crate::scene::BareWall::Tissue {
+            windows.extend(bare_windows(scene, &deposit_spans)?);
         }
+        let (windows, spans) = windows.into_iter().unzip();
         Ok((DeformableTissue { windows, mesh_um: scene.cutting.mesh_um, steps_per_stroke: scene.sim.steps_per_stroke }, spans))
     }
 
@@ -321,7 +424,13 @@ impl DeformableTissue {
             windows: self
                 .windows
                 .iter()
-                .map(|w| crate::cutting::TissueWindowView { deposit: w.deposit, material: w.material_name.clone(), side: w.side, mesh: w.solid.mesh_view() })
+                .map(|w| {
+                    let mut mesh = w.solid.mesh_view();
+                    if matches!(w.kind, WindowKind::BareWall(_)) {
+                        mesh.wall_pressure.clone_from(&w.surface_pressure);
+                    }
+                    crate::cutting::TissueWindowView { window: w.kind, material: w.material_name.clone(), side: w.side, mesh }
+                })
                 .collect(),
         }
     }
@@ -334,7 +443,8 @@ impl DeformableTissue {
                 let d = w.solid.diagnostics();
                 let counters = w.solid.equilibrium_counters();
                 crate::cutting::summary::WindowReport {
-                    deposit: w.deposit,
+                    deposit: w.kind.deposit(),
+                    bare_wall: matches!(w.kind, WindowKind::BareWall(_)),
                     wall: w.side,
                     nodes: d.nodes,
                     triangles: d.triangles,
@@ -432,7 +542,11 @@ impl DeformableTissue {
                 let force = Vector2::new(load.force_un[0], load.force_un[1]);
                 let origin = Point2::new(tool.pose_end.translation.x, tool.pose_end.translation.y);
                 out.loads.push((tool.part, force, origin, load.torque_un_um));
-                out.contacts.push(tool_contact(tool.part, w.deposit, load, origin));
+                let target = match w.kind {
+                    WindowKind::Deposit(deposit) => ContactTarget::Plaque { deposit },
+                    WindowKind::BareWall(_) => ContactTarget::Wall { side: w.side },
+                };
+                out.contacts.push(tool_contact(tool.part, target, load, origin));
                 out.cutting |= load.cutting;
             }
             if report.removed_area_um2 > 0.0 {
@@ -449,9 +563,68 @@ impl DeformableTissue {
             w.max_mach = w.max_mach.max(report.mach);
             w.max_stretch = w.max_stretch.max(report.max_stretch);
             out.stretch_warning |= report.stretch_warning;
+            if let WindowKind::BareWall(k) = w.kind {
+                let touches = bare_wall_touches(w, k, &report, tools);
+                out.wall_pressure_kpa = touches.iter().map(|t| t.pressure_kpa).fold(out.wall_pressure_kpa, f64::max);
+                out.cut_into_media |= touches.iter().any(|t| t.entered_media);
+                out.wall_touches.extend(touches);
+            }
         }
         Ok(out)
     }
+}
+
+/// What each part did to a bare window this step, and the window's surface pressure for drawing
+/// (the largest of the tools' on each column).
+fn bare_wall_touches(w: &mut Window, k: usize, report: &crate::plaque::StepReport, tools: &[DeviceTool]) -> Vec<WallTouch> {
+    let view = w.solid.mesh_view();
+    let surface = view.surface_um.clone();
+    let mut drawn = vec![0.0_f64; surface.len()];
+    let mut out = Vec::new();
+    let mut stretches: Option<Vec<f64>> = None;
+    for load in &report.tools {
+        let Some(tool) = tools.get(load.id as usize) else { continue };
+        if load.contacts.is_empty() && !load.cutting {
+            continue;
+        }
+        let p = surface_pressure_kpa(load, &surface);
+        for (d, v) in drawn.iter_mut().zip(&p) {
+            *d = d.max(*v);
+        }
+        let Some((i, peak)) = p.iter().copied().enumerate().max_by(|a, b| a.1.total_cmp(&b.1)) else { continue };
+        let stretch = stretches.get_or_insert_with(|| view.triangle_stretches());
+        out.push(WallTouch {
+            window: k,
+            part: tool.part,
+            side: w.side,
+            station_um: w.stations_um.get(i).copied().unwrap_or(0.0),
+            point_um: surface[i],
+            pressure_kpa: peak,
+            force_mn: units::un_to_mn(load.force_un[0].hypot(load.force_un[1])),
+            max_stretch: stretch_near(&view, stretch, load, (2.0 * w.h_um).max(STRETCH_NEIGHBOURHOOD_UM)),
+            entered_media: load.cutting || (report.removed_area_um2 > 0.0 && tool.part.cuts()),
+        });
+    }
+    w.surface_pressure = surface.iter().zip(&w.stations_um).zip(&drawn).map(|((p, s), kpa)| crate::plaque::WallPressureSample { s_um: *s, point_um: *p, kpa: *kpa }).collect();
+    out
+}
+
+/// The largest stretch of the triangles whose deformed centroid lies within `radius_um` of the
+/// box around a tool's contact points (1 when none does).
+fn stretch_near(view: &crate::plaque::MeshView<'_>, stretches: &[f64], load: &crate::plaque::ToolLoad, radius_um: f64) -> f64 {
+    let Some(first) = load.contacts.first() else { return 1.0 };
+    let (mut lo, mut hi) = (first.point_um, first.point_um);
+    for c in &load.contacts {
+        for a in 0..2 {
+            lo[a] = lo[a].min(c.point_um[a]);
+            hi[a] = hi[a].max(c.point_um[a]);
+        }
+    }
+    let inside = |t: &[u32; 3]| {
+        let c = (0..2).map(|a| t.iter().map(|&n| view.nodes_um[n as usize][a]).sum::<f64>() / 3.0).collect::<Vec<_>>();
+        (0..2).all(|a| c[a] >= lo[a] - radius_um && c[a] <= hi[a] + radius_um)
+    };
+    view.triangles.iter().zip(stretches).filter(|(t, _)| inside(t)).map(|(_, &s)| s).fold(1.0, f64::max)
 }
 
 /// The tissue's step error in the scene's terms, on one line: the material, the time, the largest
@@ -465,15 +638,15 @@ fn step_error(w: &Window, e: &crate::plaque::PlaqueError, mesh_um: f64, steps_pe
         // The solver's own hint names its library fields; the scene's keys are these.
         return SimError::Measurement {
             what: format!(
-                "the quasi-static {} of deposit {} found no equilibrium at t = {time_us:.1} µs ({event}): {problem}; raise `sim.steps_per_stroke` (now {steps_per_stroke}, e.g. {}) for shorter load steps, give a coarser `cutting.mesh_um` (now {mesh_um} µm), or set `[cutting] solver = \"explicit\"`",
+                "the quasi-static {} of {} found no equilibrium at t = {time_us:.1} µs ({event}): {problem}; raise `sim.steps_per_stroke` (now {steps_per_stroke}, e.g. {}) for shorter load steps, give a coarser `cutting.mesh_um` (now {mesh_um} µm), or set `[cutting] solver = \"explicit\"`",
                 w.material_name,
-                w.deposit,
+                w.kind.name(),
                 (2 * u64::from(steps_per_stroke)).min(crate::scene::ranges::MAX_STEPS_PER_STROKE)
             ),
         };
     }
     let crate::plaque::PlaqueError::NonFinite { time_us, max_stretch, mach, .. } = *e else {
-        return SimError::Measurement { what: format!("deformable plaque of deposit {}: {e}", w.deposit) };
+        return SimError::Measurement { what: format!("deformable tissue of {}: {e}", w.kind.name()) };
     };
     // A diverged state reads any size: exponent form beyond 1e6.
     let num = |x: f64| if x.is_finite() && x.abs() < 1e6 { format!("{x:.2}") } else { format!("{x:.2e}") };
@@ -497,9 +670,9 @@ fn step_error(w: &Window, e: &crate::plaque::PlaqueError, mesh_um: f64, steps_pe
     };
     SimError::Measurement {
         what: format!(
-            "the deformable {} of deposit {} diverged at t = {time_us:.1} µs (explicit step; largest stretch {}, tip Mach {}); {hint}",
+            "the deformable {} of {} diverged at t = {time_us:.1} µs (explicit step; largest stretch {}, tip Mach {}); {hint}",
             w.material_name,
-            w.deposit,
+            w.kind.name(),
             num(max_stretch),
             num(mach)
         ),

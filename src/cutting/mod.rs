@@ -12,6 +12,8 @@
 //! * [`deformable`] — the bridge to the tissue windows: building them from the scene, the
 //!   device's colliders as tools, the tissue's loads on the bodies;
 //! * [`feed`] — the force-controlled feed (the head on its spring);
+//! * [`wall_windows`] — where the device can reach bare healthy wall, made tissue there;
+//! * [`wall_contacts`] — what the bare wall feels: pressure, stretch, cut, and their checks;
 //! * [`contacts`] — every contact on the device: which part, what it touches, the force;
 //! * [`cut_law`] — how tissue separates, one trait every cut law implements;
 //! * [`margin`] — the energy-balance force margin and where the verdict flips;
@@ -31,6 +33,8 @@ pub mod mechanism;
 pub mod sample;
 pub mod stroke;
 pub mod summary;
+pub mod wall_contacts;
+pub mod wall_windows;
 pub mod world;
 
 pub use contacts::{Contact, ContactTarget, DevicePart};
@@ -47,8 +51,8 @@ use crate::sim::SimError;
 
 /// One deformable window as the recorder draws it.
 pub struct TissueWindowView<'a> {
-    /// Index of the deposit in the scene.
-    pub deposit: usize,
+    /// Which window: a deposit's or a stretch of bare wall.
+    pub window: deformable::WindowKind,
     /// Its material's name.
     pub material: String,
     /// The wall it lines.

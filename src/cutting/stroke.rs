@@ -32,6 +32,7 @@ use crate::cutting::sample::StepSample;
 use crate::cutting::summary::{
     Checks, DebrisPiece, DebrisReport, SimulationSummary, StopReason, StrokeSummary, Verdict, EQUILIBRIUM_RESIDUAL_TOLERANCE, SHORTFALL_TOLERANCE_FRACTION,
 };
+use crate::cutting::wall_contacts::WallContacts;
 use crate::cutting::world::{build_world, SceneWorld};
 use crate::cutting::{SimObserver, TissueFrame};
 use crate::kinematics::JointPoints;
@@ -71,6 +72,8 @@ pub(crate) struct Run<'a> {
     peaks: Peaks,
     checks: Checks,
     stretch_warning: bool,
+    /// What each part did to the bare healthy wall.
+    wall_contacts: WallContacts,
 }
 
 #[derive(Default)]
@@ -120,8 +123,9 @@ impl<'a> Run<'a> {
             mechanism_kinetic_nj: 0.0,
             removed_um2: 0.0,
             peaks: Peaks::default(),
-            checks: Checks { clearance_passed: true, wall_pressure_passed: true, wall_not_cut: true, equilibrium_passed: true, energy_audit_passed: true },
+            checks: Checks::all_passed(),
             stretch_warning: false,
+            wall_contacts: WallContacts::default(),
         };
         Ok(run)
     }
@@ -352,6 +356,7 @@ impl<'a> Run<'a> {
             self.checks.wall_not_cut = false;
         }
         self.stretch_warning |= tissue.stretch_warning;
+        self.wall_contacts.observe(&tissue.wall_touches, self.current.stroke);
         pieces
     }
 
@@ -405,6 +410,9 @@ impl<'a> Run<'a> {
         self.checks.energy_audit_passed = self.strokes.iter().all(|s| s.energy_audit.passes());
         let clearance: ClearanceReport = self.tracker.finish(self.scene.clearance.min_margin_um).map_err(|_| SimError::MissingHandle { what: "clearance observations" })?;
         self.checks.clearance_passed = clearance.passed;
+        let wall_contacts = self.wall_contacts.list();
+        let injury_stretch = injury_stretch(self.scene);
+        self.checks.wall_stretch_passed = wall_contacts.iter().all(|c| c.max_stretch <= injury_stretch);
         let width = units::DEVICE_THICKNESS_UM;
         let volume = self.removed_um2 * width;
         let (nodes, elements) = self.tissue.mesh_size();
@@ -431,6 +439,8 @@ impl<'a> Run<'a> {
             peak_link_contact_force_mn: self.peaks.link_mn,
             wall_pressure_peak_kpa: self.peaks.wall_kpa,
             wall_strength_kpa: self.scene.wall.material.properties.strength_kpa,
+            wall_injury_stretch: injury_stretch,
+            wall_contacts,
             min_wall_clearance_um: clearance.min_margin_um,
             equilibrium_residual_rel: self.strokes.iter().map(|s| s.equilibrium_residual_rel).fold(0.0, f64::max),
             equilibrium_residual_max_rel: self.strokes.iter().map(|s| s.equilibrium_residual_max_rel).fold(0.0, f64::max),
@@ -447,6 +457,12 @@ impl<'a> Run<'a> {
         };
         Ok((summary, pieces))
     }
+}
+
+/// The media's injury stretch: 1 + its failure strain (the strain at which the layer tears in
+/// tension, the `failure_strain` of the wall's material).
+pub fn injury_stretch(scene: &Scene) -> f64 {
+    1.0 + scene.wall.material.properties.failure_strain
 }
 
 /// Centre of mass (seed frame, µm) and angle (rad) of the links the tissue's loads act on, in the

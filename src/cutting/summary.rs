@@ -353,6 +353,8 @@ pub struct Checks {
     pub wall_pressure_passed: bool,
     /// No cut reached the healthy wall layer.
     pub wall_not_cut: bool,
+    /// No contact with bare healthy wall stretched the media beyond its injury stretch.
+    pub wall_stretch_passed: bool,
     /// Every stroke's RMS equilibrium residual stayed within [`EQUILIBRIUM_RESIDUAL_TOLERANCE`].
     pub equilibrium_passed: bool,
     /// Every stroke's two energy ledgers closed ([`EnergyAudit::passes`]).
@@ -362,15 +364,23 @@ pub struct Checks {
 impl Checks {
     /// Every check passed.
     pub fn passed(&self) -> bool {
-        self.clearance_passed && self.wall_pressure_passed && self.wall_not_cut && self.equilibrium_passed && self.energy_audit_passed
+        self.clearance_passed && self.wall_pressure_passed && self.wall_not_cut && self.wall_stretch_passed && self.equilibrium_passed && self.energy_audit_passed
+    }
+
+    /// Every check passed (before the run decides).
+    pub fn all_passed() -> Self {
+        Checks { clearance_passed: true, wall_pressure_passed: true, wall_not_cut: true, wall_stretch_passed: true, equilibrium_passed: true, energy_audit_passed: true }
     }
 }
 
 /// How one deformable window was discretised and stepped.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct WindowReport {
-    /// Deposit index.
-    pub deposit: usize,
+    /// Deposit index (absent for a window of bare wall).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub deposit: Option<usize>,
+    /// Whether it is a stretch of bare healthy wall (the media alone) the device can reach.
+    pub bare_wall: bool,
     /// Which wall.
     pub wall: crate::scene::WallSide,
     /// Nodes.
@@ -463,6 +473,11 @@ pub struct SimulationSummary {
     /// The healthy wall's strength, kPa.
     #[serde(rename = "wall_strength_kPa")]
     pub wall_strength_kpa: f64,
+    /// The media's injury stretch (1 + its failure strain), the limit of `wall_contacts`' stretch.
+    pub wall_injury_stretch: f64,
+    /// Every contact of a part with bare healthy wall (the media the device reaches away from the
+    /// deposits), with the worst it did there.
+    pub wall_contacts: Vec<crate::cutting::wall_contacts::WallContact>,
     /// Smallest wall clearance under the contact loads, µm.
     pub min_wall_clearance_um: f64,
     /// Largest per-stroke RMS equilibrium residual.
@@ -575,6 +590,21 @@ impl SimulationSummary {
             if self.checks.wall_pressure_passed { "pass" } else { "FAIL" },
             if self.checks.wall_not_cut { "" } else { "; a cut reached the wall layer: FAIL" }
         );
+        for c in &self.wall_contacts {
+            let _ = writeln!(
+                s,
+                "  bare wall         {} on the {} at s = {:.1} µm (stroke {}): {:.1} kPa, {:.4} mN, stretch {:.3} (injury {:.3}){}",
+                c.part.name(),
+                c.wall.name(),
+                c.station_um,
+                c.stroke,
+                c.peak_pressure_kpa,
+                c.peak_force_mn,
+                c.max_stretch,
+                self.wall_injury_stretch,
+                if c.entered_media { ", cut into the media" } else { "" }
+            );
+        }
         let _ = writeln!(
             s,
             "min wall clearance  {:.3} µm at {} (required {:.1} µm: {})",
@@ -714,7 +744,7 @@ mod tests {
         }
         .closed();
         assert!(tissue.device_residual_nj.abs() < 1e-12 && (tissue.tissue_residual_rel - 0.03).abs() < 1e-9 && !tissue.passes(), "{tissue:?}");
-        let checks = Checks { clearance_passed: true, wall_pressure_passed: true, wall_not_cut: true, equilibrium_passed: true, energy_audit_passed: tissue.passes() };
+        let checks = Checks { energy_audit_passed: tissue.passes(), ..Checks::all_passed() };
         assert!(!checks.passed());
     }
 

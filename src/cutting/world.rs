@@ -1,10 +1,10 @@
 //! The Rapier world of a scene: the lancet at the identity (the catheter head's frame) and the
 //! vessel as a kinematic body carrying the rigid part of the walls.
 //!
-//! Where a deposit sits, the plaque and the healthy wall layer under it are deformable
-//! (`super::deformable`); the rigid wall there is replaced by a backstop at the outer face of
-//! that layer, so a device pushed through everything still meets a hard wall. Elsewhere the
-//! healthy wall is rigid (its contacts are Rapier's). Friction: the device's colliders carry
+//! Where a deposit sits, and wherever the device can reach bare wall (`super::wall_windows`),
+//! the tissue is deformable (`super::deformable`): the rigid wall there is replaced by a backstop
+//! at the outer face of the media, so a device pushed through everything still meets a hard
+//! wall. Only wall the device cannot reach stays a rigid collider (its contacts are Rapier's). Friction: the device's colliders carry
 //! friction 0 and the wall colliders the device-wall coefficient with the `Max` combine rule,
 //! so each contact uses the scene's coefficient as it is.
 

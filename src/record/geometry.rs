@@ -73,7 +73,7 @@ impl Legend {
         }
         if let Some(p) = self.pressure_full_scale_kpa {
             s.push_str(&format!(
-                "* **Wall pressure** on the healthy wall (vessel view, bar at the bottom left): the media under each deposit from blue ({}) through yellow ({}) to red ({}, the wall's strength, and above). Grey: no pressure computed, drawn as {}: the bare wall, which is rigid (a contact there shows only as a force arrow), and a deposit's pinned ends.\n",
+                "* **Wall pressure** on the healthy wall (vessel view, bar at the bottom left): the media under each deposit and on the bare wall the device can reach, from blue ({}) through yellow ({}) to red ({}, the wall's strength, and above). Grey: no pressure computed, drawn as {}: the wall the device cannot reach, which is rigid (a contact there shows only as a force arrow), and a window's pinned ends.\n",
                 fmt_qty(0.0, "kPa"),
                 fmt_qty(0.5 * p, "kPa"),
                 fmt_qty(p, "kPa"),

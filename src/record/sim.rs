@@ -49,7 +49,7 @@ pub struct RecordingObserver<'a> {
     /// The largest wall pressure drawn so far, kPa.
     drawn_wall_peak_kpa: f64,
     /// Removed pieces drawn so far, per deposit.
-    removed_drawn: std::collections::BTreeMap<usize, usize>,
+    removed_drawn: std::collections::BTreeMap<crate::cutting::deformable::WindowKind, usize>,
 }
 
 /// The field the tip region fills the tissue with: the largest principal stretch λ₁. It is the
@@ -187,14 +187,14 @@ impl SimObserver for RecordingObserver<'_> {
             edges.dedup();
             let segments: Vec<[[f64; 2]; 2]> = edges.iter().filter_map(|&(a, b)| Some([*nodes.get(a as usize)?, *nodes.get(b as usize)?])).collect();
             let material = w.material.split(' ').next().unwrap_or(&w.material);
-            let name = format!("d{}", w.deposit);
+            let name = w.window.key();
             self.rec.log_tissue(&name, material, &segments, &w.mesh.surface_um).map_err(rec_err)?;
             let triangles: Vec<[[f64; 2]; 3]> = w.mesh.triangles.iter().map(|t| t.map(|k| nodes.get(k as usize).copied().unwrap_or([0.0; 2]))).collect();
             self.rec.log_tissue_field(&name, &triangles, &w.mesh.triangle_stretches(), &field).map_err(rec_err)?;
             self.rec.log_cracks(&name, &w.mesh.grooves_um).map_err(rec_err)?;
-            if self.removed_drawn.get(&w.deposit).copied().unwrap_or(0) != w.mesh.removed_um.len() {
+            if self.removed_drawn.get(&w.window).copied().unwrap_or(0) != w.mesh.removed_um.len() {
                 self.rec.log_removed(&name, w.mesh.removed_um).map_err(rec_err)?;
-                self.removed_drawn.insert(w.deposit, w.mesh.removed_um.len());
+                self.removed_drawn.insert(w.window, w.mesh.removed_um.len());
             }
         }
         Ok(())

@@ -161,6 +161,7 @@ impl SceneBuilder {
         self.file.wall = Some(WallFile {
             media_thickness_um: Some(media_thickness_um),
             material: Some(material.name().into()),
+            bare: None,
             youngs_modulus_mpa: None,
             poisson_ratio: None,
             fracture_energy_j_per_m2: None,

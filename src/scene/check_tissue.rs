@@ -9,12 +9,11 @@ use super::lumen::Lumen;
 use super::material::{Material, MaterialPreset, MaterialProperties, CUSTOM_MATERIAL_NAME, PROPERTY_KEYS};
 use super::plaque::profile_thickness_um;
 use super::pulsation::{lame_inner_displacement_um, ElasticLayer, Pulsation, DEFAULT_HEART_RATE_BPM, DEFAULT_PRESSURE_MMHG};
-use super::tissue::{CutLawKind, Cutting, FeedProgram, Friction, TissueSolverKind, WallLayer};
+use super::tissue::{BareWall, CutLawKind, Cutting, FeedProgram, Friction, TissueSolverKind, WallLayer};
 use super::{Ctx, Scene};
 use crate::error::InputError;
 use crate::input::{Checker, Table};
 use crate::statics::{virtual_work_input_force, HingeSet};
-use crate::units;
 
 /// Default element size of the plaque mesh where the device reaches, µm.
 pub const DEFAULT_MESH_UM: f64 = 1.0;
@@ -120,7 +119,10 @@ impl Ctx<'_> {
         }
         let name = f.and_then(|f| f.material.clone()).unwrap_or_else(|| MaterialPreset::Media.name().to_string());
         let given = f.map_or([None; 7], |f| [f.youngs_modulus_mpa, f.poisson_ratio, f.density_kg_per_m3, f.failure_strain, f.strength_kpa, f.fracture_energy_j_per_m2, f.friction]);
-        Ok(WallLayer { media_thickness_um: thickness, material: material(&c, &name, given)? })
+        let bare_name = f.and_then(|f| f.bare.as_deref()).unwrap_or("tissue");
+        let bare = BareWall::parse(bare_name)
+            .ok_or_else(|| c.invalid("bare", format!("unknown bare wall `{bare_name}`"), "use \"tissue\" (the media deformable where the device reaches it) or \"rigid\""))?;
+        Ok(WallLayer { media_thickness_um: thickness, material: material(&c, &name, given)?, bare })
     }
 
     /// `[lumen] pressure_mmHg`, `heart_rate_bpm`, `reference_pressure_mmHg`, `cardiac_phase`:
@@ -235,8 +237,10 @@ impl Ctx<'_> {
         })
     }
 
-    /// Refuses a preload that the cable cannot hold over the stroke, or that the healthy wall
-    /// under the tip cannot bear.
+    /// Refuses a preload that the cable cannot hold over the stroke. What the healthy wall bears
+    /// is not judged here: the run presses the wall's tissue wherever the device reaches it and
+    /// fails its pressure and stretch checks there (`cutting::wall_contacts`), so a wall the head
+    /// never reaches is not held against the preload.
     pub(super) fn check_apposition(&self, scene: &Scene) -> Result<(), InputError> {
         let c = self.at(Table::plain("feed"));
         let preload = scene.feed.preload_mn;
@@ -252,22 +256,6 @@ impl Ctx<'_> {
                     scene.stroke.force_limit_mn
                 ),
                 format!("use preload_mN ≤ {cable_max:.4} mN, a shorter stroke, or a larger stroke.force_limit_mN"),
-            ));
-        }
-        // A surface the head cannot reach before its spring is slack bears nothing.
-        let Some(meets) = what_the_tip_meets(scene) else { return Ok(()) };
-        if meets.pressure_kpa > meets.strength_kpa {
-            // p ∝ F on the media (Flamant), ∝ √F on bare wall (Hertz); the spring gives up P − F on the way.
-            let max_force = meets.force_mn * (meets.strength_kpa / meets.pressure_kpa).powi(if meets.bare_wall { 2 } else { 1 });
-            let max = max_force + (preload - meets.force_mn);
-            let where_ = if meets.bare_wall { "bare wall" } else { "media" };
-            return Err(c.invalid(
-                "preload_mN",
-                format!(
-                    "the healthy wall cannot bear this preload: the tip meets the {where_} {:.2} µm away with {:.4} mN of the spring's push, about {:.0} kPa, above the wall's strength of {:.0} kPa",
-                    meets.gap_um, meets.force_mn, meets.pressure_kpa, meets.strength_kpa
-                ),
-                format!("use preload_mN ≤ {max:.4} mN, or a thicker plaque, or a wall material of higher strength_kPa"),
             ));
         }
         Ok(())
@@ -394,55 +382,4 @@ fn largest_preload_the_cable_holds_mn(scene: &Scene) -> f64 {
         }
     }
     best
-}
-
-/// What the tip meets when the feed brings it to the wall it faces, and the pressure it puts on
-/// the healthy wall there.
-struct TipMeets {
-    /// Whether the tip faces bare wall (no plaque thicker than its radius under it).
-    bare_wall: bool,
-    /// Gap from the tip's surface to the plaque's surface or the bare wall, at the neutral pose, µm.
-    gap_um: f64,
-    /// The apposition spring's push when the tip gets there, mN.
-    force_mn: f64,
-    /// Estimated pressure on the healthy wall, kPa.
-    pressure_kpa: f64,
-    /// The healthy wall's strength, kPa.
-    strength_kpa: f64,
-}
-
-/// What the tip meets: the plaque or the bare wall it faces at the neutral pose, `None` when the
-/// head cannot get there. The spring pushes with P + k (a − x) (`cutting::feed`): the head is
-/// held where that vanishes, x = a + P/k with a the shaft's last advance, so a surface farther
-/// than that is never touched; a nearer one is met with what the spring still pushes,
-/// P − k max(0, gap − a) (the preload when the tip starts on it). The pressure on the healthy
-/// wall is then a line load spread through the plaque to the media (Flamant, σ = 2P'/(πT) at depth
-/// T) or, on bare wall, the 2-D Hertz pressure of the tip (p0 = √(P' E*/(π R))), with P' the
-/// force over the device thickness.
-fn what_the_tip_meets(scene: &Scene) -> Option<TipMeets> {
-    let tip_seed = scene.device.linkage.pose(0.0).map(|p| p.n).unwrap_or(Point2::origin());
-    let tip = scene.device.placement.point_to_vessel(tip_seed);
-    let q = scene.lumen.project(tip);
-    let side = if q.lateral_um >= 0.0 { super::WallSide::Right } else { super::WallSide::Left };
-    let plaque_um: f64 = scene.deposits.iter().flat_map(|d| d.layers(&scene.lumen)).filter(|l| l.side == side).map(|l| profile_thickness_um(&l.profile_um, q.s_um)).sum();
-    let radius = scene.device.tip_radius_um;
-    let gap_um = (q.radius_um - q.lateral_um.abs() - plaque_um - radius).max(0.0);
-    let preload_un = units::mn_to_un(scene.feed.preload_mn);
-    let k_un_per_um = units::n_per_m_to_un_per_um(scene.feed.stiffness_n_per_m);
-    let advance_um = scene.feed.shaft_advance_um(scene.stroke.strokes.saturating_sub(1));
-    let short_um = (gap_um - advance_um).max(0.0);
-    let force_un = if k_un_per_um > 0.0 { preload_un - k_un_per_um * short_um } else { preload_un };
-    if force_un <= 0.0 {
-        return None;
-    }
-    let line_load_un_per_um = force_un / units::DEVICE_THICKNESS_UM;
-    let media = &scene.wall.material.properties;
-    let bare_wall = plaque_um <= radius;
-    let pressure_kpa = if bare_wall {
-        let e_star = media.youngs_modulus_mpa / (1.0 - media.poisson_ratio * media.poisson_ratio);
-        units::mpa_to_kpa((line_load_un_per_um * e_star / (std::f64::consts::PI * radius)).sqrt())
-    } else {
-        units::mpa_to_kpa(2.0 * line_load_un_per_um / (std::f64::consts::PI * plaque_um))
-    };
-    Some(TipMeets { bare_wall, gap_um, force_mn: units::un_to_mn(force_un), pressure_kpa, strength_kpa: media.strength_kpa })
 }

@@ -183,6 +183,10 @@ pub struct WallFile {
     /// A preset (default `media`) or `custom`.
     #[serde(default)]
     pub material: Option<String>,
+    /// What bare wall the device can reach is: `tissue` (default, the media deformable) or
+    /// `rigid` (a Rapier collider, for a study of the mechanism alone).
+    #[serde(default)]
+    pub bare: Option<String>,
     /// Young's modulus, MPa (overrides the preset).
     #[serde(default, rename = "youngs_modulus_MPa")]
     pub youngs_modulus_mpa: Option<f64>,

@@ -48,7 +48,7 @@ pub use material::{Material, MaterialPreset, MaterialProperties};
 pub use outline::{device_outline, device_outline_of_links, JointPoints, LinkJoints, OutlinePart, Part};
 pub use plaque::{Deposit, DepositShape, Layer};
 pub use pulsation::{Pulsation, RunPulsation, WallMotion};
-pub use tissue::{CutLawKind, Cutting, FeedProgram, Friction, TissueSolverKind, WallLayer};
+pub use tissue::{BareWall, CutLawKind, Cutting, FeedProgram, Friction, TissueSolverKind, WallLayer};
 
 /// The bundled default scene: the paper's device in a distal coronary lumen with an eccentric
 /// fibrous plaque at the tip (`scenes/default.toml`).

@@ -112,6 +112,29 @@ pub struct WallLayer {
     pub media_thickness_um: f64,
     /// Its material.
     pub material: Material,
+    /// Whether bare wall the device can reach is tissue (`[wall] bare`).
+    pub bare: BareWall,
+}
+
+/// What the healthy wall is where no deposit lies and the device can reach it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BareWall {
+    /// The media, deformable, in the tissue solver: pressure, stretch and cuts are measured.
+    Tissue,
+    /// A rigid Rapier collider: contact forces only, as for wall the device cannot reach.
+    Rigid,
+}
+
+impl BareWall {
+    /// Parses the scene file's name.
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "tissue" => Some(Self::Tissue),
+            "rigid" => Some(Self::Rigid),
+            _ => None,
+        }
+    }
 }
 
 /// Coulomb friction of the device (silicon) against the tissues. Contacts use the pair's value
