@@ -231,3 +231,33 @@ fn open_the_quasi_static_stroke_does_not_depend_on_the_stroke_rate() {
     assert!(rel(slow.removed_area_um2, fast.removed_area_um2) < 0.02, "{} vs {} µm²", slow.removed_area_um2, fast.removed_area_um2);
     assert!(rel(slow.peak_tip_force_mn, fast.peak_tip_force_mn) < 0.02, "{} vs {} mN", slow.peak_tip_force_mn, fast.peak_tip_force_mn);
 }
+
+/// Prints what one quasi-static default stroke costs and what it finds (`MICROLANCET_AB_H_UM`,
+/// default 2 µm): the equilibrium counters, the removed area, the peak tip force, the wall
+/// pressure and both ledgers, to more digits than the A/B above and without its explicit stroke:
+/// a change to the solver's speed alone should move its physics by round-off only (the removed
+/// area hangs on events that round-off can decide: see the mesh-convergence test's note).
+#[test]
+#[ignore = "measurement: `cargo test -- --ignored --nocapture quasi_static_stroke_counters`"]
+fn quasi_static_stroke_counters() {
+    let h: f64 = std::env::var("MICROLANCET_AB_H_UM").ok().and_then(|v| v.parse().ok()).unwrap_or(2.0);
+    let (s, t) = one_stroke("quasi-static", h);
+    let e = &s.energy_audit;
+    println!(
+        "h = {h} µm: {t:.2} s; removed {:.4} µm², peak tip {:.6} mN, wall {:.4} kPa; fracture {:.5} nJ, friction {:.5} nJ, release {:.5} nJ, tissue residual {:.3e} nJ ({:.3e} of the cut), device residual {:.3e} nJ ({:.3e}); checks passed {}",
+        s.removed_area_um2,
+        s.peak_tip_force_mn,
+        s.wall_pressure_peak_kpa,
+        e.fracture_nj,
+        e.friction_nj,
+        e.tissue_release_nj,
+        e.tissue_residual_nj,
+        e.tissue_residual_rel,
+        e.device_residual_nj,
+        e.device_residual_rel,
+        s.checks.passed()
+    );
+    for w in &s.windows {
+        println!("{:?}", w.quasi_static);
+    }
+}

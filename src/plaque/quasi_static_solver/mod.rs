@@ -59,7 +59,7 @@ use parry2d_f64::math::Pose;
 
 use self::contact::{Contact, Mode};
 use self::system::{FactorError, Tangent};
-use self::tangent::{project_psd, quad_energy_gradient_hessian, QuadNodes};
+use self::tangent::{project_psd, quad_energy_gradient_hessian, QuadEval, QuadNodes};
 use super::elastic::deformation_gradient;
 use super::error::PlaqueError;
 use super::material::det;
@@ -285,8 +285,8 @@ impl QuasiStaticSolid {
         let mut e = 0.0;
         let mut inverted = 0;
         for (q, qn) in self.quads.iter().enumerate() {
-            inverted += [2 * q, 2 * q + 1].iter().filter(|&&t| self.cell_inverted(t, x)).count();
-            let (eq, gq, _) = quad_energy_gradient_hessian(&m.mesh.tri, &m.el, &m.params, x, q, false);
+            let QuadEval { energy: eq, gradient: gq, inverted: iq, .. } = quad_energy_gradient_hessian(&m.mesh.tri, &m.el, &m.params, x, q, qn, false);
+            inverted += iq;
             e += eq;
             for a in 0..4 {
                 let k = qn.nodes[a];
@@ -395,8 +395,7 @@ impl QuasiStaticSolid {
         let m = &self.model;
         self.tangent.clear();
         for (q, qn) in self.quads.iter().enumerate() {
-            let (_, _, h) = quad_energy_gradient_hessian(&m.mesh.tri, &m.el, &m.params, x, q, true);
-            let Some(mut h) = h else { continue };
+            let Some(mut h) = quad_energy_gradient_hessian(&m.mesh.tri, &m.el, &m.params, x, q, qn, true).hessian else { continue };
             if projected {
                 h = project_psd(&h);
             }
@@ -973,8 +972,8 @@ impl QuasiStaticSolid {
         let mut g = vec![[0.0; 2]; m.x.len()];
         for i in 0..m.mesh.cols - 1 {
             let q = m.mesh.quad(i, ji);
-            let (_, gq, _) = quad_energy_gradient_hessian(&m.mesh.tri, &m.el, &m.params, &m.x, q, false);
             let qn = &self.quads[q];
+            let gq = quad_energy_gradient_hessian(&m.mesh.tri, &m.el, &m.params, &m.x, q, qn, false).gradient;
             for a in 0..4 {
                 g[qn.nodes[a]][0] += gq[2 * a];
                 g[qn.nodes[a]][1] += gq[2 * a + 1];

@@ -77,22 +77,34 @@ fn cofactor(f: [f64; 4]) -> [f64; 4] {
     [f[3], -f[2], -f[1], f[0]]
 }
 
-/// Energy (µN·µm), gradient (µN, ∂E/∂x: minus the internal force) and, with `hessian`, the
-/// Hessian (µN/µm) of quad `q` at positions `x`.
-pub(crate) fn quad_energy_gradient_hessian(tri: &[[u32; 3]], el: &Elements, params: &[SnhParams; 2], x: &[V2], q: usize, hessian: bool) -> (f64, Vec8, Option<Mat8>) {
-    let qn = QuadNodes::of(tri, q);
+/// One quad's energy (µN·µm), gradient (µN, ∂E/∂x: minus the internal force), Hessian (µN/µm,
+/// when asked for) and how many of its two cells are inverted (weight w > 0 and det F ≤ 0, the
+/// solver's `cell_inverted`, from the determinants the energy needs anyway).
+#[derive(Debug, Clone)]
+pub(crate) struct QuadEval {
+    pub energy: f64,
+    pub gradient: Vec8,
+    pub hessian: Option<Mat8>,
+    pub inverted: usize,
+}
+
+/// Energy, gradient and, with `hessian`, the Hessian of quad `q` (nodes `qn`, from
+/// [`QuadNodes::of`]) at positions `x`.
+pub(crate) fn quad_energy_gradient_hessian(tri: &[[u32; 3]], el: &Elements, params: &[SnhParams; 2], x: &[V2], q: usize, qn: &QuadNodes, hessian: bool) -> QuadEval {
     let p = &params[el.mat[q] as usize];
     let (t0, t1) = (2 * q, 2 * q + 1);
     let (w0, w1) = (el.w[t0], el.w[t1]);
     let wq = w0 + w1;
     let mut g = Vec8::zeros();
     if wq <= 0.0 {
-        return (0.0, g, hessian.then(Mat8::zeros));
+        return QuadEval { energy: 0.0, gradient: g, hessian: hessian.then(Mat8::zeros), inverted: 0 };
     }
     let f = [deformation_gradient(tri[t0], el.dm_inv[t0], x), deformation_gradient(tri[t1], el.dm_inv[t1], x)];
     let w = [w0, w1];
     let grads = [gradients(el.dm_inv[t0]), gradients(el.dm_inv[t1])];
-    let j_bar = (w0 * det(f[0]) + w1 * det(f[1])) / wq;
+    let j = [det(f[0]), det(f[1])];
+    let inverted = (0..2).filter(|&t| w[t] > 0.0 && j[t] <= 0.0).count();
+    let j_bar = (w0 * j[0] + w1 * j[1]) / wq;
     let energy = w0 * p.shear_energy_density(f[0]) + w1 * p.shear_energy_density(f[1]) + wq * p.volumetric_energy_density(j_bar);
     // ∂J̄/∂x over the quad's 8 dofs, and the gradient w_t P g_a.
     let mut dj = Vec8::zeros();
@@ -109,7 +121,7 @@ pub(crate) fn quad_energy_gradient_hessian(tri: &[[u32; 3]], el: &Elements, para
         }
     }
     if !hessian {
-        return (energy, g, None);
+        return QuadEval { energy, gradient: g, hessian: None, inverted };
     }
     let mut h = (wq * p.lambda) * dj * dj.transpose();
     let k = p.lambda * (j_bar - p.alpha);
@@ -127,7 +139,7 @@ pub(crate) fn quad_energy_gradient_hessian(tri: &[[u32; 3]], el: &Elements, para
             }
         }
     }
-    (energy, g, Some(h))
+    QuadEval { energy, gradient: g, hessian: Some(h), inverted }
 }
 
 /// The nearest positive semi-definite matrix (negative eigenvalues set to zero).
@@ -177,7 +189,7 @@ mod tests {
         let (mut worst_g, mut worst_h) = (0.0_f64, 0.0_f64);
         for q in (0..el.mat.len()).step_by(7) {
             let qn = QuadNodes::of(&m.tri, q);
-            let (_, g, h) = quad_energy_gradient_hessian(&m.tri, &el, &params, &x0, q, true);
+            let QuadEval { gradient: g, hessian: h, .. } = quad_energy_gradient_hessian(&m.tri, &el, &params, &x0, q, &qn, true);
             let h = h.expect("hessian");
             let scale_g = g.amax().max(1e-30);
             let scale_h = h.amax().max(1e-30);
@@ -187,8 +199,8 @@ mod tests {
                 let mut xm = x0.clone();
                 xp[n][i] += eps;
                 xm[n][i] -= eps;
-                let (ep, gp, _) = quad_energy_gradient_hessian(&m.tri, &el, &params, &xp, q, false);
-                let (em, gm, _) = quad_energy_gradient_hessian(&m.tri, &el, &params, &xm, q, false);
+                let QuadEval { energy: ep, gradient: gp, .. } = quad_energy_gradient_hessian(&m.tri, &el, &params, &xp, q, &qn, false);
+                let QuadEval { energy: em, gradient: gm, .. } = quad_energy_gradient_hessian(&m.tri, &el, &params, &xm, q, &qn, false);
                 worst_g = worst_g.max(((ep - em) / (2.0 * eps) - g[d]).abs() / scale_g);
                 for r in 0..8 {
                     worst_h = worst_h.max(((gp[r] - gm[r]) / (2.0 * eps) - h[(r, d)]).abs() / scale_h);
@@ -211,7 +223,7 @@ mod tests {
         let mut g = vec![[0.0; 2]; x.len()];
         for q in 0..el.mat.len() {
             let qn = QuadNodes::of(&m.tri, q);
-            let (_, gq, _) = quad_energy_gradient_hessian(&m.tri, &el, &params, &x, q, false);
+            let gq = quad_energy_gradient_hessian(&m.tri, &el, &params, &x, q, &qn, false).gradient;
             for a in 0..4 {
                 g[qn.nodes[a]][0] += gq[2 * a];
                 g[qn.nodes[a]][1] += gq[2 * a + 1];
