@@ -10,6 +10,9 @@
 //!   when the peak crosses the wall's strength (set 1 % above and below the measured peak), naming
 //!   the part and the place; the link indents the media and never cuts it (and, on demand, the
 //!   same over a preload sweep to 1 mN).
+//! - Link 6's peak pressure from the explicit run is that of the quasi-static solver's static
+//!   equilibrium of the same layer under the link, within 5 %, and within 0.5 % per mN of the
+//!   force each reports.
 
 use std::path::Path;
 
@@ -70,6 +73,11 @@ fn the_wall_pressure_reading_gives_hertz_on_bare_media_and_converges() {
 /// on the 20 N/m apposition spring (10 µm at 0.2 mN) closes; the tip stays 58 µm away. One stroke
 /// at h = 2 µm. `wall` adds lines to `[wall]`.
 fn link6_on_bare_wall(preload_mn: f64, wall: &str) -> SimulationSummary {
+    link6_on_bare_wall_with(preload_mn, wall, "explicit")
+}
+
+/// [`link6_on_bare_wall`] with the tissue solver `solver`.
+fn link6_on_bare_wall_with(preload_mn: f64, wall: &str, solver: &str) -> SimulationSummary {
     let start = DEFAULT_SCENE_TOML.find("[[plaque]]").expect("the default scene has a plaque");
     let end = start + DEFAULT_SCENE_TOML[start..].find("\n\n").expect("a blank line after the plaque");
     let bare = format!("{}{}", &DEFAULT_SCENE_TOML[..start], &DEFAULT_SCENE_TOML[end + 2..]);
@@ -82,6 +90,7 @@ fn link6_on_bare_wall(preload_mn: f64, wall: &str) -> SimulationSummary {
             ("rotation_deg =", "rotation_deg = 3.0".into()),
             ("preload_mN =", format!("preload_mN = {preload_mn}")),
             ("material = \"media\"", format!("material = \"media\"\n{wall}")),
+            ("cut_law =", format!("cut_law = \"fracture-energy\"\nsolver = \"{solver}\"")),
         ],
     );
     let scene = Scene::from_toml_str(&text, Path::new("bare.toml")).unwrap_or_else(|e| panic!("{e}"));
@@ -122,6 +131,26 @@ fn a_link_on_bare_wall_is_reported_and_fails_its_check_exactly_above_the_strengt
             assert!(failed[0].contains("link 6") && failed[0].contains("on the right wall at s = 10") && failed[0].contains("above its strength"), "{}", failed[0]);
         }
     }
+}
+
+/// The peak pressure under link 6 against a static solve of the same layer: the quasi-static
+/// solver finds the media's equilibrium under the link's pose at every step (Newton with exact
+/// contact, no mass), the explicit run integrates it dynamically (projection contact). Measured
+/// 284.01 against 279.39 kPa (1.6 %) for 0.027205 against 0.026757 mN: 10 440 against
+/// 10 442 kPa per mN of the reported force (0.02 %). One stroke of each, about 5 s of CPU.
+#[test]
+#[cfg(feature = "quasi-static")]
+fn a_links_pressure_on_bare_wall_is_that_of_a_static_solve_under_its_force() {
+    let dynamic = link6_on_bare_wall(0.2, "");
+    let statics = link6_on_bare_wall_with(0.2, "", "quasi-static");
+    let (d, q) = (&dynamic.wall_contacts[0], &statics.wall_contacts[0]);
+    println!("explicit {d:?}\nquasi-static {q:?}");
+    assert_eq!(d.part, q.part);
+    assert!((d.peak_pressure_kpa / q.peak_pressure_kpa - 1.0).abs() < 0.05, "{} vs {} kPa", d.peak_pressure_kpa, q.peak_pressure_kpa);
+    // Under the same contact patch the pressure is proportional to the force; 0.5 % is a quarter
+    // of the two runs' own 1.6 % difference in force.
+    let per_force = (d.peak_pressure_kpa / d.peak_force_mn) / (q.peak_pressure_kpa / q.peak_force_mn);
+    assert!((per_force - 1.0).abs() < 0.005, "per mN of the reported force: {:.3} %", 100.0 * (per_force - 1.0));
 }
 
 /// The preload sweep on the link-6 scene: pressure, force and stretch rise with the preload while

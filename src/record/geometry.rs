@@ -612,7 +612,7 @@ mod tests {
         let l = Legend { pressure_full_scale_kpa: Some(450.0), field: Some(field), ..Legend::default() };
         let md = l.markdown();
         assert!(md.contains("blue (0 kPa)") && md.contains("yellow (225 kPa)") && md.contains("red (450 kPa, the wall's strength"), "{md}");
-        assert!(md.contains("Grey: no pressure computed, drawn as 0 kPa: the bare wall"), "{md}");
+        assert!(md.contains("Grey: no pressure computed, drawn as 0 kPa: the wall the device cannot reach"), "{md}");
         assert!(md.contains("max principal stretch λ₁ from blue (1.00) through yellow to red (1.50 and above)"), "{md}");
     }
 
