@@ -244,7 +244,7 @@ fn the_head_settles_where_the_tissue_holds_the_apposition_spring() {
 }
 
 #[test]
-#[ignore = "verification tier (about 11 min: the plunge under 4 mN needs 14× the default's plaque substeps): `cargo test -- --ignored largest_accepted`"]
+#[ignore = "verification tier (about 2.5 min, 11 min when first measured: the plunge under 4 mN needs 14× the default's plaque substeps): `cargo test -- --ignored largest_accepted`"]
 fn the_largest_accepted_preload_does_not_put_the_device_inside_the_wall() {
     // 4 mN is just below what the wall bears through 200 µm of plaque (4.24 mN, see the scene
     // tests): the tip cuts in, but the healthy wall keeps the device out of it.
