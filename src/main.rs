@@ -529,9 +529,11 @@ fn simulate(scene_path: Option<&Path>, format: ReportFormat, outputs: SimulateOu
 /// failed name their part and place.
 fn failed_checks(summary: &cutting::SimulationSummary) -> String {
     let c = &summary.checks;
-    let mut out: Vec<String> = cutting::wall_contacts::wall_contact_failures(&summary.wall_contacts, summary.wall_strength_kpa, summary.wall_injury_stretch);
-    let named = |what: &str| out.iter().any(|f| f.contains(what));
-    let (pressure_named, cut_named) = (named("kPa on the media"), named("cut into the media"));
+    let contacts = &summary.wall_contacts;
+    let mut out: Vec<String> = cutting::wall_contacts::wall_contact_failures(contacts, summary.wall_strength_kpa, summary.wall_injury_stretch);
+    // A bare-wall contact's clause already says what the shared pressure and cut checks failed on.
+    let pressure_named = contacts.iter().any(|w| w.peak_pressure_kpa > summary.wall_strength_kpa);
+    let cut_named = contacts.iter().any(|w| w.entered_media);
     if !c.clearance_passed {
         out.push("the device came closer to the healthy wall than the required clearance".into());
     }

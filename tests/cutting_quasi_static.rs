@@ -29,6 +29,27 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
+/// What a stroke costs (`t`, s) and finds, on one line for the measurements: the removed area,
+/// the peak tip force, the wall pressure and both ledgers, to the digits a round-off comparison needs.
+fn stroke_line(s: &SimulationSummary, t: f64) -> String {
+    let e = &s.energy_audit;
+    format!(
+        "{t:.2} s; removed {:.4} µm², peak tip {:.6} mN, wall {:.4} kPa; fracture {:.5} nJ, friction {:.5} nJ, release {:.5} nJ, tissue residual {:.3e} nJ ({:.3e} of the cut), device residual {:.3e} nJ ({:.3e}), lag {:.4} nJ; checks {:?}",
+        s.removed_area_um2,
+        s.peak_tip_force_mn,
+        s.wall_pressure_peak_kpa,
+        e.fracture_nj,
+        e.friction_nj,
+        e.tissue_release_nj,
+        e.tissue_residual_nj,
+        e.tissue_residual_rel,
+        e.device_residual_nj,
+        e.device_residual_rel,
+        e.coupling_lag_nj,
+        s.checks
+    )
+}
+
 /// Prints the A/B of one default stroke (`MICROLANCET_AB_H_UM`, default 2 and 1 µm).
 #[test]
 #[ignore = "measurement: `cargo test --features quasi-static -- --ignored --nocapture quasi_static_against_explicit_measurement`"]
@@ -37,22 +58,7 @@ fn quasi_static_against_explicit_measurement() {
     for h in hs {
         for solver in ["quasi-static", "explicit"] {
             let (s, t) = one_stroke(solver, h);
-            let e = &s.energy_audit;
-            println!(
-                "h = {h} µm, {solver}: {t:.1} s; removed {:.3} µm², peak tip {:.5} mN, wall {:.3} kPa; fracture {:.4} nJ, friction {:.4} nJ, release {:.4} nJ, tissue residual {:.3e} nJ ({:.2e} of the cut), device residual {:.3e} nJ ({:.2e}), lag {:.4} nJ; checks {:?}",
-                s.removed_area_um2,
-                s.peak_tip_force_mn,
-                s.wall_pressure_peak_kpa,
-                e.fracture_nj,
-                e.friction_nj,
-                e.tissue_release_nj,
-                e.tissue_residual_nj,
-                e.tissue_residual_rel,
-                e.device_residual_nj,
-                e.device_residual_rel,
-                e.coupling_lag_nj,
-                s.checks
-            );
+            println!("h = {h} µm, {solver}: {}", stroke_line(&s, t));
         }
     }
 }
@@ -234,7 +240,7 @@ fn open_the_quasi_static_stroke_does_not_depend_on_the_stroke_rate() {
 
 /// Prints what one quasi-static default stroke costs and what it finds (`MICROLANCET_AB_H_UM`,
 /// default 2 µm): the equilibrium counters, the removed area, the peak tip force, the wall
-/// pressure and both ledgers, to more digits than the A/B above and without its explicit stroke:
+/// pressure and both ledgers ([`stroke_line`]) and the equilibrium counters, without the A/B's explicit stroke:
 /// a change to the solver's speed alone should move its physics by round-off only (the removed
 /// area hangs on events that round-off can decide: see the mesh-convergence test's note).
 #[test]
@@ -242,21 +248,7 @@ fn open_the_quasi_static_stroke_does_not_depend_on_the_stroke_rate() {
 fn quasi_static_stroke_counters() {
     let h: f64 = std::env::var("MICROLANCET_AB_H_UM").ok().and_then(|v| v.parse().ok()).unwrap_or(2.0);
     let (s, t) = one_stroke("quasi-static", h);
-    let e = &s.energy_audit;
-    println!(
-        "h = {h} µm: {t:.2} s; removed {:.4} µm², peak tip {:.6} mN, wall {:.4} kPa; fracture {:.5} nJ, friction {:.5} nJ, release {:.5} nJ, tissue residual {:.3e} nJ ({:.3e} of the cut), device residual {:.3e} nJ ({:.3e}); checks passed {}",
-        s.removed_area_um2,
-        s.peak_tip_force_mn,
-        s.wall_pressure_peak_kpa,
-        e.fracture_nj,
-        e.friction_nj,
-        e.tissue_release_nj,
-        e.tissue_residual_nj,
-        e.tissue_residual_rel,
-        e.device_residual_nj,
-        e.device_residual_rel,
-        s.checks.passed()
-    );
+    println!("h = {h} µm: {}", stroke_line(&s, t));
     for w in &s.windows {
         println!("{:?}", w.quasi_static);
     }

@@ -5,8 +5,8 @@
 
 use crate::plaque_support;
 
-use microlancet::plaque::{BottomSupport, EndSupport, MeshSpec, TimeSpec, ToolShape};
-use plaque_support::{drive, material, ramp, rectangle, tool, Layer};
+use microlancet::plaque::{BottomSupport, EndSupport, MeshSpec, TimeSpec};
+use plaque_support::{cylinder_press, drive, hertz, material, ramp, rectangle, tool, Layer, CYLINDER_R_UM, CYLINDER_X_UM};
 
 const THICKNESS: f64 = 30.0;
 
@@ -41,32 +41,17 @@ fn flat_plate_on_a_block_gives_the_plane_strain_modulus() {
     }
 }
 
-/// 2-D Hertz: a cylinder of radius R pressed with P' per unit thickness on a half-plane of E*.
-fn hertz(p_line: f64, r: f64, e_star: f64) -> (f64, f64) {
-    let a = (4.0 * p_line * r / (std::f64::consts::PI * e_star)).sqrt();
-    (a, 2.0 * p_line / (std::f64::consts::PI * a))
-}
-
 /// Measured half-widths (outermost contacts, and 2√(second moment of the contact forces), which for
 /// Hertz's semi-ellipse is a) and peak pressure of a cylinder (R = 100 µm) pressed 0.1 µm into a thick
 /// block of E = 1 MPa, Poisson ratio `nu`, with the plane-strain Hertz values: (a_edge, a_moment, a_H, p_peak, p0_H).
 fn hertz_press(nu: f64) -> (f64, f64, f64, f64, f64) {
-    let (e, r) = (1.0, 100.0);
-    let m = material(e, nu, 0.0);
-    let (width, depth, h) = (200.0, 100.0, 0.25);
-    let layer = Layer { width, t_um: depth, media_um: 0.0, plaque: m, media: m, fine_x: [90.0, 110.0], fine_depth: 2.0, bottom: BottomSupport::Pinned, ends: EndSupport::Pinned };
-    let time = TimeSpec { substeps: Some(10), ..TimeSpec::new(1.0, 1e-3) };
-    let mut solid = layer.solid(&MeshSpec::new(h), &time);
-    let ball = ToolShape::Ball { radius_um: r };
-    let press = 0.1; // µm below the first touch
-    let (ramp_steps, hold_steps) = (600, 600);
-    let yc = |k: usize| depth + r - press * ramp(k as f64 / ramp_steps as f64);
-    let reports = drive(&mut solid, ramp_steps + hold_steps, |k| vec![tool(1, &ball, [100.0, yc(k)], [100.0, yc(k + 1)], 0.0, false)]);
+    let (e, r, h) = (1.0, CYLINDER_R_UM, 0.25);
+    let (_, reports) = cylinder_press(material(e, nu, 0.0), h);
     let tail = &reports[reports.len() - 100..];
     let p_total = tail.iter().map(|r| r.tools[0].force_un[1]).sum::<f64>() / tail.len() as f64;
     let last = &reports[reports.len() - 1].tools[0];
     // Contact half-width: the outermost contact points; pressure: nodal force over its tributary length.
-    let mut pts: Vec<(f64, f64)> = last.contacts.iter().map(|c| (c.point_um[0] - 100.0, (c.force_un[0].powi(2) + c.force_un[1].powi(2)).sqrt())).collect();
+    let mut pts: Vec<(f64, f64)> = last.contacts.iter().map(|c| (c.point_um[0] - CYLINDER_X_UM, (c.force_un[0].powi(2) + c.force_un[1].powi(2)).sqrt())).collect();
     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
     let a_edge = 0.5 * (pts.last().unwrap().0 - pts[0].0) + 0.5 * h;
     let (sum_f, sum_fx) = pts.iter().fold((0.0, 0.0), |(s, sx), (x, f)| (s + f, sx + f * x));

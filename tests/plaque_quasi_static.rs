@@ -9,7 +9,7 @@
 use crate::plaque_support;
 
 use microlancet::plaque::{BottomSupport, EndSupport, MeshSpec, QuasiStaticSolid, QuasiStaticSpec, StepReport, TissueSolver, Tool, ToolShape};
-use plaque_support::{material, rectangle, tool, Layer};
+use plaque_support::{hertz, material, rectangle, tool, Layer};
 
 const THICKNESS: f64 = 30.0;
 
@@ -54,13 +54,6 @@ fn quasi_static_flat_plate_gives_the_plane_strain_modulus() {
         assert!(err.abs() < 1.5e-3, "ν = {nu}: {f} vs {want}");
         assert!(err_small.abs() < 0.12 * err.abs(), "ν = {nu}: the error {err_small:+.3e} at δ/H = 1e-4 is not the finite-strain term (tenfold below {err:+.3e})");
     }
-}
-
-/// 2-D Hertz: half-width and peak pressure of a cylinder of radius R pressed with P' per unit
-/// thickness on a half-plane of E*.
-fn hertz(p_line: f64, r: f64, e_star: f64) -> (f64, f64) {
-    let a = (4.0 * p_line * r / (std::f64::consts::PI * e_star)).sqrt();
-    (a, 2.0 * p_line / (std::f64::consts::PI * a))
 }
 
 /// The explicit test's press (R = 100 µm, 0.1 µm into a 200 × 100 µm block of E = 1 MPa at

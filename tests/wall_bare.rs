@@ -18,10 +18,9 @@ use std::path::Path;
 
 use microlancet::cutting::wall_contacts::surface_pressure_kpa;
 use microlancet::cutting::{self, NoObserver, SimulationSummary};
-use microlancet::plaque::{BottomSupport, EndSupport, MeshSpec, TimeSpec, ToolShape};
 use microlancet::scene::{MaterialPreset, Scene, DEFAULT_SCENE_TOML};
 
-use crate::plaque_support::{drive, material, ramp, tool, Layer};
+use crate::plaque_support::{cylinder_press, hertz, material, CYLINDER_R_UM};
 use crate::scene_support::edit_scene;
 
 /// Device thickness, µm (`units::DEVICE_THICKNESS_UM`).
@@ -32,23 +31,13 @@ const THICKNESS_UM: f64 = 30.0;
 fn hertz_on_media(h: f64) -> (f64, f64) {
     let media = MaterialPreset::parse("media").expect("the media preset").properties();
     let (e, nu) = (media.youngs_modulus_mpa, media.poisson_ratio);
-    let m = material(e, nu, 0.0);
-    let (width, depth, r) = (200.0, 100.0, 100.0);
-    let layer = Layer { width, t_um: depth, media_um: 0.0, plaque: m, media: m, fine_x: [90.0, 110.0], fine_depth: 2.0, bottom: BottomSupport::Pinned, ends: EndSupport::Pinned };
-    let time = TimeSpec { substeps: Some(10), ..TimeSpec::new(1.0, 1e-3) };
-    let mut solid = layer.solid(&MeshSpec::new(h), &time);
-    let ball = ToolShape::Ball { radius_um: r };
-    let press = 0.1;
-    let (ramp_steps, hold_steps) = (600, 600);
-    let yc = |k: usize| depth + r - press * ramp(k as f64 / ramp_steps as f64);
-    let reports = drive(&mut solid, ramp_steps + hold_steps, |k| vec![tool(1, &ball, [100.0, yc(k)], [100.0, yc(k + 1)], 0.0, false)]);
+    let (solid, reports) = cylinder_press(material(e, nu, 0.0), h);
     let tail = &reports[reports.len() - 100..];
     let p_line = tail.iter().map(|r| r.tools[0].force_un[1]).sum::<f64>() / tail.len() as f64 / THICKNESS_UM;
     let surface = solid.mesh_view().surface_um;
     let peak = surface_pressure_kpa(&reports[reports.len() - 1].tools[0], &surface).into_iter().fold(0.0, f64::max);
-    let e_star = e / (1.0 - nu * nu);
-    let a = (4.0 * p_line * r / (std::f64::consts::PI * e_star)).sqrt();
-    (peak, 1e3 * 2.0 * p_line / (std::f64::consts::PI * a))
+    let (_, p0_mpa) = hertz(p_line, CYLINDER_R_UM, e / (1.0 - nu * nu));
+    (peak, 1e3 * p0_mpa)
 }
 
 /// Three presses at h = 1, 0.5 and 0.25 µm, about 3 s of CPU.

@@ -578,7 +578,7 @@ impl DeformableTissue {
 /// (the largest of the tools' on each column).
 fn bare_wall_touches(w: &mut Window, k: usize, report: &crate::plaque::StepReport, tools: &[DeviceTool]) -> Vec<WallTouch> {
     let view = w.solid.mesh_view();
-    let surface = view.surface_um.clone();
+    let surface = &view.surface_um;
     let mut drawn = vec![0.0_f64; surface.len()];
     let mut out = Vec::new();
     let mut stretches: Option<Vec<f64>> = None;
@@ -587,7 +587,7 @@ fn bare_wall_touches(w: &mut Window, k: usize, report: &crate::plaque::StepRepor
         if load.contacts.is_empty() && !load.cutting {
             continue;
         }
-        let p = surface_pressure_kpa(load, &surface);
+        let p = surface_pressure_kpa(load, surface);
         for (d, v) in drawn.iter_mut().zip(&p) {
             *d = d.max(*v);
         }
@@ -621,8 +621,10 @@ fn stretch_near(view: &crate::plaque::MeshView<'_>, stretches: &[f64], load: &cr
         }
     }
     let inside = |t: &[u32; 3]| {
-        let c = (0..2).map(|a| t.iter().map(|&n| view.nodes_um[n as usize][a]).sum::<f64>() / 3.0).collect::<Vec<_>>();
-        (0..2).all(|a| c[a] >= lo[a] - radius_um && c[a] <= hi[a] + radius_um)
+        (0..2).all(|a| {
+            let c = t.iter().map(|&n| view.nodes_um[n as usize][a]).sum::<f64>() / 3.0;
+            c >= lo[a] - radius_um && c <= hi[a] + radius_um
+        })
     };
     view.triangles.iter().zip(stretches).filter(|(t, _)| inside(t)).map(|(_, &s)| s).fold(1.0, f64::max)
 }

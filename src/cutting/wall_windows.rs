@@ -37,9 +37,6 @@ pub struct BareWallSpan {
     pub s_um: [f64; 2],
     /// Where the device can touch it (the fine zone), µm of centreline arc length.
     pub fine_s_um: [f64; 2],
-    /// Whether the tip or the blade can reach it (then it is meshed at `cutting.mesh_um`;
-    /// otherwise only links can, and it is meshed coarser).
-    pub edge_reaches: bool,
 }
 
 /// One station of wall a part comes near.
@@ -47,7 +44,6 @@ pub struct BareWallSpan {
 struct Reached {
     side: WallSide,
     s_um: f64,
-    edge: bool,
 }
 
 /// Points of a shape with the radius around each, vessel frame, µm.
@@ -88,7 +84,6 @@ fn stations_reached(scene: &Scene) -> Vec<Reached> {
         for feed in [0.0, largest_feed_um(scene)] {
             let placed = scene.device.placement.fed(feed).place(&joints);
             for op in device_outline(&placed, scene.device.link_width_um, scene.device.tip_radius_um) {
-                let edge = matches!(op.part, crate::scene::Part::Tip | crate::scene::Part::Blade);
                 for (pt, r) in sample_points(&op) {
                     let q = scene.lumen.project(pt);
                     if q.beyond_end {
@@ -96,7 +91,7 @@ fn stations_reached(scene: &Scene) -> Vec<Reached> {
                     }
                     for (side, gap) in [(WallSide::Right, q.radius_um - q.lateral_um - r), (WallSide::Left, q.radius_um + q.lateral_um - r)] {
                         if gap < REACH_UM {
-                            out.push(Reached { side, s_um: q.s_um, edge });
+                            out.push(Reached { side, s_um: q.s_um });
                         }
                     }
                 }
@@ -122,7 +117,7 @@ pub fn bare_wall_spans(scene: &Scene, deposit_spans: &[(WallSide, [f64; 2])]) ->
             let span = clear_of(deposit_spans, side, [(fine[0] - apron).max(0.0), (fine[1] + apron).min(length)], 0.5 * (a + b));
             let fine = [fine[0].max(span[0]), fine[1].min(span[1])];
             if fine[1] > fine[0] && span[1] > span[0] {
-                out.push(BareWallSpan { side, s_um: span, fine_s_um: fine, edge_reaches: cluster.iter().any(|r| r.edge) });
+                out.push(BareWallSpan { side, s_um: span, fine_s_um: fine });
             }
         }
     }
@@ -156,7 +151,6 @@ fn merge_overlaps(mut spans: Vec<BareWallSpan>) -> Vec<BareWallSpan> {
             Some(last) if last.side == s.side && s.s_um[0] <= last.s_um[1] => {
                 last.s_um[1] = last.s_um[1].max(s.s_um[1]);
                 last.fine_s_um = [last.fine_s_um[0].min(s.fine_s_um[0]), last.fine_s_um[1].max(s.fine_s_um[1])];
-                last.edge_reaches |= s.edge_reaches;
             }
             _ => out.push(s),
         }

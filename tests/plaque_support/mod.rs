@@ -70,6 +70,36 @@ pub fn drive(solid: &mut PlaqueSolid, steps: usize, mut tools_at: impl FnMut(usi
     (0..steps).map(|k| solid.step(&tools_at(k)).expect("step")).collect()
 }
 
+/// 2-D Hertz: a cylinder of radius R pressed with P' per unit thickness on a half-plane of E*:
+/// the half-width a = √(4 P' R/(π E*)) and the peak pressure p₀ = 2 P'/(π a).
+pub fn hertz(p_line: f64, r: f64, e_star: f64) -> (f64, f64) {
+    let a = (4.0 * p_line * r / (std::f64::consts::PI * e_star)).sqrt();
+    (a, 2.0 * p_line / (std::f64::consts::PI * a))
+}
+
+/// Radius of [`cylinder_press`]'s cylinder, µm; its axis is at x = [`CYLINDER_X_UM`].
+pub const CYLINDER_R_UM: f64 = 100.0;
+/// Where [`cylinder_press`]'s cylinder presses, µm.
+pub const CYLINDER_X_UM: f64 = 100.0;
+
+/// A rigid frictionless cylinder (R = [`CYLINDER_R_UM`]) pressed 0.1 µm into a thick block of `m`
+/// (200 µm wide, 100 µm deep, base and ends pinned, fine zone x ∈ [90, 110] µm to 2 µm deep) at
+/// element size `h`, over a 600-step ramp and a 600-step hold: the solid and every step's report.
+/// A 2-D Hertz contact: the half-width a ≈ 6 µm is far below R and the depth.
+pub fn cylinder_press(m: SolidMaterial, h: f64) -> (PlaqueSolid, Vec<StepReport>) {
+    let (width, depth, r) = (200.0, 100.0, CYLINDER_R_UM);
+    let layer = Layer { width, t_um: depth, media_um: 0.0, plaque: m, media: m, fine_x: [90.0, 110.0], fine_depth: 2.0, bottom: BottomSupport::Pinned, ends: EndSupport::Pinned };
+    let time = TimeSpec { substeps: Some(10), ..TimeSpec::new(1.0, 1e-3) };
+    let mut solid = layer.solid(&MeshSpec::new(h), &time);
+    let ball = ToolShape::Ball { radius_um: r };
+    let press = 0.1; // µm below the first touch
+    let (ramp_steps, hold_steps) = (600, 600);
+    let yc = |k: usize| depth + r - press * ramp(k as f64 / ramp_steps as f64);
+    let x = CYLINDER_X_UM;
+    let reports = drive(&mut solid, ramp_steps + hold_steps, |k| vec![tool(1, &ball, [x, yc(k)], [x, yc(k + 1)], 0.0, false)]);
+    (solid, reports)
+}
+
 /// Smooth 0 → 1 ramp over [0, 1] (half cosine).
 pub fn ramp(x: f64) -> f64 {
     let x = x.clamp(0.0, 1.0);
