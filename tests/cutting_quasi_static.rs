@@ -96,6 +96,28 @@ fn quasi_static_tissue_ledger_closes_on_the_cut_at_h_1() {
     assert!(e.tissue_residual_rel < 0.02, "tissue residual {} nJ = {} of the cut {} nJ", e.tissue_residual_nj, e.tissue_residual_rel, e.cut_dissipation_nj);
 }
 
+/// The five-stroke default job (the README's main command) on the quasi-static solver at h = 2 µm:
+/// it ran out of active-set rounds in the second stroke (t = 5967.5 µs, a node slipping on the
+/// tip's ball, see `MAX_ACTIVE_SET_ROUNDS`). Each stroke's tissue ledger closes on its own cut
+/// (fracture + friction) to the 2 % and its release is a dissipation; every check of the
+/// run passes. Measured: 326.32 µm² over the strokes (152.03, 0, 92.85, 40.23, 41.21), ledgers
+/// 3.4e-5 to 7.8e-4 of each stroke's cut; the explicit solver removes 301.75 µm² (106.2, 54.6,
+/// 47.6, 35.3, 58.0) at the same mesh.
+#[test]
+#[ignore = "verification tier (five quasi-static strokes at h = 2 µm, about 40 s in release, 1 min in the test build): `cargo test -- --ignored the_quasi_static_solver_runs_the_five_stroke_default_job`"]
+fn the_quasi_static_solver_runs_the_five_stroke_default_job_at_h_2() {
+    let text = edit_scene(DEFAULT_SCENE_TOML, &[("mesh_um =", "mesh_um = 2".into()), ("cut_law =", "cut_law = \"fracture-energy\"\nsolver = \"quasi-static\"".into())]);
+    let scene = Scene::from_toml_str(&text, Path::new("five.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let s = cutting::simulate(&scene, &mut NoObserver, &mut Vec::new()).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(s.per_stroke.len(), 5);
+    for (k, st) in s.per_stroke.iter().enumerate() {
+        let e = &st.energy_audit;
+        assert!(e.tissue_release_nj >= 0.0, "stroke {k}: the release is a dissipation: {} nJ", e.tissue_release_nj);
+        assert!(e.tissue_residual_rel < 0.02, "stroke {k}: tissue residual {} nJ = {} of the cut {} nJ", e.tissue_residual_nj, e.tissue_residual_rel, e.cut_dissipation_nj);
+    }
+    assert!(s.checks.passed(), "{:?}", s.checks);
+}
+
 /// The quasi-static stroke's removed area does not depend on the mesh where the explicit one's
 /// does: measured 152.03 / 151.21 µm² at h = 2 / 1 µm (0.54 %; 151.26 at h = 2 µm with the
 /// simplicial factor, whose round-off took the active set another way), where the explicit solver
@@ -229,7 +251,13 @@ fn quasi_static_stroke_at_rate(hz: f64, steps: usize) -> SimulationSummary {
 /// reversal the edge's motion turns a little each step, never against the step before, and the
 /// crack turns round with it. Taking the crack's direction over its last tool's size of groove
 /// instead leaves the explicit stroke as it is (106.221 µm² at h = 2 µm) but the 100 strokes/s
-/// quasi-static stroke then fails its active set (see the README).
+/// quasi-static stroke then fails its active set (see the README). The comparison also includes
+/// the catheter head's settling (1 mg on 20 N/m, critically damped), which runs in time, not in
+/// stroke: its feed is 3.61 µm at t = 620 µs at both rates, when the tip has travelled
+/// Δu = −2.17 µm at 200 strokes/s and −0.56 µm at 100, so the first cut starts at another depth
+/// whatever the tissue solver. A test of the tissue alone needs a settled head (with
+/// `catheter_mass_mg = 0.01` the explicit stroke removes 118.50 / 123.92 µm², and the
+/// quasi-static one 113.45 µm² at 200 strokes/s and fails its active set at t = 8565 µs at 100).
 #[test]
 #[ignore = "open: the quasi-static stroke removes 152.03 µm² at 200 strokes/s and 97.19 µm² at 100 (h = 2 µm, about 40 s)"]
 fn open_the_quasi_static_stroke_does_not_depend_on_the_stroke_rate() {

@@ -74,14 +74,29 @@ use crate::units;
 /// between the edge and the crack slows Newton to linear convergence: the default stroke at h = 1 µm
 /// needed more than 40 at one step.
 const MAX_NEWTON: usize = 100;
-/// Largest active-set rounds of one load step.
-const MAX_ACTIVE_SET_ROUNDS: usize = 40;
+/// Largest active-set rounds of one load step. A node slipping on the 2 µm ball under a few µN
+/// finds its place by rounds on the ball's tangent plane that contract by only about 0.73 a round
+/// (the plane leaves the ball by κ s²/2, and the tip's push λ κ is near the tissue's tangential
+/// stiffness there). In the default scene's second stroke at h = 2 µm (t = 5967.5 µs) the node's
+/// distance from the ball shrank from 2.4e-2 to 4e-8 µm in 40 rounds, against the 2e-9 µm
+/// (`OUTLINE_TOL` h) it must reach, and the stroke failed after six splits. A load step that
+/// settles in 40 rounds is solved exactly as before (raising it left the default stroke's counters
+/// as they were).
+const MAX_ACTIVE_SET_ROUNDS: usize = 150;
 /// Times a failed load step is split in halves before the solver gives up.
 pub(crate) const MAX_SPLITS: usize = 6;
 /// A held factor is kept while each iteration shrinks the residual at least this much.
 pub(crate) const REFACTOR_RATIO: f64 = 0.5;
 /// Residual tolerance relative to the force scale E h t of the stiffest material.
 const RESIDUAL_TOL: f64 = 1e-8;
+/// The friction force μ λ of a slipping node is settled once the round's frozen λ is within this
+/// share of the converged one (or within the absolute tolerance). The rounds are a fixed-point
+/// iteration on λ, which near a pinch can stop contracting: at t = 29217.5 µs of the 100
+/// strokes/s default job at h = 2 µm each round moved λ = 2.54 µN by 4.5e-5 µN (1.8e-5 of it) and
+/// as much the next, for 150 rounds. 1e-4 of the friction force is far below what μ is known to;
+/// the default stroke at h = 2 µm takes 6 706 rounds and 9 549 Newton iterations instead of 7 442
+/// and 10 460, with its removed area, peak tip force and wall pressure the same to 5 digits.
+const FRICTION_REL_TOL: f64 = 1e-4;
 /// A slipping node sticks again when it slips along its friction force by more than this many h
 /// over a load step (a reversal; below it is the solve's own noise).
 const SLIP_REVERSAL: f64 = 1e-6;
@@ -635,7 +650,12 @@ impl QuasiStaticSolid {
                 changed = true;
                 continue;
             }
-            if lambda < -tol && !frozen {
+            // A pulled node leaves even when its status is frozen: the freeze stops a node cycling
+            // between in and out, and a node that left is not taken back in this load step. (Held
+            // frozen, a node the tip's tangent plane had carried 2.4 µm off the ball under a pull
+            // of 17 µN was put back on the ball every round, and the 100 strokes/s default job
+            // at h = 2 µm ran out of rounds at t = 14872.5 µs.)
+            if lambda < -tol {
                 self.flips[c.node] += 1;
                 self.stats.contacts_released += 1;
                 changed = true;
@@ -660,7 +680,7 @@ impl QuasiStaticSolid {
                     // the node was held on: another round until both are the converged state's.
                     let off_outline =
                         len(sub(contact::closest_on_outline(&tools[ti], &end[ti], self.model.x[c.node]).point, self.model.x[c.node])) > OUTLINE_TOL * self.model.mesh.h;
-                    if (mu * (lambda.max(0.0) - c.lambda)).abs() > tol || off_outline {
+                    if (mu * (lambda.max(0.0) - c.lambda)).abs() > tol.max(FRICTION_REL_TOL * mu * lambda.abs()) || off_outline {
                         changed = true;
                     }
                     c.lambda = lambda.max(0.0);
