@@ -96,26 +96,68 @@ fn quasi_static_tissue_ledger_closes_on_the_cut_at_h_1() {
     assert!(e.tissue_residual_rel < 0.02, "tissue residual {} nJ = {} of the cut {} nJ", e.tissue_residual_nj, e.tissue_residual_rel, e.cut_dissipation_nj);
 }
 
-/// The five-stroke default job (the README's main command) on the quasi-static solver at h = 2 µm:
-/// it ran out of active-set rounds in the second stroke (t = 5967.5 µs, a node slipping on the
-/// tip's ball, see `MAX_ACTIVE_SET_ROUNDS`). Each stroke's tissue ledger closes on its own cut
-/// (fracture + friction) to the 2 % and its release is a dissipation; every check of the
-/// run passes. Measured: 326.32 µm² over the strokes (152.03, 0, 92.85, 40.23, 41.21), ledgers
-/// 3.4e-5 to 7.8e-4 of each stroke's cut; the explicit solver removes 301.75 µm² (106.2, 54.6,
-/// 47.6, 35.3, 58.0) at the same mesh.
-#[test]
-#[ignore = "verification tier (five quasi-static strokes at h = 2 µm, about 40 s in release, 1 min in the test build): `cargo test -- --ignored the_quasi_static_solver_runs_the_five_stroke_default_job`"]
-fn the_quasi_static_solver_runs_the_five_stroke_default_job_at_h_2() {
-    let text = edit_scene(DEFAULT_SCENE_TOML, &[("mesh_um =", "mesh_um = 2".into()), ("cut_law =", "cut_law = \"fracture-energy\"\nsolver = \"quasi-static\"".into())]);
+/// The default job's five strokes at `mesh_um` with `solver`, at `hz` strokes per second in
+/// `steps` steps each.
+fn five_strokes(solver: &str, mesh_um: f64, hz: f64, steps: usize) -> SimulationSummary {
+    let text = edit_scene(
+        DEFAULT_SCENE_TOML,
+        &[
+            ("mesh_um =", format!("mesh_um = {mesh_um}")),
+            ("frequency_Hz =", format!("frequency_Hz = {hz}")),
+            ("steps_per_stroke =", format!("steps_per_stroke = {steps}")),
+            ("cut_law =", format!("cut_law = \"fracture-energy\"\nsolver = \"{solver}\"")),
+        ],
+    );
     let scene = Scene::from_toml_str(&text, Path::new("five.toml")).unwrap_or_else(|e| panic!("{e}"));
-    let s = cutting::simulate(&scene, &mut NoObserver, &mut Vec::new()).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(s.per_stroke.len(), 5);
-    for (k, st) in s.per_stroke.iter().enumerate() {
-        let e = &st.energy_audit;
-        assert!(e.tissue_release_nj >= 0.0, "stroke {k}: the release is a dissipation: {} nJ", e.tissue_release_nj);
-        assert!(e.tissue_residual_rel < 0.02, "stroke {k}: tissue residual {} nJ = {} of the cut {} nJ", e.tissue_residual_nj, e.tissue_residual_rel, e.cut_dissipation_nj);
+    cutting::simulate(&scene, &mut NoObserver, &mut Vec::new()).unwrap_or_else(|e| panic!("{solver} at h = {mesh_um} µm, {hz} strokes/s: {e}"))
+}
+
+/// What the default job (the README's main command) removes over its five strokes is a function
+/// of the material and the geometry, where one stroke's share is not. The two solvers part by 27 %
+/// on the first stroke at h = 1 µm (151.19 against 119.17 µm²), and the quasi-static strokes split
+/// 152.03 / 0 / 92.85 / 40.23 / 41.21 µm² at h = 2 µm and 151.19 / 0 / 59.02 / 47.33 / 72.63 at
+/// h = 1, but the five strokes remove 330.16 µm² (quasi-static, h = 1 µm), 327.76 (explicit,
+/// h = 1 µm: 119.17 / 69.45 / 47.55 / 31.81 / 59.78), 327.15 (explicit at 100 strokes/s:
+/// 119.74 / 70.57 / 46.67 / 44.91 / 45.25) and 326.32 (quasi-static, h = 2 µm): 0.7 % between
+/// the solvers, 0.19 % between the rates, 1.2 % between the meshes. What one stroke leaves, the
+/// next takes: the shaft advances 1 µm a stroke and the tip cuts down to the surface the last one
+/// left. (The explicit solver at h = 2 µm removes 301.75 µm²: its first skim is unresolved there.)
+///
+/// The quasi-static job ran out of active-set rounds in the second stroke before this test
+/// (t = 5967.5 µs at h = 2 µm, a node slipping on the tip's ball, see `MAX_ACTIVE_SET_ROUNDS`);
+/// each of its strokes' tissue ledgers closes on that stroke's cut to the 2 %, and every
+/// check of each run passes. (At 100 strokes/s the quasi-static job still stops, README.)
+#[test]
+#[ignore = "verification tier (four five-stroke jobs, about 5 min on two cores in the test build): `cargo test -- --ignored five_strokes_remove_the_same_area`"]
+fn five_strokes_remove_the_same_area_with_either_solver_at_either_rate_and_from_h_2_to_1() {
+    let (qs1, (ex1, ex1_slow), qs2) = std::thread::scope(|sc| {
+        let a = sc.spawn(|| five_strokes("quasi-static", 1.0, 200.0, 2000));
+        let b = sc.spawn(|| (five_strokes("explicit", 1.0, 200.0, 2000), five_strokes("explicit", 1.0, 100.0, 4000)));
+        let c = five_strokes("quasi-static", 2.0, 200.0, 2000);
+        (a.join().expect("quasi-static h = 1"), b.join().expect("explicit h = 1"), c)
+    });
+    let per = |s: &SimulationSummary| s.per_stroke.iter().map(|p| format!("{:.2}", p.removed_area_um2)).collect::<Vec<_>>().join(" / ");
+    for (name, s) in [("quasi-static h = 1", &qs1), ("explicit h = 1", &ex1), ("explicit h = 1, 100 strokes/s", &ex1_slow), ("quasi-static h = 2", &qs2)] {
+        println!("{name}: {:.2} µm² ({})", s.removed_area_um2, per(s));
+        assert_eq!(s.per_stroke.len(), 5, "{name}");
+        assert!(s.checks.passed(), "{name}: {:?}", s.checks);
     }
-    assert!(s.checks.passed(), "{:?}", s.checks);
+    for (name, s) in [("quasi-static h = 1", &qs1), ("quasi-static h = 2", &qs2)] {
+        for (k, st) in s.per_stroke.iter().enumerate() {
+            let e = &st.energy_audit;
+            assert!(e.tissue_release_nj >= 0.0, "{name}, stroke {k}: the release is a dissipation: {} nJ", e.tissue_release_nj);
+            assert!(
+                e.tissue_residual_rel < 0.02,
+                "{name}, stroke {k}: tissue residual {} nJ = {} of the cut {} nJ",
+                e.tissue_residual_nj,
+                e.tissue_residual_rel,
+                e.cut_dissipation_nj
+            );
+        }
+    }
+    assert!(rel(qs1.removed_area_um2, ex1.removed_area_um2) < 0.02, "the solvers: {} against {} µm²", qs1.removed_area_um2, ex1.removed_area_um2);
+    assert!(rel(ex1_slow.removed_area_um2, ex1.removed_area_um2) < 0.02, "the rates: {} against {} µm²", ex1_slow.removed_area_um2, ex1.removed_area_um2);
+    assert!(rel(qs2.removed_area_um2, qs1.removed_area_um2) < 0.02, "the meshes: {} against {} µm²", qs2.removed_area_um2, qs1.removed_area_um2);
 }
 
 /// The quasi-static stroke's removed area does not depend on the mesh where the explicit one's
