@@ -161,8 +161,9 @@ fn five_strokes_remove_the_same_area_with_either_solver_at_either_rate_and_from_
 }
 
 /// The quasi-static stroke's removed area does not depend on the mesh where the explicit one's
-/// does: measured 152.03 / 151.21 µm² at h = 2 / 1 µm (0.54 %; 151.26 at h = 2 µm with the
-/// simplicial factor, whose round-off took the active set another way), where the explicit solver
+/// does: measured 152.03 / 151.19 µm² at h = 2 / 1 µm (0.55 %; 151.21 at h = 1 µm before the
+/// active-set changes of `MAX_ACTIVE_SET_ROUNDS`; 151.26 at h = 2 µm with the simplicial factor,
+/// whose round-off took the active set another way), where the explicit solver
 /// removes 106.2 / 119.2 µm² (its first skim unresolved below h = 0.5 µm). Peak tip force 0.06011
 /// / 0.06095 mN (1.4 %). The 2 %.
 #[test]
@@ -176,14 +177,14 @@ fn quasi_static_removed_area_is_mesh_converged_from_h_2_to_1() {
 
 /// Open: the two solvers should agree on the default stroke within the explicit solver's
 /// measured Mach sensitivity (halving its Mach setting moves the area 1.0 % and the tip force
-/// 0.5 %; doubling it 3.8 % and 11 %). Measured at h = 1 µm: 151.21 against 119.17 µm² (+27 %;
+/// 0.5 %; doubling it 3.8 % and 11 %). Measured at h = 1 µm: 151.19 against 119.17 µm² (+27 %;
 /// the explicit solver's converged area is 129.9 µm² at h = 0.5 µm, still 16 % below), 0.06095
 /// against 0.06126 mN (−0.5 %), wall pressure 1.403 against 1.291 kPa (+9 %). An earlier build
 /// of the quasi-static solver, whose line search refused any step that inverted a cell, removed
 /// 98.1 µm² at h = 1 µm: the area hangs on events (when a grip starts its crack, when a cut
 /// ends) that the two solvers decide differently, and that is what is open.
 #[test]
-#[ignore = "open: the quasi-static stroke removes 27 % more than the explicit one at h = 1 µm (151.21 against 119.17 µm²)"]
+#[ignore = "open: the quasi-static stroke removes 27 % more than the explicit one at h = 1 µm (151.19 against 119.17 µm²)"]
 fn open_quasi_static_and_explicit_agree_on_the_default_stroke() {
     let (qs, _) = one_stroke("quasi-static", 1.0);
     let (ex, _) = one_stroke("explicit", 1.0);
