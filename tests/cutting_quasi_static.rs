@@ -12,15 +12,29 @@ use microlancet::scene::{Scene, DEFAULT_SCENE_TOML};
 use crate::scene_support;
 use scene_support::edit_scene;
 
-/// One default stroke at plaque resolution `mesh_um` with the tissue solver `solver`.
+/// The default job cut by the tissue solver `solver` at plaque resolution `mesh_um`, with
+/// `strokes` strokes, at the scene's stroke rate or at `rate` (strokes per second, steps per
+/// stroke).
+fn default_job(solver: &str, mesh_um: f64, strokes: usize, rate: Option<(f64, usize)>) -> SimulationSummary {
+    let mut edits = vec![
+        ("strokes =", format!("strokes = {strokes}")),
+        ("mesh_um =", format!("mesh_um = {mesh_um}")),
+        ("cut_law =", format!("cut_law = \"fracture-energy\"\nsolver = \"{solver}\"")),
+    ];
+    if let Some((hz, steps)) = rate {
+        edits.push(("frequency_Hz =", format!("frequency_Hz = {hz}")));
+        edits.push(("steps_per_stroke =", format!("steps_per_stroke = {steps}")));
+    }
+    let text = edit_scene(DEFAULT_SCENE_TOML, &edits);
+    let scene = Scene::from_toml_str(&text, Path::new("default-job.toml")).unwrap_or_else(|e| panic!("{e}"));
+    cutting::simulate(&scene, &mut NoObserver, &mut Vec::new()).unwrap_or_else(|e| panic!("{solver} at h = {mesh_um} µm, {strokes} strokes, rate {rate:?}: {e}"))
+}
+
+/// One default stroke at plaque resolution `mesh_um` with the tissue solver `solver`, and its
+/// wall time, s.
 fn one_stroke(solver: &str, mesh_um: f64) -> (SimulationSummary, f64) {
-    let text = edit_scene(
-        DEFAULT_SCENE_TOML,
-        &[("strokes =", "strokes = 1".into()), ("mesh_um =", format!("mesh_um = {mesh_um}")), ("cut_law =", format!("cut_law = \"fracture-energy\"\nsolver = \"{solver}\""))],
-    );
-    let scene = Scene::from_toml_str(&text, Path::new("ab.toml")).unwrap_or_else(|e| panic!("{e}"));
     let t0 = std::time::Instant::now();
-    let s = cutting::simulate(&scene, &mut NoObserver, &mut Vec::new()).unwrap_or_else(|e| panic!("{solver} at h = {mesh_um}: {e}"));
+    let s = default_job(solver, mesh_um, 1, None);
     (s, t0.elapsed().as_secs_f64())
 }
 
@@ -99,21 +113,11 @@ fn quasi_static_tissue_ledger_closes_on_the_cut_at_h_1() {
 /// The default job's five strokes at `mesh_um` with `solver`, at `hz` strokes per second in
 /// `steps` steps each.
 fn five_strokes(solver: &str, mesh_um: f64, hz: f64, steps: usize) -> SimulationSummary {
-    let text = edit_scene(
-        DEFAULT_SCENE_TOML,
-        &[
-            ("mesh_um =", format!("mesh_um = {mesh_um}")),
-            ("frequency_Hz =", format!("frequency_Hz = {hz}")),
-            ("steps_per_stroke =", format!("steps_per_stroke = {steps}")),
-            ("cut_law =", format!("cut_law = \"fracture-energy\"\nsolver = \"{solver}\"")),
-        ],
-    );
-    let scene = Scene::from_toml_str(&text, Path::new("five.toml")).unwrap_or_else(|e| panic!("{e}"));
-    cutting::simulate(&scene, &mut NoObserver, &mut Vec::new()).unwrap_or_else(|e| panic!("{solver} at h = {mesh_um} µm, {hz} strokes/s: {e}"))
+    default_job(solver, mesh_um, 5, Some((hz, steps)))
 }
 
-/// What the default job (the README's main command) removes over its five strokes is a function
-/// of the material and the geometry, where one stroke's share is not. The two solvers part by 27 %
+/// What the default job (the README's main command) removes over its five strokes does not move
+/// with the solver, the stroke rate or the mesh, where one stroke's share does. The two solvers part by 27 %
 /// on the first stroke at h = 1 µm (151.19 against 119.17 µm²), and the quasi-static strokes split
 /// 152.03 / 0 / 92.85 / 40.23 / 41.21 µm² at h = 2 µm and 151.19 / 0 / 59.02 / 47.33 / 72.63 at
 /// h = 1, but the five strokes remove 330.16 µm² (quasi-static, h = 1 µm), 327.76 (explicit,
@@ -267,18 +271,7 @@ fn quasi_static_against_explicit_timeline() {
 
 /// One quasi-static default stroke at h = 2 µm at `hz` strokes per second in `steps` steps.
 fn quasi_static_stroke_at_rate(hz: f64, steps: usize) -> SimulationSummary {
-    let text = edit_scene(
-        DEFAULT_SCENE_TOML,
-        &[
-            ("strokes =", "strokes = 1".into()),
-            ("mesh_um =", "mesh_um = 2".into()),
-            ("frequency_Hz =", format!("frequency_Hz = {hz}")),
-            ("steps_per_stroke =", format!("steps_per_stroke = {steps}")),
-            ("cut_law =", "cut_law = \"fracture-energy\"\nsolver = \"quasi-static\"".into()),
-        ],
-    );
-    let scene = Scene::from_toml_str(&text, Path::new("rate.toml")).unwrap_or_else(|e| panic!("{e}"));
-    cutting::simulate(&scene, &mut NoObserver, &mut Vec::new()).unwrap_or_else(|e| panic!("{hz} Hz, {steps} steps: {e}"))
+    default_job("quasi-static", 2.0, 1, Some((hz, steps)))
 }
 
 /// Open: below the mechanism's band (its first mode is at 30 kHz) the tissue's answer should not

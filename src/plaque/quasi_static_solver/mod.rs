@@ -77,11 +77,11 @@ const MAX_NEWTON: usize = 100;
 /// Largest active-set rounds of one load step. A node slipping on the 2 µm ball under a few µN
 /// finds its place by rounds on the ball's tangent plane that contract by only about 0.73 a round
 /// (the plane leaves the ball by κ s²/2, and the tip's push λ κ is, by that rate, near the
-/// tissue's tangential stiffness there). In the default scene's second stroke at h = 2 µm (t = 5967.5 µs) the node's
-/// distance from the ball shrank from 2.4e-2 to 4e-8 µm in 40 rounds, against the 2e-9 µm
-/// (`OUTLINE_TOL` h) it must reach, and the stroke failed after six splits. A load step that
-/// settles in 40 rounds is solved exactly as before (raising it left the default stroke's counters
-/// as they were).
+/// tissue's tangential stiffness there). In the default scene's second stroke at h = 2 µm
+/// (t = 5967.5 µs) the node's distance from the ball shrank from 2.4e-2 to 4e-8 µm in 40 rounds,
+/// against the 2e-9 µm (`OUTLINE_TOL` h) it must reach, and the stroke failed after six splits. A
+/// load step that settles in 40 rounds is solved exactly as before (raising it left the default
+/// stroke's counters as they were).
 const MAX_ACTIVE_SET_ROUNDS: usize = 150;
 /// Times a failed load step is split in halves before the solver gives up.
 pub(crate) const MAX_SPLITS: usize = 6;
