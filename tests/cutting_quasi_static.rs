@@ -16,6 +16,11 @@ use scene_support::edit_scene;
 /// `strokes` strokes, at the scene's stroke rate or at `rate` (strokes per second, steps per
 /// stroke).
 fn default_job(solver: &str, mesh_um: f64, strokes: usize, rate: Option<(f64, usize)>) -> SimulationSummary {
+    edited_job(solver, mesh_um, strokes, rate, &[])
+}
+
+/// [`default_job`] with the scene's lines `extra` edited as well (prefix, replacement).
+fn edited_job(solver: &str, mesh_um: f64, strokes: usize, rate: Option<(f64, usize)>, extra: &[(&str, String)]) -> SimulationSummary {
     let mut edits = vec![
         ("strokes =", format!("strokes = {strokes}")),
         ("mesh_um =", format!("mesh_um = {mesh_um}")),
@@ -25,6 +30,7 @@ fn default_job(solver: &str, mesh_um: f64, strokes: usize, rate: Option<(f64, us
         edits.push(("frequency_Hz =", format!("frequency_Hz = {hz}")));
         edits.push(("steps_per_stroke =", format!("steps_per_stroke = {steps}")));
     }
+    edits.extend(extra.iter().cloned());
     let text = edit_scene(DEFAULT_SCENE_TOML, &edits);
     let scene = Scene::from_toml_str(&text, Path::new("default-job.toml")).unwrap_or_else(|e| panic!("{e}"));
     cutting::simulate(&scene, &mut NoObserver, &mut Vec::new()).unwrap_or_else(|e| panic!("{solver} at h = {mesh_um} µm, {strokes} strokes, rate {rate:?}: {e}"))
@@ -78,8 +84,8 @@ fn quasi_static_against_explicit_measurement() {
 }
 
 /// The tissue ledger (tool work on the tissue = Δ elastic + fracture + friction + contact + the
-/// chip's unspent energy + release) closes on the cut's dissipation at h = 2 µm. Measured 3.74e-4
-/// of the cut (−1.13e-3 nJ of 3.02 nJ), with a release of 0.21 nJ; 2e-3 sits outside it and far
+/// chip's unspent energy + release) closes on the cut's dissipation at h = 2 µm. Measured 3.5e-4
+/// of the cut (of 3.02 nJ), with a release of 0.21 nJ; 2e-3 sits outside it and far
 /// inside the 23 % the explicit ledger missed before it was split in two. About 10 s.
 #[test]
 fn quasi_static_tissue_ledger_closes_on_the_cut_at_h_2() {
@@ -98,8 +104,8 @@ fn quasi_static_tissue_ledger_closes_on_the_cut_at_h_2() {
     assert!(n.load_steps >= s.steps && n.newton_iterations > 0 && n.factorisations > 0 && n.factor_nonzeros > 0, "{n:?}");
 }
 
-/// The same at the default h = 1 µm: measured 0.61 % of the cut (1.80e-2 nJ of 2.97 nJ), with a
-/// release of 0.55 nJ (a fifth of the fracture energy: each remap under the sheared surface
+/// The same at the default h = 1 µm: measured 0.63 % of the cut (of 2.97 nJ), with a
+/// release of 0.51 nJ (a fifth of the fracture energy: each remap under the sheared surface
 /// leaves the tissue out of equilibrium). The 2 %.
 #[test]
 #[ignore = "verification tier (one quasi-static stroke at h = 1 µm, about 42 s idle here): `cargo test -- --ignored quasi_static_tissue_ledger_closes_on_the_cut_at_h_1`"]
@@ -118,19 +124,22 @@ fn five_strokes(solver: &str, mesh_um: f64, hz: f64, steps: usize) -> Simulation
 
 /// What the default job (the README's main command) removes over its five strokes does not move
 /// with the solver, the stroke rate or the mesh, where one stroke's share does. The two solvers part by 27 %
-/// on the first stroke at h = 1 µm (151.19 against 119.17 µm²), and the quasi-static strokes split
-/// 152.03 / 0 / 92.85 / 40.23 / 41.21 µm² at h = 2 µm and 151.19 / 0 / 59.02 / 47.33 / 72.63 at
-/// h = 1, but the five strokes remove 330.16 µm² (quasi-static, h = 1 µm), 327.76 (explicit,
+/// on the first stroke at h = 1 µm (151.32 against 119.17 µm²), and the quasi-static strokes split
+/// 151.79 / 0 / 92.69 / 40.01 / 41.03 µm² at h = 2 µm and 151.32 / 0 / 58.46 / 76.90 / 39.39 at
+/// h = 1, but the five strokes remove 326.07 µm² (quasi-static, h = 1 µm), 327.76 (explicit,
 /// h = 1 µm: 119.17 / 69.45 / 47.55 / 31.81 / 59.78), 327.15 (explicit at 100 strokes/s:
-/// 119.74 / 70.57 / 46.67 / 44.91 / 45.25) and 326.32 (quasi-static, h = 2 µm): 0.7 % between
-/// the solvers, 0.19 % between the rates, 1.2 % between the meshes. What one stroke leaves, the
+/// 119.74 / 70.57 / 46.67 / 44.91 / 45.25) and 325.53 (quasi-static, h = 2 µm): 0.5 % between
+/// the solvers, 0.19 % between the rates, 0.17 % between the meshes. (Before friction was solved
+/// inside Newton, `friction.rs`, the quasi-static strokes split 151.19 / 0 / 59.02 / 47.33 /
+/// 72.63 at h = 1 µm, in all 330.16 µm²: the same total, another split.) What one stroke leaves, the
 /// next takes: the shaft advances 1 µm a stroke and the tip cuts down to the surface the last one
 /// left. (The explicit solver at h = 2 µm removes 301.75 µm²: its first skim is unresolved there.)
 ///
 /// The quasi-static job ran out of active-set rounds in the second stroke before this test
 /// (t = 5967.5 µs at h = 2 µm, a node slipping on the tip's ball, see `MAX_ACTIVE_SET_ROUNDS`);
 /// each of its strokes' tissue ledgers closes on that stroke's cut to the 2 %, and every
-/// check of each run passes. (At 100 strokes/s the quasi-static job still stops, README.)
+/// check of each run passes. (At 100 strokes/s the quasi-static job at h = 2 µm now runs, but removes
+/// 289.32 µm², 11 % less, with one stroke's tissue ledger at 2.3 % of its small cut: README.)
 #[test]
 #[ignore = "verification tier (four five-stroke jobs, about 5 min on two cores in the test build): `cargo test -- --ignored five_strokes_remove_the_same_area`"]
 fn five_strokes_remove_the_same_area_with_either_solver_at_either_rate_and_from_h_2_to_1() {
@@ -165,11 +174,12 @@ fn five_strokes_remove_the_same_area_with_either_solver_at_either_rate_and_from_
 }
 
 /// The quasi-static stroke's removed area does not depend on the mesh where the explicit one's
-/// does: measured 152.03 / 151.19 µm² at h = 2 / 1 µm (0.55 %; 151.21 at h = 1 µm before the
-/// active-set changes of `MAX_ACTIVE_SET_ROUNDS`; 151.26 at h = 2 µm with the simplicial factor,
-/// whose round-off took the active set another way), where the explicit solver
-/// removes 106.2 / 119.2 µm² (its first skim unresolved below h = 0.5 µm). Peak tip force 0.06011
-/// / 0.06095 mN (1.4 %). The 2 %.
+/// does: measured 151.79 / 151.32 µm² at h = 2 / 1 µm (0.31 %; 152.03 / 151.19 before friction
+/// was solved inside Newton; 151.21 at h = 1 µm before the active-set changes of
+/// `MAX_ACTIVE_SET_ROUNDS`; 151.26 at h = 2 µm with the simplicial factor, whose round-off took
+/// the active set another way), where the explicit solver
+/// removes 106.2 / 119.2 µm² (its first skim unresolved below h = 0.5 µm). Peak tip force 0.06012
+/// / 0.06003 mN (0.15 %). The 2 %.
 #[test]
 #[ignore = "verification tier (quasi-static strokes at h = 2 and 1 µm, about 1 min idle here): `cargo test -- --ignored quasi_static_removed_area_is_mesh_converged`"]
 fn quasi_static_removed_area_is_mesh_converged_from_h_2_to_1() {
@@ -181,14 +191,14 @@ fn quasi_static_removed_area_is_mesh_converged_from_h_2_to_1() {
 
 /// Open: the two solvers should agree on the default stroke within the explicit solver's
 /// measured Mach sensitivity (halving its Mach setting moves the area 1.0 % and the tip force
-/// 0.5 %; doubling it 3.8 % and 11 %). Measured at h = 1 µm: 151.19 against 119.17 µm² (+27 %;
-/// the explicit solver's converged area is 129.9 µm² at h = 0.5 µm, still 16 % below), 0.06095
-/// against 0.06126 mN (−0.5 %), wall pressure 1.403 against 1.291 kPa (+9 %). An earlier build
+/// 0.5 %; doubling it 3.8 % and 11 %). Measured at h = 1 µm: 151.32 against 119.17 µm² (+27 %;
+/// the explicit solver's converged area is 129.9 µm² at h = 0.5 µm, still 16 % below), 0.06003
+/// against 0.06126 mN (−2.0 %), wall pressure 1.388 against 1.291 kPa (+7.5 %). An earlier build
 /// of the quasi-static solver, whose line search refused any step that inverted a cell, removed
 /// 98.1 µm² at h = 1 µm: the area hangs on events (when a grip starts its crack, when a cut
 /// ends) that the two solvers decide differently, and that is what is open.
 #[test]
-#[ignore = "open: the quasi-static stroke removes 27 % more than the explicit one at h = 1 µm (151.19 against 119.17 µm²)"]
+#[ignore = "open: the quasi-static stroke removes 27 % more than the explicit one at h = 1 µm (151.32 against 119.17 µm²)"]
 fn open_quasi_static_and_explicit_agree_on_the_default_stroke() {
     let (qs, _) = one_stroke("quasi-static", 1.0);
     let (ex, _) = one_stroke("explicit", 1.0);
@@ -197,14 +207,23 @@ fn open_quasi_static_and_explicit_agree_on_the_default_stroke() {
     assert!(rel(qs.wall_pressure_peak_kpa, ex.wall_pressure_peak_kpa) < 0.04, "{} vs {} kPa", qs.wall_pressure_peak_kpa, ex.wall_pressure_peak_kpa);
 }
 
-/// Open: at h = 0.5 µm the quasi-static stroke stops at t = 625 µs, re-equilibrating after a chip's
-/// removal, with a surface cell (column 142, top row) inverted more than the tip's size away from
-/// the crack tip and from every contact: an equilibrium the solver refuses, rather than report.
+/// The quasi-static stroke runs at h = 0.5 µm, where it stopped before the release after a chip's
+/// removal was regularised (`relax.rs`): at t = 625 µs, then, with friction inside Newton, at
+/// 592.5 µs and 692.5 µs, each time re-equilibrating after a remap with no step length of the
+/// Newton step decreasing the residual (5.3 µN, 2 cells inverted). Measured: 134.92 µm² removed
+/// (the explicit solver's 129.9 at this mesh, +3.9 %; 151.32 µm² at h = 1 µm: one stroke's area is
+/// decided at its events, see the five-stroke test), peak tip force 0.06097 mN, wall pressure
+/// 1.176 kPa, the tissue ledger at 2.6e-3 of the cut (0.64 nJ of release), one relaxation step,
+/// every check passing. About 8.5 min in release here, the other core busy.
 #[test]
-#[ignore = "open: the quasi-static default stroke at h = 0.5 µm stops at t = 625 µs (a cell inverted away from the tools after a chip's removal)"]
-fn open_the_quasi_static_default_stroke_runs_at_h_0_5() {
+#[ignore = "verification tier (one quasi-static stroke at h = 0.5 µm, about 8.5 min in release here): `cargo test -- --ignored quasi_static_default_stroke_runs_at_h_0_5`"]
+fn quasi_static_default_stroke_runs_at_h_0_5_and_its_ledger_closes() {
     let (s, _) = one_stroke("quasi-static", 0.5);
-    assert!(s.removed_area_um2 > 0.0);
+    let e = &s.energy_audit;
+    assert!(e.fracture_nj > 1.0, "the stroke cuts: fracture {} nJ", e.fracture_nj);
+    assert!(e.tissue_release_nj >= 0.0, "the release is a dissipation: {} nJ", e.tissue_release_nj);
+    assert!(e.tissue_residual_rel < 0.02, "tissue residual {} nJ = {} of the cut {} nJ", e.tissue_residual_nj, e.tissue_residual_rel, e.cut_dissipation_nj);
+    assert!(s.checks.passed(), "{:?}", s.checks);
 }
 
 /// Prints, for each solver, each step at which the cut changes phase or the removed area grows by
@@ -277,10 +296,10 @@ fn quasi_static_stroke_at_rate(hz: f64, steps: usize) -> SimulationSummary {
 /// Open: below the mechanism's band (its first mode is at 30 kHz) the tissue's answer should not
 /// depend on the stroke rate, as the explicit solver's does not (119.56 against 119.17 µm² at
 /// h = 1 µm, `cutting_physics::halving_the_stroke_rate_does_not_change_the_removed_area`). The
-/// quasi-static stroke at h = 2 µm removes 152.03 µm² at 200 strokes/s in 2000 steps and 97.19 µm²
-/// at 100 strokes/s in 4000 (the same step length); the peak tip force (0.06011 / 0.06007 mN) and
-/// the wall pressure (1.927 / 1.899 kPa) agree, and both ledgers close (3.7e-4 / 4.3e-4 of the
-/// cut). The area is the sum of the down-stroke's and the return stroke's cuts. At 100 strokes/s the
+/// quasi-static stroke at h = 2 µm removes 151.79 µm² at 200 strokes/s in 2000 steps and 111.32 µm²
+/// at 100 strokes/s in 4000 (the same step length); the peak tip force (0.06012 / 0.06000 mN) and
+/// the wall pressure (1.926 / 1.899 kPa) agree, and both ledgers close (3.5e-4 / 5.7e-3 of the
+/// cut). (152.03 against 97.19 µm² before friction was solved inside Newton.) The area is the sum of the down-stroke's and the return stroke's cuts. At 100 strokes/s the
 /// down-stroke's cut never ends at the reversal (it is released only at t = 9905 µs, its edge out of
 /// the material), so the return stroke cannot start its own: the cut law ends a cut when the edge
 /// moves back against the crack's direction, and that direction is the last step's, so in a slow
@@ -293,11 +312,32 @@ fn quasi_static_stroke_at_rate(hz: f64, steps: usize) -> SimulationSummary {
 /// Δu = −2.17 µm at 200 strokes/s and −0.56 µm at 100, so the first cut starts at another depth
 /// whatever the tissue solver. A test of the tissue alone needs a settled head (with
 /// `catheter_mass_mg = 0.01` the explicit stroke removes 118.50 / 123.92 µm², and the
-/// quasi-static one 113.45 µm² at 200 strokes/s and fails its active set at t = 8565 µs at 100).
+/// quasi-static one 88.78 / 87.99: the next test).
 #[test]
-#[ignore = "open: the quasi-static stroke removes 152.03 µm² at 200 strokes/s and 97.19 µm² at 100 (h = 2 µm, about 40 s)"]
+#[ignore = "open: the quasi-static stroke removes 151.79 µm² at 200 strokes/s and 111.32 µm² at 100 (h = 2 µm, about 40 s)"]
 fn open_the_quasi_static_stroke_does_not_depend_on_the_stroke_rate() {
     let (fast, slow) = (quasi_static_stroke_at_rate(200.0, 2000), quasi_static_stroke_at_rate(100.0, 4000));
+    assert!(rel(slow.removed_area_um2, fast.removed_area_um2) < 0.02, "{} vs {} µm²", slow.removed_area_um2, fast.removed_area_um2);
+    assert!(rel(slow.peak_tip_force_mn, fast.peak_tip_force_mn) < 0.02, "{} vs {} mN", slow.peak_tip_force_mn, fast.peak_tip_force_mn);
+}
+
+/// With the catheter head settled (`[feed] catheter_mass_mg = 0.01`, settling in about 0.02 ms
+/// instead of 0.2 ms, see the open test above), the quasi-static stroke removes the same area at
+/// 200 and 100 strokes/s, the step length kept: measured 88.78 / 87.99 µm² (0.9 %) at h = 2 µm,
+/// both ledgers closed (1.7e-3 / 1.6e-3 of the cut), every check passing; the explicit solver's
+/// light-head strokes differ by 4.6 % (118.50 / 123.92 µm²). Before friction was solved inside
+/// Newton the 100 strokes/s stroke failed its active set at t = 8565 µs. One stroke's area is
+/// decided at its events (the default head's 151.79 µm² against this 88.78), so this is one
+/// scene's measurement that the rate does not tip them, not a proof that nothing can.
+#[test]
+#[ignore = "verification tier (two quasi-static strokes at h = 2 µm, about 30 s): `cargo test -- --ignored quasi_static_stroke_with_a_settled_head`"]
+fn quasi_static_stroke_with_a_settled_head_does_not_depend_on_the_stroke_rate() {
+    let light = [("[feed]", "[feed]\ncatheter_mass_mg = 0.01".to_string())];
+    let (fast, slow) = (edited_job("quasi-static", 2.0, 1, Some((200.0, 2000)), &light), edited_job("quasi-static", 2.0, 1, Some((100.0, 4000)), &light));
+    for (name, s) in [("200 strokes/s", &fast), ("100 strokes/s", &slow)] {
+        assert!(s.checks.passed(), "{name}: {:?}", s.checks);
+        assert!(s.energy_audit.tissue_residual_rel < 0.02, "{name}: tissue residual {} of the cut", s.energy_audit.tissue_residual_rel);
+    }
     assert!(rel(slow.removed_area_um2, fast.removed_area_um2) < 0.02, "{} vs {} µm²", slow.removed_area_um2, fast.removed_area_um2);
     assert!(rel(slow.peak_tip_force_mn, fast.peak_tip_force_mn) < 0.02, "{} vs {} mN", slow.peak_tip_force_mn, fast.peak_tip_force_mn);
 }

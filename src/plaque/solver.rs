@@ -59,6 +59,9 @@ pub struct EquilibriumCounters {
     pub factorisations: usize,
     /// Structural non-zeros of the factor.
     pub factor_nonzeros: usize,
+    /// Proximal steps of the overdamped relaxation after a chip's removal, where plain Newton
+    /// found no way down (a snap).
+    pub relax_steps: usize,
 }
 
 impl TissueSolver for super::PlaqueSolid {

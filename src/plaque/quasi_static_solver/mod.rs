@@ -19,10 +19,12 @@
 //!   tangent plane for the round, put back on the outline at the round's end); a node the tool
 //!   pulls (normal reaction < 0), or that slid past a polygon's corner, is released.
 //! - **Coulomb friction by return mapping**: a sticking node whose tangential reaction exceeds μ
-//!   times its normal reaction slips, with the friction force μ λ_n opposing its slip (λ_n frozen
-//!   over the active-set round and updated at its end, so that each Newton solve minimises a
-//!   potential, the line search's merit); a slipping node whose slip over the step would run along
-//!   the friction force sticks again.
+//!   times its normal reaction slips, with the friction force μ λ_n opposing its slip; a slipping
+//!   node whose slip over the step would run along the friction force sticks again. λ_n is the
+//!   state's own normal reaction inside Newton, whose Jacobian then has one unsymmetric row per
+//!   slipping node, solved with the symmetric factor by the Woodbury identity (`friction.rs`).
+//!   Friction is not conservative, so a step with slipping friction is accepted on the residual's
+//!   norm alone (a step without, on the potential too).
 //! - **The cut** (`cut.rs`): the explicit solver's cut law on each step's converged state, and the
 //!   release after a remap booked.
 //! - **Linear algebra**: each node's two unknowns in its own frame (tangent, normal), constrained
@@ -52,12 +54,15 @@
 
 mod contact;
 mod cut;
+mod friction;
+mod relax;
 mod system;
 pub(crate) mod tangent;
 
 use parry2d_f64::math::Pose;
 
 use self::contact::{Contact, Mode};
+use self::friction::{apply_friction_jacobian, WoodburyCache};
 use self::system::{FactorError, Tangent};
 use self::tangent::{project_psd, quad_energy_gradient_hessian, QuadEval, QuadNodes};
 use super::elastic::deformation_gradient;
@@ -89,14 +94,6 @@ pub(crate) const MAX_SPLITS: usize = 6;
 pub(crate) const REFACTOR_RATIO: f64 = 0.5;
 /// Residual tolerance relative to the force scale E h t of the stiffest material.
 const RESIDUAL_TOL: f64 = 1e-8;
-/// The friction force μ λ of a slipping node is settled once the round's frozen λ is within this
-/// share of the converged one (or within the absolute tolerance). The rounds are a fixed-point
-/// iteration on λ, which near a pinch can stop contracting: at t = 29217.5 µs of the 100
-/// strokes/s default job at h = 2 µm each round moved λ = 2.54 µN by 4.5e-5 µN (1.8e-5 of it) and
-/// as much the next, for 150 rounds. 1e-4 of the friction force is far below what μ is known to;
-/// the default stroke at h = 2 µm takes 6 706 rounds and 9 549 Newton iterations instead of 7 442
-/// and 10 460, with its removed area, peak tip force and wall pressure the same to 5 digits.
-const FRICTION_REL_TOL: f64 = 1e-4;
 /// A slipping node sticks again when it slips along its friction force by more than this many h
 /// over a load step (a reversal; below it is the solve's own noise).
 const SLIP_REVERSAL: f64 = 1e-6;
@@ -105,8 +102,12 @@ const MAX_FLIPS: u8 = 3;
 /// The tolerance of the active-set rounds before the last, over the full one.
 const LOOSE_FACTOR: f64 = 1e3;
 /// A slipping node this far from the outline (in h) after a round on its tangent plane is put back
-/// on it for another round.
-const OUTLINE_TOL: f64 = 1e-9;
+/// on it for another round. The rounds are a fixed-point iteration on the face's curvature, which
+/// contracts slowly where the tip's push λ κ nears the tissue's tangential stiffness: at
+/// t = 16562.5 µs of the 100 strokes/s default job at h = 2 µm a node 1.8e-7 µm off the 2 µm ball
+/// came 0.5 % closer a round. At 1e-6 h (2 pm at h = 2 µm) the gap's work λ δ is 1e-11 nJ, against
+/// the 3 nJ a stroke's cut dissipates; at 1e-9 h that step ran out of rounds.
+const OUTLINE_TOL: f64 = 1e-6;
 /// Backtracking halvings of one Newton step.
 const MAX_HALVINGS: usize = 12;
 
@@ -150,6 +151,9 @@ pub struct QuasiStaticStats {
     pub slip_to_stick: usize,
     /// The most inverted cells of any converged state.
     pub inverted_cells_max: usize,
+    /// Proximal steps of the relaxation after a chip's removal where plain Newton failed
+    /// (`relax.rs`).
+    pub relax_steps: usize,
 }
 
 /// How a node is held apart from the contacts.
@@ -201,8 +205,15 @@ pub struct QuasiStaticSolid {
     model: PlaqueSolid,
     supports: Vec<Support>,
     quads: Vec<QuadNodes>,
+    /// The quads each node belongs to.
+    node_quads: Vec<Vec<usize>>,
+    /// Each quad's 16 node-pair blocks' places in the tangent ([`Tangent::block_slots`], pair
+    /// (a, b) at 4a + b).
+    quad_slots: Vec<[[usize; 2]; 16]>,
     contacts: Vec<Contact>,
     tangent: Tangent,
+    /// The friction rows' solves with the held factor (`friction.rs`).
+    woodbury: WoodburyCache,
     /// Scale of a constrained unknown's diagonal, µN/µm.
     diagonal_scale: f64,
     /// Residual tolerance, µN.
@@ -222,6 +233,10 @@ pub struct QuasiStaticSolid {
     factor_projected: bool,
     /// Work of each tool over the current caller step, µN·µm.
     step_work: Vec<(u32, f64)>,
+    /// The proximal term of a relaxation step (`relax.rs`): its drag c (µN/µm) and anchor.
+    proximal: Option<(f64, Vec<V2>)>,
+    /// The positions, energy, gradient and inverted cells of the last Newton solution.
+    last_eval: Option<(Vec<V2>, f64, Vec<V2>, usize)>,
     /// Status changes of each node in the current load step (a node that changed three times keeps its
     /// status: it sits at the contact's edge, where either status is within the tolerance).
     flips: Vec<u8>,
@@ -241,6 +256,7 @@ impl QuasiStaticSolid {
         let time = TimeSpec { substeps: Some(1), ..TimeSpec::new(spec.dt_us, 1e-3) };
         let model = PlaqueSolid::new(window, mesh, &time, thickness_um)?;
         let supports = supports_of(&model, window);
+        let model_nodes = model.x.len();
         let quads: Vec<QuadNodes> = (0..model.el.mat.len()).map(|q| QuadNodes::of(&model.mesh.tri, q)).collect();
         let tangent = Tangent::new(&neighbours(model.x.len(), &quads)).map_err(|e| PlaqueError::NoEquilibrium {
             event: "the sparse analysis".into(),
@@ -257,9 +273,12 @@ impl QuasiStaticSolid {
         Ok(Self {
             model,
             supports,
+            node_quads: node_quads(model_nodes, &quads),
+            quad_slots: quads.iter().map(|qn| std::array::from_fn(|p| tangent.block_slots(qn.nodes[p / 4], qn.nodes[p % 4]))).collect(),
             quads,
             contacts: Vec::new(),
             tangent,
+            woodbury: WoodburyCache::default(),
             diagonal_scale: scale,
             tol_un,
             dt_us: spec.dt_us,
@@ -273,6 +292,8 @@ impl QuasiStaticSolid {
             factor_projected: false,
             step_work: Vec::new(),
             flips: Vec::new(),
+            last_eval: None,
+            proximal: None,
         })
     }
 
@@ -309,6 +330,7 @@ impl QuasiStaticSolid {
                 g[k][1] += gq[2 * a + 1];
             }
         }
+        self.add_proximal_gradient(x, &mut e, &mut g);
         (e.is_finite() && g.iter().all(|v| v[0].is_finite() && v[1].is_finite())).then_some((e, g, inverted))
     }
 
@@ -397,7 +419,7 @@ impl QuasiStaticSolid {
         }
         for c in &self.contacts {
             if let Mode::Slip { dir, mu } = c.mode {
-                r[2 * c.node] -= mu * c.lambda * dir;
+                r[2 * c.node] -= mu * Self::normal_reaction(g, c.node, c.normal) * dir;
             }
         }
         let worst = r.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
@@ -419,10 +441,11 @@ impl QuasiStaticSolid {
                 for b in 0..4 {
                     let fb = frames[qn.nodes[b]];
                     let blk = [[h[(2 * a, 2 * b)], h[(2 * a, 2 * b + 1)]], [h[(2 * a + 1, 2 * b)], h[(2 * a + 1, 2 * b + 1)]]];
-                    self.tangent.add_block(qn.nodes[a], qn.nodes[b], rotate(blk, fa, fb));
+                    self.tangent.add_block_at(self.quad_slots[q][4 * a + b], qn.nodes[a], qn.nodes[b], rotate(blk, fa, fb));
                 }
             }
         }
+        self.add_proximal_tangent(frames);
         for (k, fr) in frames.iter().enumerate() {
             for d in 0..2 {
                 if !fr.active[d] {
@@ -466,7 +489,10 @@ impl QuasiStaticSolid {
 
     /// Newton on the current contact set: returns the gradient at the solution.
     fn newton(&mut self, tools: &[PosedTool], poses: &[Pose], tol: f64) -> Result<Vec<V2>, Failure> {
-        let Some((mut e, mut g, mut inverted)) = self.energy_gradient(&self.model.x) else {
+        // The last round's solution, when the active-set update moved no node, is where this round
+        // starts: its energy and gradient are kept rather than evaluated again.
+        let kept = self.last_eval.take().filter(|(x, ..)| *x == self.model.x).map(|(_, e, g, inv)| (e, g, inv));
+        let Some((mut e, mut g, mut inverted)) = kept.or_else(|| self.energy_gradient(&self.model.x)) else {
             return Err(Failure { problem: "the state is not finite at the start of the load step".into(), node: None, part: None });
         };
         let mut frames = self.frames();
@@ -478,6 +504,7 @@ impl QuasiStaticSolid {
                     self.check_inversions_at_the_edge(tools)?;
                 }
                 self.stats.inverted_cells_max = self.stats.inverted_cells_max.max(inverted);
+                self.last_eval = Some((self.model.x.clone(), e, g.clone(), inverted));
                 return Ok(g);
             }
             self.stats.newton_iterations += 1;
@@ -486,20 +513,37 @@ impl QuasiStaticSolid {
                 self.factor_now(&frames)?;
                 fresh = true;
             }
-            // Friction frozen for the round is a load: E − f·x is the round's potential, whose
-            // gradient is the residual, and the merit of the line search.
+            // The friction force at this iterate's normal reactions, held as a load, makes
+            // E − f·x a potential: one merit of the line search (the residual's norm the other).
+            for c in &mut self.contacts {
+                if matches!(c.mode, Mode::Slip { .. }) {
+                    c.lambda = Self::normal_reaction(&g, c.node, c.normal);
+                }
+            }
             let friction_load = self.friction_loads();
+            let rows = self.friction_rows(&self.model.x, &g, &frames);
             let merit = |e: f64, x: &[V2]| e - friction_load.iter().map(|(k, f)| dot(*f, x[*k])).sum::<f64>();
             let pi0 = merit(e, &self.model.x);
             let mut accepted = false;
             loop {
                 let mut d: Vec<f64> = r.iter().map(|v| -v).collect();
                 self.tangent.solve(&mut d);
-                let step: Vec<V2> =
-                    frames.iter().enumerate().map(|(k, fr)| to_global(fr, [if fr.active[0] { d[2 * k] } else { 0.0 }, if fr.active[1] { d[2 * k + 1] } else { 0.0 }])).collect();
+                // The symmetric step descends the frozen-friction potential (the tangent is
+                // positive definite); the Woodbury one is Newton's on the residual.
+                let symmetric = frame_step(&frames, &d);
+                apply_friction_jacobian(&mut d, &rows, &mut self.woodbury, &mut self.tangent);
+                let newton_step = frame_step(&frames, &d);
                 let x0 = self.model.x.clone();
-                // First without letting a cell invert; only if no step length will, with it.
-                for may_invert in [false, true] {
+                // First without letting a cell invert; only if no step length will, with it. With
+                // slipping friction, which has no potential, first on the residual alone (a
+                // frozen-friction potential accepted both legs of a two-cycle at t = 1145 µs of the
+                // 100 strokes/s job at h = 2 µm); only if that fails, on the potential as well (at
+                // a projected tangent, the step descends the potential, not the residual: at
+                // t = 737.5 µs of the default stroke at h = 1 µm no step length shrank it), along
+                // the symmetric step, which descends it.
+                let criteria: &[(bool, bool)] = if rows.is_empty() { &[(false, true), (true, true)] } else { &[(false, false), (true, false), (false, true), (true, true)] };
+                for &(may_invert, by_potential) in criteria {
+                    let step = if by_potential { &symmetric } else { &newton_step };
                     let mut alpha = 1.0;
                     for _ in 0..MAX_HALVINGS {
                         for (k, s) in step.iter().enumerate() {
@@ -510,9 +554,9 @@ impl QuasiStaticSolid {
                             let f1 = self.frames();
                             let (r1, w1) = self.residual(&g1, &f1);
                             let n1 = norm2(&r1);
-                            // The potential falls, or (near the solution, where its change is below
-                            // round-off) the residual's 2-norm (Armijo, c = 1e-4).
-                            let descends = merit(e1, &self.model.x) < pi0 || n1 < (1.0 - 1e-4 * alpha) * norm;
+                            // The potential falls, or the residual's 2-norm (Armijo, c = 1e-4; near
+                            // the solution the potential's change is below round-off).
+                            let descends = (by_potential && merit(e1, &self.model.x) < pi0) || n1 < (1.0 - 1e-4 * alpha) * norm;
                             if descends {
                                 // A held factor that contracts too slowly is replaced at the next iteration.
                                 self.refactor_needed = w1 > REFACTOR_RATIO * worst || self.factor_projected;
@@ -593,6 +637,8 @@ impl QuasiStaticSolid {
             }
         }
         self.stats.load_steps += 1;
+        // Kept only across one load step's rounds: a remap between steps changes the elements.
+        self.last_eval = None;
         self.flips.clear();
         self.flips.resize(self.model.x.len(), 0);
         let mut settled = false;
@@ -676,11 +722,11 @@ impl QuasiStaticSolid {
                     }
                 }
                 Mode::Slip { dir, mu } => {
-                    // The friction's normal reaction, frozen over the round, and the tangent plane
-                    // the node was held on: another round until both are the converged state's.
+                    // The tangent plane the node was held on: another round until the node sits on
+                    // the outline (the friction's normal reaction is the state's own, `friction.rs`).
                     let off_outline =
                         len(sub(contact::closest_on_outline(&tools[ti], &end[ti], self.model.x[c.node]).point, self.model.x[c.node])) > OUTLINE_TOL * self.model.mesh.h;
-                    if (mu * (lambda.max(0.0) - c.lambda)).abs() > tol.max(FRICTION_REL_TOL * mu * lambda.abs()) || off_outline {
+                    if off_outline {
                         changed = true;
                     }
                     c.lambda = lambda.max(0.0);
@@ -896,7 +942,11 @@ impl QuasiStaticSolid {
         let before = (self.strain_energy(), self.ledger);
         let end: Vec<Pose> = tools.iter().map(|t| t.p1).collect();
         // The tools do not move: the load step books no tool work and leaves no predictor.
-        self.load_step(tools, &end, &end)?;
+        let saved = self.state_snapshot();
+        if let Err(first) = self.load_step(tools, &end, &end) {
+            (self.model.x, self.contacts, self.ledger, self.last_motion) = saved;
+            self.relax_after_snap(tools, &end, first)?;
+        }
         let after = self.strain_energy();
         let booked = (self.ledger.friction - before.1.friction) + (self.ledger.contact - before.1.contact);
         self.ledger.release += before.0 - after - booked;
@@ -1100,9 +1150,27 @@ fn norm2(r: &[f64]) -> f64 {
     r.iter().map(|v| v * v).sum::<f64>().sqrt()
 }
 
+/// The step of every node from the solution `d` of the frames' unknowns (constrained ones zero).
+fn frame_step(frames: &[Frame], d: &[f64]) -> Vec<V2> {
+    frames.iter().enumerate().map(|(k, fr)| to_global(fr, [if fr.active[0] { d[2 * k] } else { 0.0 }, if fr.active[1] { d[2 * k + 1] } else { 0.0 }])).collect()
+}
+
 /// A node's unknowns `u` (along t, n) as a vector.
 fn to_global(f: &Frame, u: [f64; 2]) -> V2 {
     add(scale(f.t, u[0]), scale(f.n, u[1]))
+}
+
+/// The quads of each node.
+fn node_quads(nodes: usize, quads: &[QuadNodes]) -> Vec<Vec<usize>> {
+    let mut nq: Vec<Vec<usize>> = vec![Vec::new(); nodes];
+    for (q, qn) in quads.iter().enumerate() {
+        for a in 0..4 {
+            if !nq[qn.nodes[a]].contains(&q) {
+                nq[qn.nodes[a]].push(q);
+            }
+        }
+    }
+    nq
 }
 
 /// Every node's neighbours (nodes sharing a quad, itself included), sorted.
@@ -1172,6 +1240,7 @@ impl super::TissueSolver for QuasiStaticSolid {
             active_set_rounds: s.active_set_rounds,
             factorisations: s.factorisations,
             factor_nonzeros: s.factor_nonzeros,
+            relax_steps: s.relax_steps,
         })
     }
 }

@@ -96,13 +96,22 @@ impl Tangent {
         rows.binary_search(&row).ok().map(|p| a + p)
     }
 
-    /// Adds the 2×2 block `b` (b[e][d]: row dof 2k + e, column dof 2l + d) of the node pair (k, l),
-    /// lower triangle only.
+    /// Where the block of the node pair (k, l) sits in `values`: for each of its two columns
+    /// 2l + d, the entry of row 2k (row 2k + 1 follows it), `usize::MAX` if not in the pattern.
+    /// The pattern is fixed, so the assembly looks these up once per quad, not once per refactor.
+    pub(crate) fn block_slots(&self, k: usize, l: usize) -> [usize; 2] {
+        [0, 1].map(|d| self.position(2 * k, 2 * l + d).unwrap_or(usize::MAX))
+    }
+
+    /// Adds the 2×2 block `b` (b[e][d]: row dof 2k + e, column dof 2l + d) of the node pair (k, l)
+    /// at its `slots` ([`Self::block_slots`]), lower triangle only.
     #[inline]
-    pub(crate) fn add_block(&mut self, k: usize, l: usize, b: [[f64; 2]; 2]) {
-        for d in 0..2 {
+    pub(crate) fn add_block_at(&mut self, slots: [usize; 2], k: usize, l: usize, b: [[f64; 2]; 2]) {
+        for (d, &base) in slots.iter().enumerate() {
             let col = 2 * l + d;
-            let Some(base) = self.position(2 * k, col) else { continue };
+            if base == usize::MAX {
+                continue;
+            }
             for (e, row) in b.iter().enumerate() {
                 if 2 * k + e >= col {
                     self.values[base + e] += row[d];

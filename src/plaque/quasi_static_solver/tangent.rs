@@ -145,6 +145,14 @@ pub(crate) fn quad_energy_gradient_hessian(tri: &[[u32; 3]], el: &Elements, para
 /// The nearest positive semi-definite matrix (negative eigenvalues set to zero).
 pub(crate) fn project_psd(h: &Mat8) -> Mat8 {
     let sym = 0.5 * (h + h.transpose());
+    // Only cells near inversion are indefinite; the rest pass a Cholesky test (a few hundred flops
+    // against the eigen-decomposition's thousands: that was 9 % of a stroke at h = 1 µm). The
+    // shift, 1e-12 of the largest diagonal entry, lets the rigid modes' zero eigenvalues through;
+    // it leaves unclamped eigenvalues down to −1e-12 of the element's stiffness.
+    let shift = 1e-12 * sym.diagonal().amax();
+    if (sym + Mat8::identity() * shift).cholesky().is_some() {
+        return sym;
+    }
     let mut e = sym.symmetric_eigen();
     if e.eigenvalues.iter().all(|l| *l >= 0.0) {
         return sym;
