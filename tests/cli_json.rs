@@ -91,6 +91,7 @@ const UNITLESS: &[&str] = &[
     "active_set_rounds",
     "factorisations",
     "factor_nonzeros",
+    "relax_steps",
     "case",
     "cases_total",
     "study_hash",
