@@ -24,9 +24,11 @@
 //!   state's own normal reaction inside Newton, whose Jacobian then has one unsymmetric row per
 //!   slipping node, solved with the symmetric factor by the Woodbury identity (`friction.rs`).
 //!   Friction is not conservative, so a step with slipping friction is accepted on the residual's
-//!   norm alone (a step without, on the potential too).
+//!   norm first, and only if no step length shrinks it on the potential along the symmetric step
+//!   (a step without slipping friction, on either at once).
 //! - **The cut** (`cut.rs`): the explicit solver's cut law on each step's converged state, and the
-//!   release after a remap booked.
+//!   release after a remap booked; a release that plain Newton cannot find (a snap) is reached by
+//!   an overdamped relaxation, proximal steps with the tools held (`relax.rs`).
 //! - **Linear algebra**: each node's two unknowns in its own frame (tangent, normal), constrained
 //!   ones decoupled, so the pattern never changes and faer's symbolic analysis (AMD, supernodal
 //!   LLᵀ) is done once (`system.rs`). The numeric factor is reused across Newton iterations and
