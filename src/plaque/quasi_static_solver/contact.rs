@@ -27,9 +27,6 @@ pub(crate) struct Contact {
     /// For a node slipping on a polygon: a point of the face's plane, vessel frame, fixed over an
     /// active-set round (see `place_contacts`).
     pub plane: Option<V2>,
-    /// For a slipping node: its normal reaction λ_n at the last Newton iterate (the friction force
-    /// μ λ_n held as a load for the line search's potential), µN.
-    pub lambda: f64,
     /// The tool's force on the node at the last converged state, µN.
     pub force: V2,
     /// True while the contact began in the current load step (its slip over the step includes

@@ -42,13 +42,13 @@ pub(crate) struct WoodburyCache {
     z: Vec<Vec<f64>>,
 }
 
-impl QuasiStaticSolid {
-    /// The normal reaction λ_n = n·g_k (µN) of node `node` on a tool face of outward normal
-    /// `normal`, clamped at 0 (a pulled node leaves the contact at the round's end).
-    pub(super) fn normal_reaction(g: &[V2], node: usize, normal: V2) -> f64 {
-        dot(g[node], normal).max(0.0)
-    }
+/// The normal reaction λ_n = n·g_k (µN) of node `node` on a tool face of outward normal
+/// `normal`, clamped at 0 (a pulled node leaves the contact at the round's end).
+pub(super) fn normal_reaction(g: &[V2], node: usize, normal: V2) -> f64 {
+    dot(g[node], normal).max(0.0)
+}
 
+impl QuasiStaticSolid {
     /// The unsymmetric rows of every slipping node with friction and a positive normal reaction
     /// at `x` (gradient `g`), in the nodes' `frames`.
     pub(super) fn friction_rows(&self, x: &[V2], g: &[V2], frames: &[Frame]) -> Vec<FrictionRow> {
@@ -56,7 +56,7 @@ impl QuasiStaticSolid {
         let mut rows = Vec::new();
         for c in &self.contacts {
             let Mode::Slip { dir, mu } = c.mode else { continue };
-            if mu <= 0.0 || Self::normal_reaction(g, c.node, c.normal) <= 0.0 {
+            if mu <= 0.0 || normal_reaction(g, c.node, c.normal) <= 0.0 {
                 continue;
             }
             let mut w: Vec<(usize, f64)> = Vec::new();
@@ -103,7 +103,7 @@ pub(crate) fn apply_friction_jacobian(d: &mut [f64], rows: &[FrictionRow], cache
         return;
     }
     let dofs: Vec<usize> = rows.iter().map(|r| r.dof).collect();
-    if cache.factorisation != tangent.factorisations || cache.dofs != dofs || cache.z.len() != dofs.len() {
+    if cache.factorisation != tangent.factorisations || cache.dofs != dofs {
         cache.z = dofs
             .iter()
             .map(|&dof| {

@@ -64,7 +64,7 @@ pub(crate) mod tangent;
 use parry2d_f64::math::Pose;
 
 use self::contact::{Contact, Mode};
-use self::friction::{apply_friction_jacobian, WoodburyCache};
+use self::friction::{apply_friction_jacobian, normal_reaction, WoodburyCache};
 use self::system::{FactorError, Tangent};
 use self::tangent::{project_psd, quad_energy_gradient_hessian, QuadEval, QuadNodes};
 use super::elastic::deformation_gradient;
@@ -191,6 +191,9 @@ struct Ledger {
     release: f64,
 }
 
+/// The positions, contacts, ledger and predictor a failed attempt is rolled back to.
+type Snapshot = (Vec<V2>, Vec<Contact>, Ledger, Option<Vec<V2>>);
+
 /// Why one load step failed (the caller splits it or reports it).
 #[derive(Debug, Clone)]
 struct Failure {
@@ -258,8 +261,8 @@ impl QuasiStaticSolid {
         let time = TimeSpec { substeps: Some(1), ..TimeSpec::new(spec.dt_us, 1e-3) };
         let model = PlaqueSolid::new(window, mesh, &time, thickness_um)?;
         let supports = supports_of(&model, window);
-        let model_nodes = model.x.len();
         let quads: Vec<QuadNodes> = (0..model.el.mat.len()).map(|q| QuadNodes::of(&model.mesh.tri, q)).collect();
+        let node_quads = node_quads(model.x.len(), &quads);
         let tangent = Tangent::new(&neighbours(model.x.len(), &quads)).map_err(|e| PlaqueError::NoEquilibrium {
             event: "the sparse analysis".into(),
             time_us: 0.0,
@@ -275,7 +278,7 @@ impl QuasiStaticSolid {
         Ok(Self {
             model,
             supports,
-            node_quads: node_quads(model_nodes, &quads),
+            node_quads,
             quad_slots: quads.iter().map(|qn| std::array::from_fn(|p| tangent.block_slots(qn.nodes[p / 4], qn.nodes[p % 4]))).collect(),
             quads,
             contacts: Vec::new(),
@@ -337,12 +340,12 @@ impl QuasiStaticSolid {
     }
 
     /// The friction force on every slipping node: μ λ_n along its slip direction, λ_n its
-    /// normal reaction frozen for the active-set round.
-    fn friction_loads(&self) -> Vec<(usize, V2)> {
+    /// normal reaction at the gradient `g`.
+    fn friction_loads(&self, g: &[V2]) -> Vec<(usize, V2)> {
         self.contacts
             .iter()
             .filter_map(|c| match c.mode {
-                Mode::Slip { dir, mu } if mu > 0.0 => Some((c.node, scale([c.normal[1], -c.normal[0]], mu * c.lambda * dir))),
+                Mode::Slip { dir, mu } if mu > 0.0 => Some((c.node, scale([c.normal[1], -c.normal[0]], mu * normal_reaction(g, c.node, c.normal) * dir))),
                 _ => None,
             })
             .collect()
@@ -421,7 +424,7 @@ impl QuasiStaticSolid {
         }
         for c in &self.contacts {
             if let Mode::Slip { dir, mu } = c.mode {
-                r[2 * c.node] -= mu * Self::normal_reaction(g, c.node, c.normal) * dir;
+                r[2 * c.node] -= mu * normal_reaction(g, c.node, c.normal) * dir;
             }
         }
         let worst = r.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
@@ -517,12 +520,7 @@ impl QuasiStaticSolid {
             }
             // The friction force at this iterate's normal reactions, held as a load, makes
             // E − f·x a potential: one merit of the line search (the residual's norm the other).
-            for c in &mut self.contacts {
-                if matches!(c.mode, Mode::Slip { .. }) {
-                    c.lambda = Self::normal_reaction(&g, c.node, c.normal);
-                }
-            }
-            let friction_load = self.friction_loads();
+            let friction_load = self.friction_loads(&g);
             let rows = self.friction_rows(&self.model.x, &g, &frames);
             let merit = |e: f64, x: &[V2]| e - friction_load.iter().map(|(k, f)| dot(*f, x[*k])).sum::<f64>();
             let pi0 = merit(e, &self.model.x);
@@ -718,7 +716,6 @@ impl QuasiStaticSolid {
                     if len(ft) > mu * lambda.max(0.0) + tol && !frozen {
                         self.flips[c.node] += 1;
                         c.mode = Mode::Slip { dir: dot(ft, t).signum(), mu };
-                        c.lambda = lambda.max(0.0);
                         self.stats.stick_to_slip += 1;
                         changed = true;
                     }
@@ -728,10 +725,7 @@ impl QuasiStaticSolid {
                     // the outline (the friction's normal reaction is the state's own, `friction.rs`).
                     let off_outline =
                         len(sub(contact::closest_on_outline(&tools[ti], &end[ti], self.model.x[c.node]).point, self.model.x[c.node])) > OUTLINE_TOL * self.model.mesh.h;
-                    if off_outline {
-                        changed = true;
-                    }
-                    c.lambda = lambda.max(0.0);
+                    changed |= off_outline;
                     // The node's motion relative to the tool over the step, along the tangent.
                     let traced = contact::from_local(&end[ti], contact::to_local(&start[ti], x_start[c.node]));
                     let slip = dot(sub(self.model.x[c.node], traced), t);
@@ -760,7 +754,7 @@ impl QuasiStaticSolid {
                 } else {
                     Mode::Slip { dir: 0.0, mu: 0.0 }
                 };
-                self.contacts.push(Contact { node: k, tool: tool.id, mode, normal: pen.normal, plane: None, lambda: 0.0, force: [0.0; 2], new_this_step: true });
+                self.contacts.push(Contact { node: k, tool: tool.id, mode, normal: pen.normal, plane: None, force: [0.0; 2], new_this_step: true });
                 self.stats.contacts_added += 1;
                 self.flips[k] += 1;
                 changed = true;
@@ -847,8 +841,13 @@ impl QuasiStaticSolid {
         })
     }
 
-    fn state_snapshot(&self) -> (Vec<V2>, Vec<Contact>, Ledger, Option<Vec<V2>>) {
+    fn state_snapshot(&self) -> Snapshot {
         (self.model.x.clone(), self.contacts.clone(), self.ledger, self.last_motion.clone())
+    }
+
+    /// Puts back the state of a [`Self::state_snapshot`].
+    fn restore(&mut self, saved: Snapshot) {
+        (self.model.x, self.contacts, self.ledger, self.last_motion) = saved;
     }
 
     /// Advances to the equilibrium at the tools' end poses.
@@ -886,7 +885,7 @@ impl QuasiStaticSolid {
                     break;
                 }
                 Err(f) => {
-                    (self.model.x, self.contacts, self.ledger, self.last_motion) = saved.clone();
+                    self.restore(saved.clone());
                     self.last_motion = None;
                     self.refactor_needed = true;
                     self.step_work.clear();
@@ -946,7 +945,7 @@ impl QuasiStaticSolid {
         // The tools do not move: the load step books no tool work and leaves no predictor.
         let saved = self.state_snapshot();
         if let Err(first) = self.load_step(tools, &end, &end) {
-            (self.model.x, self.contacts, self.ledger, self.last_motion) = saved;
+            self.restore(saved);
             self.relax_after_snap(tools, &end, first)?;
         }
         let after = self.strain_energy();

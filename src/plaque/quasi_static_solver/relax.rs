@@ -70,7 +70,7 @@ impl QuasiStaticSolid {
             if self.load_step(tools, end, end).is_ok() {
                 return Ok(());
             }
-            (self.model.x, self.contacts, self.ledger, self.last_motion) = saved;
+            self.restore(saved);
             self.refactor_needed = true;
         }
         Err(Failure { problem: format!("{} (and {MAX_RELAX_STEPS} relaxation steps did not reach an equilibrium)", first.problem), ..first })
